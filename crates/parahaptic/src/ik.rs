@@ -1,0 +1,86 @@
+//! Inverse kinematics of the whole device (§II.2, eq 10-11, model.md §4).
+//!
+//! | symbol | here | meaning |
+//! |--------|------|---------|
+//! | ᵐC = u_t + [R] ᵐc | `contact_points` | plate contact points in {B} (eq 10-11) |
+//! | q_A | `IkSolution::q_a` | (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³) (eq 26-27) |
+
+use crate::design::Device;
+use crate::error::{Chain, Result};
+use crate::leg::LegIk;
+use crate::pose::Pose;
+use nalgebra::Vector3;
+
+/// The inverse-kinematics solution at one pose: every leg reached.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkSolution {
+    pub legs: [LegIk; 3],
+}
+
+impl IkSolution {
+    /// Actuated joints in the paper's order (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³).
+    pub fn q_a(&self) -> [f64; 6] {
+        let l = &self.legs;
+        [
+            l[0].theta1,
+            l[0].theta4,
+            l[1].theta1,
+            l[1].theta4,
+            l[2].theta1,
+            l[2].theta4,
+        ]
+    }
+
+    /// Passive joints per leg: (θ2, θ3, θ5, θ6).
+    pub fn passive(&self) -> [[f64; 4]; 3] {
+        self.legs
+            .map(|l| [l.theta2, l.theta3, l.theta5, l.theta6])
+    }
+
+    /// The θ5 sensor readings of the three legs.
+    pub fn theta5(&self) -> [f64; 3] {
+        self.legs.map(|l| l.theta5)
+    }
+}
+
+/// Which chains of each leg reach a pose: `[leg][0]` upper, `[leg][1]` lower.
+/// A chain after an unreachable upper chain of the same leg is reported unreachable too.
+pub type Reach = [[bool; 2]; 3];
+
+impl Device {
+    /// eq (10-11): plate contact points ᵐC = u_t + [R] ᵐc in {B}.
+    pub fn contact_points(&self, pose: &Pose) -> [Vector3<f64>; 3] {
+        let rot = pose.rotation();
+        [0, 1, 2].map(|i| pose.p + rot * self.legs[i].c_local)
+    }
+
+    /// Closed-form inverse kinematics. The error names the first leg and chain that does not reach
+    /// (or the non-finite pose component).
+    pub fn ik(&self, pose: &Pose) -> Result<IkSolution> {
+        pose.check_finite()?;
+        let c = self.contact_points(pose);
+        Ok(IkSolution {
+            legs: [
+                self.leg_ik(0, &c[0])?,
+                self.leg_ik(1, &c[1])?,
+                self.leg_ik(2, &c[2])?,
+            ],
+        })
+    }
+
+    /// Per-leg, per-chain reachability of a pose (all false for a non-finite pose).
+    pub fn reach(&self, pose: &Pose) -> Reach {
+        if pose.check_finite().is_err() {
+            return [[false; 2]; 3];
+        }
+        let c = self.contact_points(pose);
+        [0, 1, 2].map(|i| match self.leg_ik(i, &c[i]) {
+            Ok(_) => [true, true],
+            Err(crate::Error::Unreachable {
+                chain: Chain::Lower,
+                ..
+            }) => [true, false],
+            Err(_) => [false, false],
+        })
+    }
+}

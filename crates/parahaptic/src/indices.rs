@@ -1,0 +1,146 @@
+//! Local performance indices (§III, eq 37-41, model.md §7).
+//!
+//! | symbol | here | meaning |
+//! |--------|------|---------|
+//! | l_NL | `nominal_length` | nominal length of eq (38), m (default 0.150) |
+//! | [S] | — | diag(1, 1, 1, l_NL, l_NL, l_NL) (eq 38) |
+//! | [*G_A^u] = [S][G_A^u] | — | scaled forward Jacobian (eq 37) |
+//! | σ_i | `isotropy` | σ_min/σ_max of [*G_A^u] (eq 39) |
+//! | σ_F | `force_ratio` | σ_max of [*G_A^u] (eq 41): motor torque per unit wrench, m |
+//! | —_t, —_r | `*_t`, `*_r` | the same on rows 1-3 (translation, m) and 4-6 (rotation, N·m/N·m) of [G_A^u] |
+
+use crate::design::Device;
+use crate::error::Result;
+use crate::pose::Pose;
+use nalgebra::{Matrix3, Matrix3x6, Matrix6, SymmetricEigen};
+
+/// Default nominal length l_NL of eq (38), m.
+pub const NOMINAL_LENGTH: f64 = 0.150;
+
+/// The local indices at one pose.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LocalIndices {
+    /// σ_i (eq 39), in [0, 1].
+    pub isotropy: f64,
+    /// Isotropy of the translational rows of [G_A^u].
+    pub isotropy_t: f64,
+    /// Isotropy of the rotational rows of [G_A^u].
+    pub isotropy_r: f64,
+    /// σ_F (eq 41), m.
+    pub force_ratio: f64,
+    /// σ_max of the translational rows: motor torque per newton, m.
+    pub force_ratio_t: f64,
+    /// σ_max of the rotational rows: motor torque per N·m of plate moment.
+    pub force_ratio_r: f64,
+}
+
+impl LocalIndices {
+    /// The six indices in a fixed order: isotropy, isotropy_t, isotropy_r, force_ratio,
+    /// force_ratio_t, force_ratio_r.
+    pub fn to_array(&self) -> [f64; 6] {
+        [
+            self.isotropy,
+            self.isotropy_t,
+            self.isotropy_r,
+            self.force_ratio,
+            self.force_ratio_t,
+            self.force_ratio_r,
+        ]
+    }
+}
+
+/// Extreme singular values (σ_min, σ_max) of a 6×6 matrix.
+#[inline]
+fn sv_extremes6(m: &Matrix6<f64>) -> (f64, f64) {
+    let sv = m.singular_values();
+    (sv.min(), sv.max())
+}
+
+/// Extreme singular values of a 3×6 matrix from the eigenvalues of M Mᵀ.
+#[inline]
+fn sv_extremes3(m: &Matrix3x6<f64>) -> (f64, f64) {
+    let mmt: Matrix3<f64> = m * m.transpose();
+    let ev = SymmetricEigen::new(mmt).eigenvalues;
+    (ev.min().max(0.0).sqrt(), ev.max().max(0.0).sqrt())
+}
+
+/// [G_u^A][S]⁻¹, whose inverse is [*G_A^u].
+#[inline]
+fn scaled_inverse_jacobian(g_u_a: &Matrix6<f64>, nominal_length: f64) -> Matrix6<f64> {
+    let mut m = *g_u_a;
+    for j in 3..6 {
+        m.column_mut(j).scale_mut(1.0 / nominal_length);
+    }
+    m
+}
+
+/// σ_i computed from [G_u^A] without inverting it: the singular values of [*G_A^u] are the
+/// reciprocals of those of [G_u^A][S]⁻¹, so the ratio is the same and it is 0 at a parallel
+/// singularity instead of a failed inverse.
+pub fn inverse_isotropy(g_u_a: &Matrix6<f64>, nominal_length: f64) -> f64 {
+    let (lo, hi) = sv_extremes6(&scaled_inverse_jacobian(g_u_a, nominal_length));
+    if hi > 0.0 {
+        lo / hi
+    } else {
+        0.0
+    }
+}
+
+/// eq (37-41) from [G_u^A]. At a parallel singularity the isotropies are 0 and the force ratios
+/// infinite.
+pub fn local_indices(g_u_a: &Matrix6<f64>, nominal_length: f64) -> LocalIndices {
+    let (lo, hi) = sv_extremes6(&scaled_inverse_jacobian(g_u_a, nominal_length));
+    let singular = LocalIndices {
+        isotropy: 0.0,
+        isotropy_t: 0.0,
+        isotropy_r: 0.0,
+        force_ratio: f64::INFINITY,
+        force_ratio_t: f64::INFINITY,
+        force_ratio_r: f64::INFINITY,
+    };
+    if !(lo > 0.0 && hi.is_finite()) {
+        return singular;
+    }
+    let Ok(g_a_u) = Device::g_a_u(g_u_a) else {
+        return singular;
+    };
+    let (t_lo, t_hi) = sv_extremes3(&g_a_u.fixed_rows::<3>(0).into_owned());
+    let (r_lo, r_hi) = sv_extremes3(&g_a_u.fixed_rows::<3>(3).into_owned());
+    LocalIndices {
+        isotropy: lo / hi,
+        isotropy_t: t_lo / t_hi,
+        isotropy_r: r_lo / r_hi,
+        force_ratio: 1.0 / lo,
+        force_ratio_t: t_hi,
+        force_ratio_r: r_hi,
+    }
+}
+
+/// Everything the analysis needs at one pose, computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseEvaluation {
+    pub ik: crate::ik::IkSolution,
+    /// [G_u^A] (eq 32).
+    pub g_u_a: Matrix6<f64>,
+    pub det: f64,
+    pub indices: LocalIndices,
+}
+
+impl Device {
+    /// IK, [G_u^A], its determinant and the local indices at a pose.
+    pub fn evaluate(&self, pose: &Pose, nominal_length: f64) -> Result<PoseEvaluation> {
+        let ik = self.ik(pose)?;
+        let g_u_a = self.g_u_a(pose, &ik)?;
+        Ok(PoseEvaluation {
+            ik,
+            g_u_a,
+            det: g_u_a.determinant(),
+            indices: local_indices(&g_u_a, nominal_length),
+        })
+    }
+
+    /// The local indices at a pose (eq 37-41).
+    pub fn indices(&self, pose: &Pose, nominal_length: f64) -> Result<LocalIndices> {
+        Ok(self.evaluate(pose, nominal_length)?.indices)
+    }
+}

@@ -1,0 +1,42 @@
+//! # parahaptic
+//!
+//! Kinematics, statics, singularities and performance indices of the 6-DOF parallel haptic device
+//! of Lee, Kim, Yi and Suh ("A New 6-DOF Parallel Haptic Device: Optimum Design and Analysis"),
+//! whose six motors all sit on the base. The model implemented is the one specified in the
+//! project's `model.md`; equation numbers in the docs are the paper's.
+//!
+//! SI units everywhere (m, rad, N, N·m).
+//!
+//! ```
+//! use parahaptic::{Device, Pose};
+//! let dev = Device::paper();
+//! let ik = dev.ik(&Pose::home()).unwrap();
+//! assert!((ik.q_a()[0].to_degrees() - 14.977153).abs() < 1e-6);
+//! let g = dev.g_u_a(&Pose::home(), &ik).unwrap();
+//! assert!((g.determinant() - 23.1256).abs() < 1e-3);
+//! let fk = dev.fk(&ik.q_a(), &ik.theta5()).unwrap();
+//! assert!((fk.pose.p - Pose::home().p).norm() < 1e-12);
+//! ```
+//!
+//! Modules, one concept each: [`design`] (Table 1-2, the device), [`pose`] (eq 1-2), [`leg`]
+//! (one leg's chains), [`ik`] (§II.2), [`fk`] (eq 3-7), [`jacobian`] (eq 16-34), [`indices`]
+//! (eq 37-41), [`batch`] (parallel evaluation).
+
+pub mod batch;
+pub mod design;
+pub mod error;
+pub mod fk;
+pub mod ik;
+pub mod indices;
+pub mod jacobian;
+pub mod leg;
+pub mod pose;
+
+pub use design::{Design, DesignBounds, Device, LegFrame, LowerMotor};
+pub use error::{Chain, Error, Result};
+pub use fk::FkSolution;
+pub use ik::{IkSolution, Reach};
+pub use indices::{local_indices, LocalIndices, PoseEvaluation, NOMINAL_LENGTH};
+pub use jacobian::{Singularities, SingularityTolerance};
+pub use leg::LegIk;
+pub use pose::Pose;

@@ -1,0 +1,113 @@
+//! The plate pose u = (x, y, z, θx, θy, θz) (eq 1-2).
+//!
+//! | symbol       | here        | meaning                                            |
+//! |--------------|-------------|----------------------------------------------------|
+//! | (x, y, z)    | `p`         | position of {T}'s origin in {B}, m                 |
+//! | θx, θy, θz   | `angles`    | R = Rot(x,θx)·Rot(y,θy)·Rot(z,θz) (eq 2), rad      |
+//! | [R_b^t]      | `rotation()`| rotation of {T} in {B}                             |
+
+use crate::error::{Error, Result};
+use nalgebra::{Matrix3, Vector3};
+
+/// A plate pose in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub p: Vector3<f64>,
+    pub angles: Vector3<f64>,
+}
+
+impl Pose {
+    pub fn new(x: f64, y: f64, z: f64, theta_x: f64, theta_y: f64, theta_z: f64) -> Self {
+        Pose {
+            p: Vector3::new(x, y, z),
+            angles: Vector3::new(theta_x, theta_y, theta_z),
+        }
+    }
+
+    /// The home pose (0, 0, 0.150 m, 0, 0, 0) (model.md §1).
+    pub fn home() -> Self {
+        Pose::new(0.0, 0.0, 0.150, 0.0, 0.0, 0.0)
+    }
+
+    /// From `[x, y, z, θx, θy, θz]`.
+    pub fn from_array(u: &[f64; 6]) -> Self {
+        Pose::new(u[0], u[1], u[2], u[3], u[4], u[5])
+    }
+
+    /// From a slice of length 6.
+    pub fn from_slice(u: &[f64]) -> Result<Self> {
+        let a: &[f64; 6] = u.try_into().map_err(|_| Error::Shape {
+            name: "pose",
+            got: u.len(),
+            expected: 6,
+        })?;
+        Ok(Pose::from_array(a))
+    }
+
+    pub fn to_array(&self) -> [f64; 6] {
+        [
+            self.p.x,
+            self.p.y,
+            self.p.z,
+            self.angles.x,
+            self.angles.y,
+            self.angles.z,
+        ]
+    }
+
+    /// Error on the first non-finite component.
+    pub fn check_finite(&self) -> Result<()> {
+        const NAMES: [&str; 6] = ["x", "y", "z", "theta_x", "theta_y", "theta_z"];
+        for (name, value) in NAMES.iter().zip(self.to_array()) {
+            if !value.is_finite() {
+                return Err(Error::NonFinite { name, value });
+            }
+        }
+        Ok(())
+    }
+
+    /// eq (2): R = Rot(x, θx) Rot(y, θy) Rot(z, θz).
+    pub fn rotation(&self) -> Matrix3<f64> {
+        let (sx, cx) = self.angles.x.sin_cos();
+        let (sy, cy) = self.angles.y.sin_cos();
+        let (sz, cz) = self.angles.z.sin_cos();
+        Matrix3::new(
+            cy * cz,
+            -cy * sz,
+            sy,
+            sx * sy * cz + cx * sz,
+            -sx * sy * sz + cx * cz,
+            -sx * cy,
+            -cx * sy * cz + sx * sz,
+            cx * sy * sz + sx * cz,
+            cx * cy,
+        )
+    }
+
+    /// Inverse of eq (2): the angles (θx, θy, θz) of a rotation matrix, θy in [-π/2, π/2].
+    pub fn angles_of(r: &Matrix3<f64>) -> Vector3<f64> {
+        let sy = r[(0, 2)].clamp(-1.0, 1.0);
+        let theta_y = sy.asin();
+        let theta_x = (-r[(1, 2)]).atan2(r[(2, 2)]);
+        let theta_z = (-r[(0, 1)]).atan2(r[(0, 0)]);
+        Vector3::new(theta_x, theta_y, theta_z)
+    }
+
+    /// This pose carried by a rotation of the whole scene by `angle` about the base z axis:
+    /// p' = Rz p and R' = Rz R Rzᵀ, so that each plate point R c turns with the base. With
+    /// `angle` = 120° this maps what leg m sees onto leg m + 1 (the device's 3-fold symmetry).
+    pub fn rotated_about_z(&self, angle: f64) -> Pose {
+        let rz = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), angle);
+        let r = rz.matrix() * self.rotation() * rz.matrix().transpose();
+        Pose {
+            p: rz * self.p,
+            angles: Pose::angles_of(&r),
+        }
+    }
+}
+
+impl From<[f64; 6]> for Pose {
+    fn from(u: [f64; 6]) -> Self {
+        Pose::from_array(&u)
+    }
+}

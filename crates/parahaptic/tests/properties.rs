@@ -1,0 +1,53 @@
+//! Property tests: bad designs, non-finite and huge poses never panic and always say why.
+use parahaptic::{Design, Device, Error, Pose};
+use proptest::prelude::*;
+
+fn any_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(0.0),
+        Just(-1.0),
+        -1e300..1e300f64,
+        -1.0..1.0f64,
+    ]
+}
+
+proptest! {
+    #[test]
+    fn invalid_designs_are_rejected_with_a_name(vals in proptest::array::uniform9(any_f64())) {
+        let [l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12] = vals;
+        match Design::new(l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12) {
+            Ok(d) => {
+                prop_assert!(vals.iter().all(|v| v.is_finite() && *v > 0.0));
+                prop_assert!(d.l2() > 0.0);
+            }
+            Err(Error::InvalidDesign { name, .. }) => prop_assert!(!name.is_empty()),
+            Err(e) => prop_assert!(false, "unexpected error {e}"),
+        }
+    }
+
+    #[test]
+    fn any_pose_gives_a_result_or_an_error(u in proptest::array::uniform6(any_f64())) {
+        let dev = Device::paper();
+        let pose = Pose::from_array(&u);
+        match dev.evaluate(&pose, 0.15) {
+            Ok(ev) => {
+                prop_assert!(ev.ik.q_a().iter().all(|q| q.is_finite()));
+                prop_assert!(ev.indices.isotropy >= 0.0 && ev.indices.isotropy <= 1.0);
+            }
+            Err(_) => {}
+        }
+        let _ = dev.reach(&pose);
+    }
+
+    #[test]
+    fn fk_never_panics(q in proptest::array::uniform6(any_f64()), t5 in proptest::array::uniform3(any_f64())) {
+        let dev = Device::paper();
+        if let Ok(s) = dev.fk(&q, &t5) {
+            prop_assert!(s.pose.to_array().iter().all(|v| v.is_finite()));
+            prop_assert!(s.residual.is_finite());
+        }
+    }
+}
