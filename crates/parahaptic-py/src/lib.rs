@@ -1,1 +1,520 @@
+//! PyO3 bindings of the parahaptic core: thin wrappers only.
+//!
+//! Each binding borrows numpy arrays, converts them to core types while holding the GIL, runs the
+//! core's batch function with the GIL released, and converts the results back. Core errors map to
+//! Python exceptions in one place ([`CoreError`]); shape problems raise `ValueError`. The public,
+//! documented API is the Python package `parahaptic`; this module (`parahaptic._core`) is private.
 
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
+use parahaptic::{batch, Design, Device, Error, LowerMotor, Pose, SingularityTolerance};
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+create_exception!(
+    parahaptic,
+    DesignError,
+    PyValueError,
+    "An invalid design: names the parameter, its value and what was expected."
+);
+
+/// The one conversion of core errors into Python exceptions.
+pub struct CoreError(pub Error);
+
+impl From<Error> for CoreError {
+    fn from(e: Error) -> Self {
+        CoreError(e)
+    }
+}
+
+impl From<CoreError> for PyErr {
+    fn from(e: CoreError) -> PyErr {
+        match e.0 {
+            Error::InvalidDesign { .. } => DesignError::new_err(e.0.to_string()),
+            other => PyValueError::new_err(other.to_string()),
+        }
+    }
+}
+
+type CoreResult<T> = Result<T, CoreError>;
+
+/// Rows of a (N, k) float64 array as fixed-size arrays; `what` names the argument.
+pub fn rows<const K: usize>(arr: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<[f64; K]>> {
+    let view = arr.as_array();
+    if view.ncols() != K {
+        return Err(PyValueError::new_err(format!(
+            "{what} must have shape (N, {K}), got {:?}",
+            view.shape()
+        )));
+    }
+    Ok(view
+        .rows()
+        .into_iter()
+        .map(|r| std::array::from_fn(|k| r[k]))
+        .collect())
+}
+
+/// Poses from a (N, 6) array.
+pub fn poses(arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Pose>> {
+    Ok(rows::<6>(arr, "poses")?
+        .iter()
+        .map(Pose::from_array)
+        .collect())
+}
+
+fn array2<const K: usize>(data: Vec<[f64; K]>) -> Array2<f64> {
+    let n = data.len();
+    Array2::from_shape_vec((n, K), data.into_iter().flatten().collect())
+        .expect("length n*K by construction")
+}
+
+/// Design parameters in metres (Table 1); validated on construction.
+#[pyclass(name = "Design", module = "parahaptic._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyDesign {
+    pub inner: Design,
+}
+
+#[pymethods]
+impl PyDesign {
+    #[new]
+    #[pyo3(signature = (l1, l3, l4, l5, r_t, r_b2, h_b, r_b1=0.05, l12=0.25))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        l1: f64,
+        l3: f64,
+        l4: f64,
+        l5: f64,
+        r_t: f64,
+        r_b2: f64,
+        h_b: f64,
+        r_b1: f64,
+        l12: f64,
+    ) -> CoreResult<Self> {
+        Ok(PyDesign {
+            inner: Design::new(l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12)?,
+        })
+    }
+
+    /// Table 2: the paper's optimum design.
+    #[staticmethod]
+    fn paper() -> Self {
+        PyDesign {
+            inner: Design::paper(),
+        }
+    }
+
+    /// Table 1: {name: (min, max)} of the seven design variables, metres.
+    #[staticmethod]
+    fn bounds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, b) in Design::bounds().named() {
+            d.set_item(name, b)?;
+        }
+        Ok(d)
+    }
+
+    #[getter]
+    fn l1(&self) -> f64 {
+        self.inner.l1
+    }
+    #[getter]
+    fn l2(&self) -> f64 {
+        self.inner.l2()
+    }
+    #[getter]
+    fn l3(&self) -> f64 {
+        self.inner.l3
+    }
+    #[getter]
+    fn l4(&self) -> f64 {
+        self.inner.l4
+    }
+    #[getter]
+    fn l5(&self) -> f64 {
+        self.inner.l5
+    }
+    #[getter]
+    fn r_t(&self) -> f64 {
+        self.inner.r_t
+    }
+    #[getter]
+    fn r_b2(&self) -> f64 {
+        self.inner.r_b2
+    }
+    #[getter]
+    fn h_b(&self) -> f64 {
+        self.inner.h_b
+    }
+    #[getter]
+    fn r_b1(&self) -> f64 {
+        self.inner.r_b1
+    }
+    #[getter]
+    fn l12(&self) -> f64 {
+        self.inner.l12
+    }
+
+    /// {name: value} in metres, in constructor order.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, v) in self.inner.named() {
+            d.set_item(name, v)?;
+        }
+        Ok(d)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let vals: Vec<f64> = slf.get().inner.named().iter().map(|(_, v)| *v).collect();
+        Ok((slf.get_type().into_any(), PyTuple::new(py, vals)?))
+    }
+
+    fn __repr__(&self) -> String {
+        let parts: Vec<String> = self
+            .inner
+            .named()
+            .iter()
+            .map(|(n, v)| format!("{n}={v}"))
+            .collect();
+        format!("Design({})", parts.join(", "))
+    }
+}
+
+/// The device: a design and the lower-motor variant ("vertical" or "horizontal").
+#[pyclass(name = "Device", module = "parahaptic._core", frozen)]
+#[derive(Clone)]
+pub struct PyDevice {
+    pub inner: Device,
+}
+
+fn lower_motor_name(lm: LowerMotor) -> &'static str {
+    match lm {
+        LowerMotor::Vertical => "vertical",
+        LowerMotor::Horizontal => "horizontal",
+    }
+}
+
+#[pymethods]
+impl PyDevice {
+    #[new]
+    #[pyo3(signature = (design, lower_motor="vertical"))]
+    fn new(design: &PyDesign, lower_motor: &str) -> CoreResult<Self> {
+        Ok(PyDevice {
+            inner: Device::new(design.inner, lower_motor.parse()?)?,
+        })
+    }
+
+    #[getter]
+    fn design(&self) -> PyDesign {
+        PyDesign {
+            inner: *self.inner.design(),
+        }
+    }
+
+    #[getter]
+    fn lower_motor(&self) -> &'static str {
+        lower_motor_name(self.inner.lower_motor())
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (PyDesign, &'static str))> {
+        let me = slf.get();
+        Ok((
+            slf.get_type().into_any(),
+            (me.design(), me.lower_motor()),
+        ))
+    }
+
+    /// IK of (N, 6) poses -> (q_a (N, 6), passive (N, 3, 4), reachable (N,), chain_reach (N, 3, 2)).
+    #[allow(clippy::type_complexity)]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray3<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray3<bool>>,
+    )> {
+        let ps = poses(&poses_in)?;
+        let dev = self.inner;
+        let out = py.allow_threads(|| batch::ik(&dev, &ps));
+        let n = out.len();
+        let mut q = Array2::from_elem((n, 6), f64::NAN);
+        let mut passive = Array3::from_elem((n, 3, 4), f64::NAN);
+        let mut ok = Array1::from_elem(n, false);
+        let mut reach = Array3::from_elem((n, 3, 2), false);
+        for (k, (sol, r)) in out.iter().enumerate() {
+            for m in 0..3 {
+                reach[(k, m, 0)] = r[m][0];
+                reach[(k, m, 1)] = r[m][1];
+            }
+            if let Ok(s) = sol {
+                ok[k] = true;
+                for (j, v) in s.q_a().iter().enumerate() {
+                    q[(k, j)] = *v;
+                }
+                for (m, leg) in s.passive().iter().enumerate() {
+                    for (j, v) in leg.iter().enumerate() {
+                        passive[(k, m, j)] = *v;
+                    }
+                }
+            }
+        }
+        Ok((
+            q.into_pyarray(py),
+            passive.into_pyarray(py),
+            ok.into_pyarray(py),
+            reach.into_pyarray(py),
+        ))
+    }
+
+    /// FK with sensors: q_a (N, 6), theta5 (N, 3) -> (pose (N, 6), residual (N,), valid (N,)).
+    #[allow(clippy::type_complexity)]
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q_a: PyReadonlyArray2<'py, f64>,
+        theta5: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
+        let q = rows::<6>(&q_a, "q_a")?;
+        let t5 = rows::<3>(&theta5, "theta5")?;
+        if q.len() != t5.len() {
+            return Err(PyValueError::new_err(format!(
+                "q_a and theta5 must have the same number of rows, got {} and {}",
+                q.len(),
+                t5.len()
+            )));
+        }
+        let inputs: Vec<([f64; 6], [f64; 3])> = q.into_iter().zip(t5).collect();
+        let dev = self.inner;
+        let out = py.allow_threads(|| batch::fk(&dev, &inputs));
+        let mut pose = Vec::with_capacity(out.len());
+        let mut residual = Vec::with_capacity(out.len());
+        let mut valid = Vec::with_capacity(out.len());
+        for r in out {
+            match r {
+                Ok(s) => {
+                    pose.push(s.pose.to_array());
+                    residual.push(s.residual);
+                    valid.push(true);
+                }
+                Err(_) => {
+                    pose.push([f64::NAN; 6]);
+                    residual.push(f64::NAN);
+                    valid.push(false);
+                }
+            }
+        }
+        Ok((
+            array2(pose).into_pyarray(py),
+            Array1::from_vec(residual).into_pyarray(py),
+            Array1::from_vec(valid).into_pyarray(py),
+        ))
+    }
+
+    /// G_u^A of (N, 6) poses -> (N, 6, 6), NaN where unreachable or serially singular.
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let ps = poses(&poses_in)?;
+        let dev = self.inner;
+        let out = py.allow_threads(|| batch::g_u_a(&dev, &ps));
+        let mut g = Array3::from_elem((out.len(), 6, 6), f64::NAN);
+        for (k, r) in out.iter().enumerate() {
+            if let Ok(m) = r {
+                for i in 0..6 {
+                    for j in 0..6 {
+                        g[(k, i, j)] = m[(i, j)];
+                    }
+                }
+            }
+        }
+        Ok(g.into_pyarray(py))
+    }
+
+    /// Local indices (N, 6): isotropy, isotropy_t, isotropy_r, force_ratio, force_ratio_t,
+    /// force_ratio_r; NaN rows where unreachable.
+    #[pyo3(signature = (poses_in, nominal_length=0.15))]
+    fn indices<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+        nominal_length: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        check_nominal_length(nominal_length)?;
+        let ps = poses(&poses_in)?;
+        let dev = self.inner;
+        let out = py.allow_threads(|| batch::indices(&dev, &ps, nominal_length));
+        let data = out
+            .into_iter()
+            .map(|r| r.map(|ix| ix.to_array()).unwrap_or([f64::NAN; 6]))
+            .collect();
+        Ok(array2(data).into_pyarray(py))
+    }
+
+    /// IK + G_u^A + indices in one pass -> (q_a (N, 6), g_u_a (N, 6, 6), det (N,), indices (N, 6)).
+    #[pyo3(signature = (poses_in, nominal_length=0.15))]
+    #[allow(clippy::type_complexity)]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+        nominal_length: f64,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray3<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray2<f64>>,
+    )> {
+        check_nominal_length(nominal_length)?;
+        let ps = poses(&poses_in)?;
+        let dev = self.inner;
+        let out = py.allow_threads(|| batch::evaluate(&dev, &ps, nominal_length));
+        let n = out.len();
+        let mut q = Array2::from_elem((n, 6), f64::NAN);
+        let mut g = Array3::from_elem((n, 6, 6), f64::NAN);
+        let mut det = Array1::from_elem(n, f64::NAN);
+        let mut ix = Array2::from_elem((n, 6), f64::NAN);
+        for (k, r) in out.iter().enumerate() {
+            if let Ok(ev) = r {
+                for (j, v) in ev.ik.q_a().iter().enumerate() {
+                    q[(k, j)] = *v;
+                }
+                for i in 0..6 {
+                    for j in 0..6 {
+                        g[(k, i, j)] = ev.g_u_a[(i, j)];
+                    }
+                }
+                det[k] = ev.det;
+                for (j, v) in ev.indices.to_array().iter().enumerate() {
+                    ix[(k, j)] = *v;
+                }
+            }
+        }
+        Ok((
+            q.into_pyarray(py),
+            g.into_pyarray(py),
+            det.into_pyarray(py),
+            ix.into_pyarray(py),
+        ))
+    }
+
+    /// Singularities -> (serial (N, 3, 2), margin (N, 3, 2), det (N,), parallel (N,)); unreachable
+    /// rows have NaN margins and det and False flags.
+    #[pyo3(signature = (poses_in, serial_margin=1e-9, parallel_isotropy=1e-9, nominal_length=0.15))]
+    #[allow(clippy::type_complexity)]
+    fn singularities<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+        serial_margin: f64,
+        parallel_isotropy: f64,
+        nominal_length: f64,
+    ) -> PyResult<(
+        Bound<'py, PyArray3<bool>>,
+        Bound<'py, PyArray3<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
+        check_nominal_length(nominal_length)?;
+        let ps = poses(&poses_in)?;
+        let dev = self.inner;
+        let tol = SingularityTolerance {
+            serial_margin,
+            parallel_isotropy,
+        };
+        let out = py.allow_threads(|| {
+            batch::map(&ps, |p| {
+                dev.ik(p)
+                    .ok()
+                    .map(|s| dev.singularities(p, &s, &tol, nominal_length))
+            })
+        });
+        let n = out.len();
+        let mut serial = Array3::from_elem((n, 3, 2), false);
+        let mut margin = Array3::from_elem((n, 3, 2), f64::NAN);
+        let mut det = Array1::from_elem(n, f64::NAN);
+        let mut parallel = Array1::from_elem(n, false);
+        for (k, s) in out.iter().enumerate() {
+            if let Some(s) = s {
+                for m in 0..3 {
+                    for c in 0..2 {
+                        serial[(k, m, c)] = s.serial[m][c];
+                        margin[(k, m, c)] = s.margin[m][c];
+                    }
+                }
+                det[k] = s.det;
+                parallel[k] = s.parallel;
+            }
+        }
+        Ok((
+            serial.into_pyarray(py),
+            margin.into_pyarray(py),
+            det.into_pyarray(py),
+            parallel.into_pyarray(py),
+        ))
+    }
+
+    /// eq (34): plate wrench T_u = G_u^Aᵀ T_A for (N, 6) poses and (N, 6) motor torques.
+    fn statics<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+        torques: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let ps = poses(&poses_in)?;
+        let ts = rows::<6>(&torques, "torques")?;
+        if ps.len() != ts.len() {
+            return Err(PyValueError::new_err(format!(
+                "poses and torques must have the same number of rows, got {} and {}",
+                ps.len(),
+                ts.len()
+            )));
+        }
+        let dev = self.inner;
+        let pairs: Vec<(Pose, [f64; 6])> = ps.into_iter().zip(ts).collect();
+        let out = py.allow_threads(|| {
+            batch::map(&pairs, |(p, t)| {
+                dev.ik(p)
+                    .and_then(|s| dev.g_u_a(p, &s))
+                    .map(|g| {
+                        let w = Device::statics(&g, &nalgebra::Vector6::from_column_slice(t));
+                        std::array::from_fn(|k| w[k])
+                    })
+                    .unwrap_or([f64::NAN; 6])
+            })
+        });
+        Ok(array2(out).into_pyarray(py))
+    }
+}
+
+fn check_nominal_length(l: f64) -> PyResult<()> {
+    if l.is_finite() && l > 0.0 {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "nominal_length must be a finite length > 0 m, got {l}"
+        )))
+    }
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyDesign>()?;
+    m.add_class::<PyDevice>()?;
+    m.add("DesignError", m.py().get_type::<DesignError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

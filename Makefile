@@ -1,0 +1,52 @@
+# One quality gate, the same locally and in CI (.ci/run calls `make test`).
+#   make test    set up .venv, build the Rust extension, lint, cargo test, pytest
+#   make report  set up, then run the main job on the paper's design (writes out/report)
+#   make bench   criterion benches and the Python benchmark
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+export VIRTUAL_ENV := $(abspath $(VENV))
+export PATH := $(abspath $(VENV))/bin:$(PATH)
+CARGO_TEST_FLAGS ?= --release --workspace
+
+.PHONY: all setup dev lint test test-rust test-python report bench clean
+
+all: test
+
+# The virtualenv with the build tool and every Python dependency (re-made when pyproject changes).
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet "maturin>=1.5,<2"
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $@
+
+setup: $(VENV)/.installed
+
+# Rebuild the extension in place (a no-op build when the Rust code is unchanged).
+dev: setup
+	$(VENV)/bin/maturin develop --release --quiet
+
+lint: setup
+	cargo fmt --all --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	$(VENV)/bin/ruff check python tests benches examples
+
+test-rust:
+	cargo test $(CARGO_TEST_FLAGS)
+
+test-python: dev
+	$(PY) -m pytest -q
+
+test: lint test-rust test-python
+
+report: dev
+	$(VENV)/bin/parahaptic report --out out/report
+
+bench: dev
+	cargo bench -p parahaptic
+	$(PY) benches/bench_python.py
+
+clean:
+	rm -rf $(VENV) target out

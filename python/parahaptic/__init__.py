@@ -1,0 +1,39 @@
+"""parahaptic: design, analysis and runtime of the Lee-Kim-Yi-Suh 6-DOF parallel haptic device.
+
+SI units throughout (m, rad, N, N·m); mm and degrees only in reports, the CLI and design files.
+
+>>> import parahaptic as ph
+>>> dev = ph.Device(ph.Design.paper())
+>>> round(float(dev.indices([0, 0, 0.15, 0, 0, 0]).isotropy), 6)
+0.084144
+"""
+
+from ._core import Design, DesignError, __version__
+from .device import (
+    INDEX_NAMES,
+    NOMINAL_LENGTH,
+    Device,
+    Evaluation,
+    FkResult,
+    IkResult,
+    Indices,
+    Singularities,
+)
+
+HOME = (0.0, 0.0, 0.150, 0.0, 0.0, 0.0)
+"""The home pose (m, rad), model.md §1."""
+
+__all__ = [
+    "HOME",
+    "INDEX_NAMES",
+    "NOMINAL_LENGTH",
+    "Design",
+    "DesignError",
+    "Device",
+    "Evaluation",
+    "FkResult",
+    "IkResult",
+    "Indices",
+    "Singularities",
+    "__version__",
+]

@@ -1,0 +1,61 @@
+"""Command-line interface: ``parahaptic report``.
+
+Lengths are shown in mm and angles in degrees, labelled; the library underneath is SI.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import HOME, Design, Device
+
+
+def home_analysis(device: Device) -> str:
+    """A text summary of the device at the home pose (model.md §10 quantities)."""
+    ik = device.ik(HOME)
+    ev = device.evaluate(HOME)
+    ix = ev.indices
+    lines = [f"parahaptic: {device.lower_motor} lower motors, design (mm):"]
+    lines += [f"  {k:5s} = {v * 1e3:8.2f} mm" for k, v in device.design.to_dict().items()]
+    lines.append(f"  l2    = {device.design.l2 * 1e3:8.2f} mm")
+    lines.append("home pose (0, 0, 150 mm, 0, 0, 0):")
+    lines.append("  q_A (deg)        = " + ", ".join(f"{np.degrees(q):.6f}" for q in ik.q_a))
+    p = ik.passive[0]
+    lines.append(
+        "  leg 1 θ2, θ3, θ5, θ6 (deg) = " + ", ".join(f"{np.degrees(a):.6f}" for a in p)
+    )
+    lines.append(f"  det G_u^A (SI)   = {float(ev.det):.4f}")
+    lines.append(f"  isotropy σ_i     = {float(ix.isotropy):.6f}")
+    lines.append(f"  isotropy (t, r)  = {float(ix.isotropy_t):.6f}, {float(ix.isotropy_r):.6f}")
+    lines.append(f"  σ_F (m)          = {float(ix.force_ratio):.6f}")
+    lines.append(f"  σ_F,t (m)        = {float(ix.force_ratio_t):.6f}")
+    return "\n".join(lines)
+
+
+def _report(args: argparse.Namespace) -> int:
+    device = Device(Design.paper())
+    print(home_analysis(device))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="parahaptic", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    rep = sub.add_parser("report", help="analyse a design and write the reproduction report")
+    rep.add_argument("--design", help="design file (TOML, explicit units); default Table 2")
+    rep.add_argument("--out", default="out/report", help="output directory")
+    rep.set_defaults(func=_report)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

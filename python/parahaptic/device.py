@@ -1,0 +1,240 @@
+"""The public device API: validated numpy in, typed results out.
+
+All quantities are SI (m, rad, N, N·m). Poses are ``(x, y, z, θx, θy, θz)`` with
+``R = Rot(x, θx) Rot(y, θy) Rot(z, θz)`` (eq 1-2). Batch calls run in Rust over all cores with the
+GIL released. A single pose of shape ``(6,)`` gives results without the leading batch axis.
+
+References: model.md §1-7; the paper's eq (1)-(41).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _core
+
+LowerMotor = Literal["vertical", "horizontal"]
+
+#: Default nominal length l_NL of eq (38), metres.
+NOMINAL_LENGTH = 0.15
+
+INDEX_NAMES = (
+    "isotropy",
+    "isotropy_t",
+    "isotropy_r",
+    "force_ratio",
+    "force_ratio_t",
+    "force_ratio_r",
+)
+
+
+def as_rows(x: ArrayLike, width: int, name: str) -> tuple[NDArray[np.float64], bool]:
+    """``x`` as a C-contiguous float64 array of shape (N, width); also whether it was 1-D.
+
+    Raises ``ValueError`` naming ``name`` and the expected shape or dtype.
+    """
+    arr = np.asarray(x)
+    if arr.dtype.kind not in "fiub":
+        raise ValueError(f"{name} must be a real numeric array, got dtype {arr.dtype}")
+    single = arr.ndim == 1
+    if single:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ValueError(
+            f"{name} must have shape (N, {width}) or ({width},), got {np.shape(x)}"
+        )
+    return np.ascontiguousarray(arr, dtype=np.float64), single
+
+
+def _squeeze(single: bool, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    return tuple(a[0] if single else a for a in arrays)
+
+
+@dataclass(frozen=True)
+class IkResult:
+    """Inverse kinematics of a batch (model.md §4).
+
+    ============  ==========  ====================================================
+    field         shape       meaning
+    ============  ==========  ====================================================
+    q_a           (N, 6)      θ1¹, θ4¹, θ1², θ4², θ1³, θ4³ (rad); NaN if unreachable
+    passive       (N, 3, 4)   θ2, θ3, θ5, θ6 per leg (rad); NaN if unreachable
+    reachable     (N,)        every chain of every leg reaches
+    chain_reach   (N, 3, 2)   per leg: [upper chain, lower chain] reaches
+    ============  ==========  ====================================================
+    """
+
+    q_a: np.ndarray
+    passive: np.ndarray
+    reachable: np.ndarray
+    chain_reach: np.ndarray
+
+    @property
+    def theta5(self) -> np.ndarray:
+        """The θ5 sensor readings, (N, 3)."""
+        return self.passive[..., 2]
+
+
+@dataclass(frozen=True)
+class FkResult:
+    """Forward kinematics with the θ5 sensors (eq 3-7, model.md §5).
+
+    ``pose`` (N, 6); ``residual`` (N,) RMS plate side-length error in m (sensor consistency);
+    ``valid`` (N,) False where a leg's circle and sphere do not meet (pose and residual NaN).
+    """
+
+    pose: np.ndarray
+    residual: np.ndarray
+    valid: np.ndarray
+
+
+@dataclass(frozen=True)
+class Indices:
+    """Local indices (eq 37-41); NaN where the pose is unreachable.
+
+    ``isotropy`` σ_i of the scaled forward Jacobian, ``force_ratio`` σ_F (m); the ``_t`` and
+    ``_r`` variants use the translational (rows 1-3, m) and rotational (rows 4-6) parts of G_A^u.
+    """
+
+    isotropy: np.ndarray
+    isotropy_t: np.ndarray
+    isotropy_r: np.ndarray
+    force_ratio: np.ndarray
+    force_ratio_t: np.ndarray
+    force_ratio_r: np.ndarray
+
+    @classmethod
+    def from_columns(cls, table: np.ndarray) -> Indices:
+        return cls(*(table[..., k] for k in range(6)))
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """IK, G_u^A, det G_u^A and the local indices of a batch, computed in one pass."""
+
+    q_a: np.ndarray
+    g_u_a: np.ndarray
+    det: np.ndarray
+    indices: Indices
+
+
+@dataclass(frozen=True)
+class Singularities:
+    """Singularity classification (model.md §6).
+
+    ``serial`` (N, 3, 2): leg × [upper, lower] chain at its reach boundary (margin below
+    ``serial_margin``); ``margin`` the reach margins 1 − |cos|; ``det`` det G_u^A;
+    ``parallel`` (N,): isotropy of G_u^A below ``parallel_isotropy``. Unreachable rows: NaN and False.
+    """
+
+    serial: np.ndarray
+    margin: np.ndarray
+    det: np.ndarray
+    parallel: np.ndarray
+
+
+class Device:
+    """The 6-DOF parallel haptic device of a design.
+
+    Parameters
+    ----------
+    design:
+        A :class:`parahaptic.Design` (metres).
+    lower_motor:
+        ``"vertical"`` (the paper's device) or ``"horizontal"`` (the Gosselin-type variant of
+        Fig 3, model.md §3).
+    """
+
+    def __init__(self, design: _core.Design, lower_motor: LowerMotor = "vertical") -> None:
+        if not isinstance(design, _core.Design):
+            raise TypeError(f"design must be a parahaptic.Design, got {type(design).__name__}")
+        if lower_motor not in ("vertical", "horizontal"):
+            raise ValueError(
+                f"lower_motor must be 'vertical' or 'horizontal', got {lower_motor!r}"
+            )
+        self._inner = _core.Device(design, lower_motor)
+
+    @classmethod
+    def paper(cls, lower_motor: LowerMotor = "vertical") -> Device:
+        """The paper's design (Table 2)."""
+        return cls(_core.Design.paper(), lower_motor)
+
+    @property
+    def design(self) -> _core.Design:
+        return self._inner.design
+
+    @property
+    def lower_motor(self) -> str:
+        return self._inner.lower_motor
+
+    def __repr__(self) -> str:
+        return f"Device({self.design!r}, lower_motor={self.lower_motor!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, Device)
+            and self.design == other.design
+            and self.lower_motor == other.lower_motor
+        )
+
+    def __hash__(self) -> int:
+        return hash((tuple(self.design.to_dict().values()), self.lower_motor))
+
+    def __getstate__(self) -> dict:
+        return {"design": self.design, "lower_motor": self.lower_motor}
+
+    def __setstate__(self, state: dict) -> None:
+        self._inner = _core.Device(state["design"], state["lower_motor"])
+
+    def ik(self, poses: ArrayLike) -> IkResult:
+        """Closed-form inverse kinematics (model.md §4) of poses (N, 6) or (6,)."""
+        arr, single = as_rows(poses, 6, "poses")
+        return IkResult(*_squeeze(single, *self._inner.ik(arr)))
+
+    def fk(self, q_a: ArrayLike, theta5: ArrayLike) -> FkResult:
+        """Forward kinematics from the motor angles (N, 6) and the θ5 sensors (N, 3) (eq 3-7)."""
+        q, single = as_rows(q_a, 6, "q_a")
+        t5, single5 = as_rows(theta5, 3, "theta5")
+        return FkResult(*_squeeze(single and single5, *self._inner.fk(q, t5)))
+
+    def jacobian(self, poses: ArrayLike) -> np.ndarray:
+        """G_u^A (N, 6, 6) in SI, columns (v in m/s, ω in rad/s) (eq 31-32); NaN if unreachable."""
+        arr, single = as_rows(poses, 6, "poses")
+        return _squeeze(single, self._inner.jacobian(arr))[0]
+
+    def indices(self, poses: ArrayLike, nominal_length: float = NOMINAL_LENGTH) -> Indices:
+        """Local indices (eq 37-41) with l_NL = ``nominal_length`` (m)."""
+        arr, single = as_rows(poses, 6, "poses")
+        return Indices.from_columns(
+            _squeeze(single, self._inner.indices(arr, float(nominal_length)))[0]
+        )
+
+    def evaluate(self, poses: ArrayLike, nominal_length: float = NOMINAL_LENGTH) -> Evaluation:
+        """IK, G_u^A, its determinant and the local indices in one pass."""
+        arr, single = as_rows(poses, 6, "poses")
+        q, g, det, ix = _squeeze(single, *self._inner.evaluate(arr, float(nominal_length)))
+        return Evaluation(q, g, det, Indices.from_columns(ix))
+
+    def singularities(
+        self,
+        poses: ArrayLike,
+        serial_margin: float = 1e-9,
+        parallel_isotropy: float = 1e-9,
+        nominal_length: float = NOMINAL_LENGTH,
+    ) -> Singularities:
+        """Serial (per leg and chain) and parallel singularities (model.md §6)."""
+        arr, single = as_rows(poses, 6, "poses")
+        out = self._inner.singularities(
+            arr, float(serial_margin), float(parallel_isotropy), float(nominal_length)
+        )
+        return Singularities(*_squeeze(single, *out))
+
+    def statics(self, poses: ArrayLike, torques: ArrayLike) -> np.ndarray:
+        """eq (34): the plate wrench T_u = G_u^Aᵀ T_A (N, 6) for motor torques T_A (N, 6)."""
+        arr, single = as_rows(poses, 6, "poses")
+        t, _ = as_rows(torques, 6, "torques")
+        return _squeeze(single, self._inner.statics(arr, t))[0]
