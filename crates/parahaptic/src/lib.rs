@@ -20,23 +20,31 @@
 //!
 //! Modules, one concept each: [`design`] (Table 1-2, the device), [`pose`] (eq 1-2), [`leg`]
 //! (one leg's chains), [`ik`] (§II.2), [`fk`] (eq 3-7), [`jacobian`] (eq 16-34), [`indices`]
-//! (eq 37-41), [`batch`] (parallel evaluation).
+//! (eq 37-41), [`batch`] (parallel evaluation), [`gravity`] (mass model, T^G), [`runtime`]
+//! (motor-only FK and the servo step).
 
 pub mod batch;
 pub mod design;
 pub mod error;
 pub mod fk;
+pub mod gravity;
 pub mod ik;
 pub mod indices;
 pub mod jacobian;
 pub mod leg;
 pub mod pose;
+pub mod runtime;
 
 pub use design::{Design, DesignBounds, Device, LegFrame, LowerMotor};
 pub use error::{Chain, Error, Result};
 pub use fk::FkSolution;
+pub use gravity::{MassModel, GRAVITY};
 pub use ik::{IkSolution, Reach};
 pub use indices::{local_indices, LocalIndices, PoseEvaluation, NOMINAL_LENGTH};
 pub use jacobian::{Singularities, SingularityTolerance};
 pub use leg::LegIk;
 pub use pose::Pose;
+pub use runtime::{
+    IsotropyEstimate, MotorFk, MotorFkSettings, Servo, ServoSettings, StepFlags, StepInput,
+    StepOutput, StepStatus,
+};
