@@ -433,7 +433,15 @@ fn smoothstep(lo: f64, hi: f64, x: f64) -> f64 {
 #[inline]
 fn rotation_distance(a: &Pose, b: &Pose) -> f64 {
     let m = a.rotation() * b.rotation().transpose();
-    (0.5 * (m.trace() - 1.0)).clamp(-1.0, 1.0).acos()
+    // atan2(sin, cos) of the rotation angle: accurate near zero, unlike acos of the trace.
+    let s = 0.5
+        * Vector3::new(
+            m[(2, 1)] - m[(1, 2)],
+            m[(0, 2)] - m[(2, 0)],
+            m[(1, 0)] - m[(0, 1)],
+        )
+        .norm();
+    s.atan2(0.5 * (m.trace() - 1.0))
 }
 
 /// Frobenius isotropy estimate 1/(‖M‖_F ‖M⁻¹‖_F), M = [G_u^A][S]⁻¹, M⁻¹ = [S][G_A^u].
