@@ -1,6 +1,8 @@
 //! Runtime: motor-only FK against the FK with sensors, trajectory tracking, the servo step's
 //! safety (fault injection, limits, singularity scaling) and its allocation-free claim.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the equations
+
 use nalgebra::{Rotation3, Vector3, Vector6};
 use parahaptic::indices::inverse_isotropy;
 use parahaptic::{
@@ -329,7 +331,7 @@ fn fault_offset_theta5_sensor_is_caught_in_one_step() {
             continue;
         }
         for leg in 0..3 {
-            for offset in [1.0 * DEG, -1.0 * DEG, 5.0 * DEG] {
+            for offset in [DEG, -DEG, 5.0 * DEG] {
                 let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
                 let good = input_at(&dev, &pose, [0.0, 0.0, 3.0, 0.0, 0.0, 0.0]);
                 assert_eq!(servo.step(&good).status, StepStatus::Ok);
