@@ -25,9 +25,7 @@ def home_analysis(device: Device) -> str:
     lines.append("home pose (0, 0, 150 mm, 0, 0, 0):")
     lines.append("  q_A (deg)        = " + ", ".join(f"{np.degrees(q):.6f}" for q in ik.q_a))
     p = ik.passive[0]
-    lines.append(
-        "  leg 1 θ2, θ3, θ5, θ6 (deg) = " + ", ".join(f"{np.degrees(a):.6f}" for a in p)
-    )
+    lines.append("  leg 1 θ2, θ3, θ5, θ6 (deg) = " + ", ".join(f"{np.degrees(a):.6f}" for a in p))
     lines.append(f"  det G_u^A (SI)   = {float(ev.det):.4f}")
     lines.append(f"  isotropy σ_i     = {float(ix.isotropy):.6f}")
     lines.append(f"  isotropy (t, r)  = {float(ix.isotropy_t):.6f}, {float(ix.isotropy_r):.6f}")

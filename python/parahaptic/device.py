@@ -44,9 +44,7 @@ def as_rows(x: ArrayLike, width: int, name: str) -> tuple[NDArray[np.float64], b
     if single:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != width:
-        raise ValueError(
-            f"{name} must have shape (N, {width}) or ({width},), got {np.shape(x)}"
-        )
+        raise ValueError(f"{name} must have shape (N, {width}) or ({width},), got {np.shape(x)}")
     return np.ascontiguousarray(arr, dtype=np.float64), single
 
 
@@ -128,7 +126,8 @@ class Singularities:
 
     ``serial`` (N, 3, 2): leg × [upper, lower] chain at its reach boundary (margin below
     ``serial_margin``); ``margin`` the reach margins 1 − |cos|; ``det`` det G_u^A;
-    ``parallel`` (N,): isotropy of G_u^A below ``parallel_isotropy``. Unreachable rows: NaN and False.
+    ``parallel`` (N,): isotropy of G_u^A below ``parallel_isotropy``.
+    Unreachable rows: NaN and False.
     """
 
     serial: np.ndarray
@@ -153,9 +152,7 @@ class Device:
         if not isinstance(design, _core.Design):
             raise TypeError(f"design must be a parahaptic.Design, got {type(design).__name__}")
         if lower_motor not in ("vertical", "horizontal"):
-            raise ValueError(
-                f"lower_motor must be 'vertical' or 'horizontal', got {lower_motor!r}"
-            )
+            raise ValueError(f"lower_motor must be 'vertical' or 'horizontal', got {lower_motor!r}")
         self._inner = _core.Device(design, lower_motor)
 
     @classmethod

@@ -102,7 +102,8 @@ impl Device {
             let pick = [combo & 1, (combo >> 1) & 1, (combo >> 2) & 1];
             let c = [cand[0][pick[0]], cand[1][pick[1]], cand[2][pick[2]]];
             let err = |a: &Vector3<f64>, b: &Vector3<f64>| (a - b).norm() - side;
-            let r2 = err(&c[0], &c[1]).powi(2) + err(&c[1], &c[2]).powi(2) + err(&c[2], &c[0]).powi(2);
+            let r2 =
+                err(&c[0], &c[1]).powi(2) + err(&c[1], &c[2]).powi(2) + err(&c[2], &c[0]).powi(2);
             if r2 < best.0 {
                 best = (r2, pick);
             }

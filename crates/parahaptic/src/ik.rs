@@ -33,8 +33,7 @@ impl IkSolution {
 
     /// Passive joints per leg: (θ2, θ3, θ5, θ6).
     pub fn passive(&self) -> [[f64; 4]; 3] {
-        self.legs
-            .map(|l| [l.theta2, l.theta3, l.theta5, l.theta6])
+        self.legs.map(|l| [l.theta2, l.theta3, l.theta5, l.theta6])
     }
 
     /// The θ5 sensor readings of the three legs.

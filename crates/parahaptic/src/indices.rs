@@ -12,7 +12,7 @@
 use crate::design::Device;
 use crate::error::Result;
 use crate::pose::Pose;
-use nalgebra::{Matrix3, Matrix3x6, Matrix6, SymmetricEigen};
+use nalgebra::{Matrix3, Matrix3x6, Matrix6};
 
 /// Default nominal length l_NL of eq (38), m.
 pub const NOMINAL_LENGTH: f64 = 0.150;
@@ -49,19 +49,39 @@ impl LocalIndices {
     }
 }
 
-/// Extreme singular values (σ_min, σ_max) of a 6×6 matrix.
+/// Extreme singular values (σ_min, σ_max) of a 6×6 matrix, from the eigenvalues of its Gram
+/// matrix MᵀM (symmetric tridiagonal QR, no singular vectors).
 #[inline]
 fn sv_extremes6(m: &Matrix6<f64>) -> (f64, f64) {
-    let sv = m.singular_values();
-    (sv.min(), sv.max())
+    let ev = (m.transpose() * m).symmetric_eigenvalues();
+    (ev.min().max(0.0).sqrt(), ev.max().max(0.0).sqrt())
+}
+
+/// Eigenvalues (min, max) of a symmetric 3×3 matrix in closed form (trigonometric solution of
+/// the characteristic cubic).
+#[inline]
+fn sym3_eigen_extremes(a: &Matrix3<f64>) -> (f64, f64) {
+    let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
+    let q = a.trace() / 3.0;
+    if p1 <= f64::EPSILON * q.abs().max(f64::MIN_POSITIVE) * 1e-3 {
+        let d = [a[(0, 0)], a[(1, 1)], a[(2, 2)]];
+        return (d[0].min(d[1]).min(d[2]), d[0].max(d[1]).max(d[2]));
+    }
+    let p2 = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    let b = (a - Matrix3::identity() * q) / p;
+    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    let hi = q + 2.0 * p * phi.cos();
+    let lo = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    (lo, hi)
 }
 
 /// Extreme singular values of a 3×6 matrix from the eigenvalues of M Mᵀ.
 #[inline]
 fn sv_extremes3(m: &Matrix3x6<f64>) -> (f64, f64) {
-    let mmt: Matrix3<f64> = m * m.transpose();
-    let ev = SymmetricEigen::new(mmt).eigenvalues;
-    (ev.min().max(0.0).sqrt(), ev.max().max(0.0).sqrt())
+    let (lo, hi) = sym3_eigen_extremes(&(m * m.transpose()));
+    (lo.max(0.0).sqrt(), hi.max(0.0).sqrt())
 }
 
 /// [G_u^A][S]⁻¹, whose inverse is [*G_A^u].
@@ -142,5 +162,36 @@ impl Device {
     /// The local indices at a pose (eq 37-41).
     pub fn indices(&self, pose: &Pose, nominal_length: f64) -> Result<LocalIndices> {
         Ok(self.evaluate(pose, nominal_length)?.indices)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_3x3_eigenvalues_match_nalgebra() {
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..1000 {
+            let m = Matrix3x6::from_fn(|_, _| next());
+            let a = m * m.transpose();
+            let ev = a.symmetric_eigenvalues();
+            let (lo, hi) = sym3_eigen_extremes(&a);
+            assert!((lo - ev.min()).abs() < 1e-12 && (hi - ev.max()).abs() < 1e-12);
+        }
+        let d = Matrix3::from_diagonal(&nalgebra::Vector3::new(3.0, 1.0, 2.0));
+        assert_eq!(sym3_eigen_extremes(&d), (1.0, 3.0));
+    }
+
+    #[test]
+    fn gram_singular_values_match_svd() {
+        let m = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 1.7 + (i == j) as u8 as f64);
+        let sv = m.singular_values();
+        let (lo, hi) = sv_extremes6(&m);
+        assert!((lo - sv.min()).abs() < 1e-9 * sv.max() && (hi - sv.max()).abs() < 1e-12 * sv.max());
     }
 }

@@ -55,7 +55,11 @@ impl Device {
     /// Lower arm plane axes (h, n) for a given θ4 (model.md §3): vertical M2 has
     /// h = cos θ4 r + sin θ4 t, n = z; the Gosselin-type variant has h = cos θ4 r + sin θ4 z, n = t.
     #[inline]
-    pub(crate) fn arm_axes(&self, i: usize, theta4: f64) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    pub(crate) fn arm_axes(
+        &self,
+        i: usize,
+        theta4: f64,
+    ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
         let fr = &self.legs[i].frame;
         let (s, c) = theta4.sin_cos();
         match self.lower_motor() {
@@ -90,7 +94,11 @@ impl Device {
             return Err(Error::Unreachable {
                 leg: i + 1,
                 chain: Chain::Upper,
-                margin: if upper_margin.is_nan() { f64::NEG_INFINITY } else { upper_margin },
+                margin: if upper_margin.is_nan() {
+                    f64::NEG_INFINITY
+                } else {
+                    upper_margin
+                },
             });
         }
         // Outward elbow: the smaller of the two elevations.
@@ -115,7 +123,11 @@ impl Device {
             return Err(Error::Unreachable {
                 leg: i + 1,
                 chain: Chain::Lower,
-                margin: if lower_margin.is_nan() { f64::NEG_INFINITY } else { lower_margin },
+                margin: if lower_margin.is_nan() {
+                    f64::NEG_INFINITY
+                } else {
+                    lower_margin
+                },
             });
         }
         // Elbow down: θ6 in (0, π).

@@ -67,7 +67,10 @@ fn g_u_a_matches_finite_differences_of_ik() {
             let g = dev.g_u_a(&p, &ik).unwrap();
             let fd = fd_jacobian(&dev, &p, 1e-6);
             let scale = g.abs().max().max(1.0);
-            assert!((g - fd).abs().max() / scale < 1e-6, "{lm:?} at {p:?}\n{g}\n{fd}");
+            assert!(
+                (g - fd).abs().max() / scale < 1e-6,
+                "{lm:?} at {p:?}\n{g}\n{fd}"
+            );
         }
     }
 }

@@ -16,9 +16,21 @@ fn home_pose_joints_points_and_indices() {
     }
     let l1 = &ik.legs[0];
     let mm = |v: nalgebra::Vector3<f64>| v * 1e3;
-    assert_relative_eq!(mm(l1.c), nalgebra::Vector3::new(37.7, 0.0, 150.0), epsilon = 1e-9);
-    assert_relative_eq!(mm(l1.e), nalgebra::Vector3::new(136.2664, 0.0, 23.0781), epsilon = 1e-4);
-    assert_relative_eq!(mm(l1.d), nalgebra::Vector3::new(196.3753, 0.0, -54.3229), epsilon = 1e-4);
+    assert_relative_eq!(
+        mm(l1.c),
+        nalgebra::Vector3::new(37.7, 0.0, 150.0),
+        epsilon = 1e-9
+    );
+    assert_relative_eq!(
+        mm(l1.e),
+        nalgebra::Vector3::new(136.2664, 0.0, 23.0781),
+        epsilon = 1e-4
+    );
+    assert_relative_eq!(
+        mm(l1.d),
+        nalgebra::Vector3::new(196.3753, 0.0, -54.3229),
+        epsilon = 1e-4
+    );
     let ev = dev.evaluate(&Pose::home(), 0.15).unwrap();
     assert_relative_eq!(ev.det, 23.1256, epsilon = 1e-4);
     let ix = ev.indices;
@@ -41,7 +53,9 @@ fn general_pose() {
         20f64.to_radians(),
     );
     let ik = dev.ik(&pose).unwrap();
-    let expected = [0.295482, -0.009817, 0.527458, -0.001874, 0.366741, -0.146495];
+    let expected = [
+        0.295482, -0.009817, 0.527458, -0.001874, 0.366741, -0.146495,
+    ];
     for (q, e) in ik.q_a().iter().zip(expected) {
         assert_relative_eq!(*q, e, epsilon = 1e-6);
     }
@@ -86,9 +100,29 @@ fn gosselin_variant_home_is_singular_and_paper_device_is_not() {
 #[test]
 fn unreachable_pose_names_leg_and_chain() {
     let dev = Device::paper();
-    let err = dev.ik(&Pose::new(0.0, 0.0, 0.5, 0.0, 0.0, 0.0)).unwrap_err();
-    assert!(matches!(err, parahaptic::Error::Unreachable { leg: 1, chain: parahaptic::Chain::Upper, .. }), "{err}");
-    let err = dev.ik(&Pose::new(0.0, f64::NAN, 0.15, 0.0, 0.0, 0.0)).unwrap_err();
-    assert!(matches!(err, parahaptic::Error::NonFinite { name: "y", .. }), "{err}");
-    assert_eq!(dev.reach(&Pose::new(0.0, 0.0, 0.5, 0.0, 0.0, 0.0)), [[false; 2]; 3]);
+    let err = dev
+        .ik(&Pose::new(0.0, 0.0, 0.5, 0.0, 0.0, 0.0))
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            parahaptic::Error::Unreachable {
+                leg: 1,
+                chain: parahaptic::Chain::Upper,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let err = dev
+        .ik(&Pose::new(0.0, f64::NAN, 0.15, 0.0, 0.0, 0.0))
+        .unwrap_err();
+    assert!(
+        matches!(err, parahaptic::Error::NonFinite { name: "y", .. }),
+        "{err}"
+    );
+    assert_eq!(
+        dev.reach(&Pose::new(0.0, 0.0, 0.5, 0.0, 0.0, 0.0)),
+        [[false; 2]; 3]
+    );
 }

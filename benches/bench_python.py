@@ -1,0 +1,58 @@
+"""Python benchmark: batch IK + Jacobian + indices on 200 000 poses, parahaptic (Rust, all cores)
+against the vectorised NumPy implementation of the same model (benches/numpy_model.py).
+
+Same poses, one timed run each, after a small warm-up; prints both times and the ratio.
+Run with ``make bench`` or ``.venv/bin/python benches/bench_python.py [N]``.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import numpy_model as npm  # noqa: E402
+
+import parahaptic as ph  # noqa: E402
+
+
+def poses_in_box(n: int, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    lo = np.array([-0.1, -0.1, 0.10, -np.pi / 4, -np.pi / 4, -np.pi / 2])
+    hi = np.array([0.1, 0.1, 0.20, np.pi / 4, np.pi / 4, np.pi / 2])
+    return rng.uniform(lo, hi, size=(n, 6))
+
+
+def main(n: int = 200_000) -> None:
+    dev = ph.Device(ph.Design.paper())
+    nd = npm.NpDesign()
+    poses = poses_in_box(n)
+    dev.evaluate(poses[:1000])
+    npm.indices(npm.jacobian(nd, poses[:1000]))
+
+    t0 = time.perf_counter()
+    ev = dev.evaluate(poses)
+    t_rust = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    G = npm.jacobian(nd, poses)
+    ix = npm.indices(G)
+    t_np = time.perf_counter() - t0
+
+    ok = np.isfinite(ev.indices.isotropy)
+    assert np.allclose(ev.indices.isotropy[ok], ix.isotropy[ok], rtol=1e-6)
+    cores = os.cpu_count() or 1
+    print(f"poses: {n} ({ok.mean():.1%} reachable), cores: {cores}")
+    print(f"parahaptic (Rust) IK + G_u^A + indices: {t_rust * 1e3:9.1f} ms "
+          f"({t_rust / n * 1e9 * cores:.0f} ns per pose per core)")
+    print(f"NumPy baseline    IK + G_u^A + indices: {t_np * 1e3:9.1f} ms")
+    print(f"ratio NumPy / parahaptic: {t_np / t_rust:.1f}x")
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 200_000)
