@@ -465,13 +465,37 @@ fn frobenius_isotropy(g_u_a: &Matrix6<f64>, g_a_u: &Matrix6<f64>, l_nl: f64) -> 
     }
 }
 
-/// The servo loop of one device: constant description plus the previous pose (the warm start).
+/// What [`Servo::sense`] established and [`Servo::actuate`] uses: the pose, [G_A^u]ᵀ and the
+/// gravity wrench at that pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sensed {
+    /// [G_u^A] (eq 32).
+    g_u_a: Matrix6<f64>,
+    /// ([G_u^A]ᵀ)⁻¹ = [G_A^u]ᵀ (eq 33).
+    g_a_u_t: Matrix6<f64>,
+    /// T_u^G at the pose (zero without gravity compensation).
+    w_g: Vector6<f64>,
+}
+
+/// The servo loop of one device: constant description, the previous pose (the warm start) and
+/// what the last [`Servo::sense`] found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Servo {
     device: Device,
     mass: MassModel,
     settings: ServoSettings,
     previous: Option<Pose>,
+    /// The last sense: its report and, when it succeeded, the matrices for actuate.
+    last: (StepOutput, Option<Sensed>),
+}
+
+/// Zero torque and a fault status.
+#[inline]
+fn fault(mut out: StepOutput, status: StepStatus) -> StepOutput {
+    out.status = status;
+    out.torques = [0.0; 6];
+    out.wrench = [0.0; 6];
+    out
 }
 
 impl Servo {
@@ -484,6 +508,10 @@ impl Servo {
             mass,
             settings,
             previous: None,
+            last: (
+                fault(StepOutput::default(), StepStatus::MotorFkNotConverged),
+                None,
+            ),
         })
     }
 
@@ -504,9 +532,13 @@ impl Servo {
         self.previous
     }
 
-    /// Forget the warm start: the next step starts from the sensor FK (or home).
+    /// Forget the warm start and the last sense: the next step starts from the sensor FK (or home).
     pub fn reset(&mut self) {
         self.previous = None;
+        self.last = (
+            fault(StepOutput::default(), StepStatus::MotorFkNotConverged),
+            None,
+        );
     }
 
     /// Set the warm start explicitly (for a device started at a known pose without θ5 sensors).
@@ -514,40 +546,49 @@ impl Servo {
         self.previous = pose.filter(|p| p.check_finite().is_ok());
     }
 
-    /// One servo step: pose from the encoders, torques for the wanted wrench plus gravity, safety.
+    /// One servo step: [`Servo::sense`] then [`Servo::actuate`] with the wanted wrench.
     /// Allocation-free, lock-free and panic-free. On any fault the torques are zero.
     pub fn step(&mut self, input: &StepInput) -> StepOutput {
+        let sensed = self.sense(&input.q_a, &input.theta5);
+        if input.wrench.iter().any(|v| !v.is_finite()) {
+            return fault(sensed, StepStatus::NonFiniteInput);
+        }
+        if sensed.status != StepStatus::Ok {
+            return sensed;
+        }
+        self.actuate(&input.wrench)
+    }
+
+    /// First half of a step: the pose from the encoders (motor-only FK warm-started from the
+    /// previous pose, cross-checked against the closed-form FK with the θ5 sensors), [G_u^A],
+    /// its inverse, the isotropy and the gravity wrench. Returns the report with zero torques;
+    /// a renderer computes its wrench from `pose` and then calls [`Servo::actuate`].
+    pub fn sense(&mut self, q_a: &[f64; 6], theta5: &[f64; 3]) -> StepOutput {
+        let (out, sensed) = self.sense_inner(q_a, theta5);
+        self.last = (out, sensed);
+        out
+    }
+
+    fn sense_inner(&mut self, q_a: &[f64; 6], theta5: &[f64; 3]) -> (StepOutput, Option<Sensed>) {
         let mut out = StepOutput {
             pose: self.previous.unwrap_or_else(Pose::home),
             ..StepOutput::default()
         };
         let st = &self.settings;
         let dev = &self.device;
-        let fault = |mut out: StepOutput, status| {
-            out.status = status;
-            out.torques = [0.0; 6];
-            out.wrench = [0.0; 6];
-            out
-        };
         // 1. Inputs.
-        let theta5_bad = st.use_theta5 && input.theta5.iter().any(|v| !v.is_finite());
-        if input.q_a.iter().any(|v| !v.is_finite())
-            || theta5_bad
-            || input.wrench.iter().any(|v| !v.is_finite())
-        {
-            return fault(out, StepStatus::NonFiniteInput);
+        let theta5_bad = st.use_theta5 && theta5.iter().any(|v| !v.is_finite());
+        if q_a.iter().any(|v| !v.is_finite()) || theta5_bad {
+            return (fault(out, StepStatus::NonFiniteInput), None);
         }
         // 2. Closed-form FK with the θ5 sensors (eq 3-7).
         let sensor = if st.use_theta5 {
-            match dev.fk(&input.q_a, &input.theta5) {
+            match dev.fk(q_a, theta5) {
                 Ok(s) => {
                     out.fit_residual = s.residual;
                     Some(s)
                 }
-                Err(_) => {
-                    self.previous = None;
-                    return fault(out, StepStatus::SensorInconsistent);
-                }
+                Err(_) => return (fault(out, StepStatus::SensorInconsistent), None),
             }
         } else {
             None
@@ -560,13 +601,13 @@ impl Servo {
                 s.map(|s| s.pose).unwrap_or_else(Pose::home)
             }
         };
-        let mfk = dev.fk_motors(&input.q_a, &guess, &st.motor_fk);
+        let mfk = dev.fk_motors(q_a, &guess, &st.motor_fk);
         out.fk_iterations = mfk.iterations;
         let ik = match (mfk.converged, mfk.ik) {
             (true, Some(ik)) => ik,
             _ => {
                 self.previous = None;
-                return fault(out, StepStatus::MotorFkNotConverged);
+                return (fault(out, StepStatus::MotorFkNotConverged), None);
             }
         };
         let pose = mfk.pose;
@@ -580,26 +621,65 @@ impl Servo {
                 && out.disagreement_position <= st.max_disagreement_position
                 && out.disagreement_angle <= st.max_disagreement_angle)
             {
-                return fault(out, StepStatus::SensorInconsistent);
+                return (fault(out, StepStatus::SensorInconsistent), None);
             }
         }
-        // 5. Jacobian (eq 32-33) and isotropy (eq 39).
+        // 5. Jacobian (eq 32), its inverse (eq 33) and the isotropy (eq 39).
         let Ok(g_u_a) = dev.g_u_a(&pose, &ik) else {
-            return fault(out, StepStatus::Singular);
+            return (fault(out, StepStatus::Singular), None);
         };
-        let lu_t = g_u_a.transpose().lu();
+        let Some(g_a_u_t) = g_u_a.transpose().lu().try_inverse() else {
+            return (fault(out, StepStatus::Singular), None);
+        };
+        if g_a_u_t.iter().any(|x| !x.is_finite()) {
+            return (fault(out, StepStatus::Singular), None);
+        }
         out.isotropy = match st.isotropy_estimate {
             IsotropyEstimate::Exact => crate::indices::inverse_isotropy(&g_u_a, st.nominal_length),
-            IsotropyEstimate::Frobenius => match lu_t.try_inverse() {
-                // ([G_u^A]ᵀ)⁻¹ = [G_A^u]ᵀ.
-                Some(g_a_u_t) => {
-                    frobenius_isotropy(&g_u_a, &g_a_u_t.transpose(), st.nominal_length)
-                }
-                None => 0.0,
-            },
+            IsotropyEstimate::Frobenius => {
+                frobenius_isotropy(&g_u_a, &g_a_u_t.transpose(), st.nominal_length)
+            }
         };
-        // 6. Wanted wrench: payload limits, then the singularity scale.
-        let mut w = Vector6::from_column_slice(&input.wrench);
+        out.wrench_scale = smoothstep(st.isotropy_stop, st.isotropy_full, out.isotropy);
+        if out.wrench_scale < 1.0 {
+            out.flags.0 |= StepFlags::NEAR_SINGULAR;
+        }
+        // 6. Gravity (virtual work).
+        let w_g = if st.gravity_compensation && !self.mass.is_zero() {
+            match dev.gravity_wrench(&pose, &ik, &self.mass) {
+                Ok(w_g) => w_g,
+                Err(_) => return (fault(out, StepStatus::Singular), None),
+            }
+        } else {
+            Vector6::zeros()
+        };
+        let t_g = g_a_u_t * w_g;
+        out.gravity_torques = t_g.into();
+        (
+            out,
+            Some(Sensed {
+                g_u_a,
+                g_a_u_t,
+                w_g,
+            }),
+        )
+    }
+
+    /// Second half of a step: the torques for the wanted plate wrench at the pose of the last
+    /// [`Servo::sense`], T_A = [G_A^u]ᵀ (s T_u + T_u^G) (eq 34), with the payload limits, the
+    /// singularity scale s and the per-motor torque limits. Zero torque with the sense's fault
+    /// status when that sense failed, or `NonFiniteInput` for a non-finite wrench.
+    pub fn actuate(&mut self, wrench: &[f64; 6]) -> StepOutput {
+        let (mut out, sensed) = self.last;
+        let Some(sensed) = sensed else {
+            return out;
+        };
+        let st = &self.settings;
+        if wrench.iter().any(|v| !v.is_finite()) {
+            return fault(out, StepStatus::NonFiniteInput);
+        }
+        // 7. Wanted wrench: payload limits, then the singularity scale.
+        let mut w = Vector6::from_column_slice(wrench);
         let (f, m) = (w.fixed_rows::<3>(0).norm(), w.fixed_rows::<3>(3).norm());
         if f > st.max_force {
             w.fixed_rows_mut::<3>(0).scale_mut(st.max_force / f);
@@ -609,25 +689,9 @@ impl Servo {
             w.fixed_rows_mut::<3>(3).scale_mut(st.max_moment / m);
             out.flags.0 |= StepFlags::WRENCH_LIMITED;
         }
-        out.wrench_scale = smoothstep(st.isotropy_stop, st.isotropy_full, out.isotropy);
-        if out.wrench_scale < 1.0 {
-            out.flags.0 |= StepFlags::NEAR_SINGULAR;
-        }
         w *= out.wrench_scale;
-        // 7. Gravity (virtual work) and eq (34).
-        let w_g = if st.gravity_compensation && !self.mass.is_zero() {
-            match dev.gravity_wrench(&pose, &ik, &self.mass) {
-                Ok(w_g) => w_g,
-                Err(_) => return fault(out, StepStatus::Singular),
-            }
-        } else {
-            Vector6::zeros()
-        };
-        let (Some(t_w), Some(t_g)) = (lu_t.solve(&w), lu_t.solve(&w_g)) else {
-            return fault(out, StepStatus::Singular);
-        };
-        let mut t = t_w + t_g;
-        // 8. Torque limits: scale the whole vector.
+        // 8. eq (34) and the torque limits: scale the whole vector, keeping its direction.
+        let mut t = sensed.g_a_u_t * (w + sensed.w_g);
         let mut scale = 1.0f64;
         for k in 0..6 {
             let lim = st.torque_limits[k];
@@ -644,13 +708,13 @@ impl Servo {
             t *= scale;
         }
         out.torque_scale = scale;
-        // Final guard: a torque within its limit, finite, in every case.
+        // Final guard: every torque finite and within its limit.
         for k in 0..6 {
             let lim = st.torque_limits[k];
             out.torques[k] = t[k].clamp(-lim, lim);
-            out.gravity_torques[k] = t_g[k];
         }
-        let rendered = g_u_a.transpose() * Vector6::from_column_slice(&out.torques) - w_g;
+        let rendered =
+            sensed.g_u_a.transpose() * Vector6::from_column_slice(&out.torques) - sensed.w_g;
         out.wrench = rendered.into();
         out
     }

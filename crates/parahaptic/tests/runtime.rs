@@ -622,3 +622,30 @@ fn exact_rotation_increment_helper_is_consistent() {
     let m = dev.fk_motors(&q, &guess, &MotorFkSettings::default());
     assert!(m.converged && angle_between(&m.pose, &pose) < 1e-10);
 }
+
+#[test]
+fn sense_then_actuate_equals_step() {
+    let dev = Device::paper();
+    let mass = MassModel::new(0.2, 0.05, 0.08, 0.06, 0.03, 0.04).unwrap();
+    let mut a = Servo::new(dev, mass, ServoSettings::default()).unwrap();
+    let mut b = a;
+    let pose = Pose::new(-0.01, 0.02, 0.14, 3.0 * DEG, -2.0 * DEG, 6.0 * DEG);
+    let input = input_at(&dev, &pose, [2.0, 1.0, -4.0, 0.05, 0.0, 0.1]);
+    let one = a.step(&input);
+    let sensed = b.sense(&input.q_a, &input.theta5);
+    assert_eq!(sensed.status, StepStatus::Ok);
+    assert_eq!(sensed.torques, [0.0; 6]);
+    assert!((sensed.pose.p - pose.p).norm() < 1e-9);
+    let two = b.actuate(&input.wrench);
+    assert_eq!(one, two);
+    // actuate after a failed sense: zero torque with the sense's status.
+    let mut bad = input;
+    bad.q_a[0] = f64::NAN;
+    assert_eq!(
+        b.sense(&bad.q_a, &bad.theta5).status,
+        StepStatus::NonFiniteInput
+    );
+    let out = b.actuate(&input.wrench);
+    assert_eq!(out.status, StepStatus::NonFiniteInput);
+    assert_eq!(out.torques, [0.0; 6]);
+}
