@@ -19,12 +19,30 @@ from .device import (
     Indices,
     Singularities,
 )
+from .workspace import (
+    BoxTooSmallWarning,
+    DesignIndicesBatch,
+    DexterousWorkspace,
+    Extent,
+    OrientationBox,
+    design_indices,
+    dexterous_workspace,
+    index_map,
+)
 
 HOME = (0.0, 0.0, 0.150, 0.0, 0.0, 0.0)
 """The home pose (m, rad), model.md §1."""
 
 __all__ = [
     "HOME",
+    "BoxTooSmallWarning",
+    "DesignIndicesBatch",
+    "DexterousWorkspace",
+    "Extent",
+    "OrientationBox",
+    "design_indices",
+    "dexterous_workspace",
+    "index_map",
     "INDEX_NAMES",
     "NOMINAL_LENGTH",
     "Design",

@@ -7,7 +7,10 @@
 
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
-use parahaptic::{batch, Design, Device, Error, LowerMotor, Pose, SingularityTolerance};
+use parahaptic::{
+    batch, Design, Device, Error, LowerMotor, OrientationBox, Pose, SingularityTolerance,
+    WorkspaceSettings,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -41,7 +44,10 @@ impl From<CoreError> for PyErr {
 type CoreResult<T> = Result<T, CoreError>;
 
 /// Rows of a (N, k) float64 array as fixed-size arrays; `what` names the argument.
-pub fn rows<const K: usize>(arr: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<[f64; K]>> {
+pub fn rows<const K: usize>(
+    arr: &PyReadonlyArray2<'_, f64>,
+    what: &str,
+) -> PyResult<Vec<[f64; K]>> {
     let view = arr.as_array();
     if view.ncols() != K {
         return Err(PyValueError::new_err(format!(
@@ -166,7 +172,9 @@ impl PyDesign {
         Ok(d)
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let py = slf.py();
         let vals: Vec<f64> = slf.get().inner.named().iter().map(|(_, v)| *v).collect();
         Ok((slf.get_type().into_any(), PyTuple::new(py, vals)?))
@@ -223,10 +231,7 @@ impl PyDevice {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, (PyDesign, &'static str))> {
         let me = slf.get();
-        Ok((
-            slf.get_type().into_any(),
-            (me.design(), me.lower_motor()),
-        ))
+        Ok((slf.get_type().into_any(), (me.design(), me.lower_motor())))
     }
 
     /// IK of (N, 6) poses -> (q_a (N, 6), passive (N, 3, 4), reachable (N,), chain_reach (N, 3, 2)).
@@ -500,6 +505,162 @@ impl PyDevice {
     }
 }
 
+/// Workspace settings from keyword arguments (the Python facade supplies the defaults).
+#[allow(clippy::too_many_arguments)]
+fn workspace_settings(
+    step: f64,
+    box_min: [f64; 3],
+    box_max: [f64; 3],
+    orientations: (f64, f64, usize, usize),
+    min_isotropy: f64,
+    criterion: &str,
+    nominal_length: f64,
+    serial_margin: f64,
+) -> CoreResult<WorkspaceSettings> {
+    let (tilt, twist, n_tilt, n_twist) = orientations;
+    let s = WorkspaceSettings {
+        step,
+        box_min,
+        box_max,
+        orientations: OrientationBox {
+            tilt,
+            twist,
+            n_tilt,
+            n_twist,
+        },
+        min_isotropy,
+        criterion: criterion.parse()?,
+        nominal_length,
+        serial_margin,
+    };
+    s.validate()?;
+    Ok(s)
+}
+
+/// Orientation samples (M, 3) of the box |θx|, |θy| <= tilt, |θz| <= twist (eq 36).
+#[pyfunction]
+fn orientation_samples<'py>(
+    py: Python<'py>,
+    orientations: (f64, f64, usize, usize),
+) -> CoreResult<Bound<'py, PyArray2<f64>>> {
+    let (tilt, twist, n_tilt, n_twist) = orientations;
+    let b = OrientationBox {
+        tilt,
+        twist,
+        n_tilt,
+        n_twist,
+    };
+    b.validate()?;
+    let data = b.samples().iter().map(|v| [v.x, v.y, v.z]).collect();
+    Ok(array2(data).into_pyarray(py))
+}
+
+/// Dexterous workspace -> dict(points (K, 3), nodes (K, 3), local (K, 6), volume, global (6,),
+/// grid_shape, touches_box).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn dexterous_workspace<'py>(
+    py: Python<'py>,
+    device: &PyDevice,
+    step: f64,
+    box_min: [f64; 3],
+    box_max: [f64; 3],
+    orientations: (f64, f64, usize, usize),
+    min_isotropy: f64,
+    criterion: &str,
+    nominal_length: f64,
+    serial_margin: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let settings = workspace_settings(
+        step,
+        box_min,
+        box_max,
+        orientations,
+        min_isotropy,
+        criterion,
+        nominal_length,
+        serial_margin,
+    )?;
+    let dev = device.inner;
+    let ws = py
+        .allow_threads(|| dev.dexterous_workspace(&settings))
+        .map_err(CoreError)?;
+    let d = PyDict::new(py);
+    d.set_item("points", array2(ws.points).into_pyarray(py))?;
+    let nodes: Vec<i64> = ws.nodes.iter().flatten().map(|&v| v as i64).collect();
+    d.set_item(
+        "nodes",
+        Array2::from_shape_vec((nodes.len() / 3, 3), nodes)
+            .expect("3 per node")
+            .into_pyarray(py),
+    )?;
+    let local = ws.local.iter().map(|l| l.to_array()).collect();
+    d.set_item("local", array2(local).into_pyarray(py))?;
+    d.set_item("volume", ws.volume)?;
+    d.set_item("global", ws.global.to_array().to_vec().into_pyarray(py))?;
+    d.set_item("grid_shape", ws.grid_shape)?;
+    d.set_item("touches_box", ws.touches_box)?;
+    Ok(d)
+}
+
+/// V, Σ_i, Σ_F and the dexterous node count of many designs, evaluated in parallel.
+/// `designs` is (M, 9) in Design constructor order (m). Returns (values (M, 4), errors) where
+/// errors[k] is None or the reason design k could not be evaluated (its row is NaN).
+#[pyfunction]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn design_indices<'py>(
+    py: Python<'py>,
+    designs: PyReadonlyArray2<'py, f64>,
+    lower_motor: &str,
+    step: f64,
+    box_min: [f64; 3],
+    box_max: [f64; 3],
+    orientations: (f64, f64, usize, usize),
+    min_isotropy: f64,
+    criterion: &str,
+    nominal_length: f64,
+    serial_margin: f64,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<Option<String>>)> {
+    let settings = workspace_settings(
+        step,
+        box_min,
+        box_max,
+        orientations,
+        min_isotropy,
+        criterion,
+        nominal_length,
+        serial_margin,
+    )?;
+    let lm: LowerMotor = lower_motor.parse().map_err(CoreError)?;
+    let rows9 = rows::<9>(&designs, "designs")?;
+    let out = py.allow_threads(|| {
+        batch::map_chunked(&rows9, 1, |v| {
+            Design::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8])
+                .and_then(|d| parahaptic::design_indices(&d, lm, &settings))
+        })
+    });
+    let mut values = Vec::with_capacity(out.len());
+    let mut errors = Vec::with_capacity(out.len());
+    for r in out {
+        match r {
+            Ok(di) => {
+                values.push([
+                    di.volume,
+                    di.global_isotropy,
+                    di.global_force_ratio,
+                    di.dexterous_nodes as f64,
+                ]);
+                errors.push(None);
+            }
+            Err(e) => {
+                values.push([f64::NAN; 4]);
+                errors.push(Some(e.to_string()));
+            }
+        }
+    }
+    Ok((array2(values).into_pyarray(py), errors))
+}
+
 fn check_nominal_length(l: f64) -> PyResult<()> {
     if l.is_finite() && l > 0.0 {
         Ok(())
@@ -515,6 +676,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDesign>()?;
     m.add_class::<PyDevice>()?;
     m.add("DesignError", m.py().get_type::<DesignError>())?;
+    m.add_function(wrap_pyfunction!(orientation_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(dexterous_workspace, m)?)?;
+    m.add_function(wrap_pyfunction!(design_indices, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -59,3 +59,26 @@ pub fn evaluate(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result
 pub fn fk(dev: &Device, inputs: &[([f64; 6], [f64; 3])]) -> Vec<Result<FkSolution>> {
     map(inputs, |(q, t5)| dev.fk(q, t5))
 }
+
+/// Like [`map`], with a caller-chosen minimum chunk (for items that are each expensive).
+pub fn map_chunked<T, U, F>(items: &[T], min_len: usize, f: F) -> Vec<U>
+where
+    T: Sync,
+    U: Send,
+    F: Fn(&T) -> U + Sync + Send,
+{
+    #[cfg(feature = "rayon")]
+    {
+        use rayon::prelude::*;
+        items
+            .par_iter()
+            .with_min_len(min_len.max(1))
+            .map(f)
+            .collect()
+    }
+    #[cfg(not(feature = "rayon"))]
+    {
+        let _ = min_len;
+        items.iter().map(f).collect()
+    }
+}

@@ -34,6 +34,7 @@ pub mod jacobian;
 pub mod leg;
 pub mod pose;
 pub mod runtime;
+pub mod workspace;
 
 pub use design::{Design, DesignBounds, Device, LegFrame, LowerMotor};
 pub use error::{Chain, Error, Result};
@@ -47,4 +48,7 @@ pub use pose::Pose;
 pub use runtime::{
     IsotropyEstimate, MotorFk, MotorFkSettings, Servo, ServoSettings, StepFlags, StepInput,
     StepOutput, StepStatus,
+};
+pub use workspace::{
+    design_indices, Criterion, DesignIndices, OrientationBox, Workspace, WorkspaceSettings,
 };

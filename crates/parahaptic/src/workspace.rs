@@ -1,0 +1,355 @@
+//! Dexterous workspace and global indices (§III.1, eq 35-36, 40, 42; model.md §7).
+//!
+//! | symbol | here | meaning |
+//! |--------|------|---------|
+//! | eq (36) | [`OrientationBox`] | \|θx\|, \|θy\| ≤ tilt, \|θz\| ≤ twist, sampled on a grid, corners included |
+//! | V (eq 35) | [`Workspace::volume`] | (number of dexterous grid nodes) × step³, m³ |
+//! | Σ_i (eq 40) | `global.isotropy` | mean over dexterous nodes of the node's mean σ_i over the samples |
+//! | Σ_F (eq 42) | `global.force_ratio` | the same for σ_F, m |
+//! | σ_min | `min_isotropy` | smallest admissible local isotropy (default 1e-3) |
+//!
+//! A grid node is dexterous when, at every orientation sample, both chains of every leg reach,
+//! no chain is at a serial singularity and σ_i ≥ σ_min (criterion [`Criterion::Paper`]);
+//! [`Criterion::Strict`] also asks det G_u^A to keep its home-pose sign (no parallel singularity
+//! crossed). A node stops at its first failing sample; the samples are visited extreme
+//! orientations first, where failures are likeliest.
+
+use crate::design::{Design, Device, LowerMotor};
+use crate::error::{Error, Result};
+use crate::indices::LocalIndices;
+use crate::pose::Pose;
+use nalgebra::Vector3;
+
+/// The orientation box of eq (36) and its sampling.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrientationBox {
+    /// Largest |θx| and |θy|, rad.
+    pub tilt: f64,
+    /// Largest |θz|, rad.
+    pub twist: f64,
+    /// Samples per tilt axis over [-tilt, tilt] (1 means only 0).
+    pub n_tilt: usize,
+    /// Samples over [-twist, twist] (1 means only 0).
+    pub n_twist: usize,
+}
+
+impl Default for OrientationBox {
+    /// The paper's box: ±45°, ±45°, ±90°, sampled 3 × 3 × 5 (45 samples).
+    fn default() -> Self {
+        OrientationBox {
+            tilt: 45f64.to_radians(),
+            twist: 90f64.to_radians(),
+            n_tilt: 3,
+            n_twist: 5,
+        }
+    }
+}
+
+fn linspace(half: f64, n: usize) -> Vec<f64> {
+    if n == 1 {
+        return vec![0.0];
+    }
+    (0..n)
+        .map(|k| -half + 2.0 * half * k as f64 / (n - 1) as f64)
+        .collect()
+}
+
+impl OrientationBox {
+    /// Check the box: finite non-negative half-widths, at least one sample per axis.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [("tilt", self.tilt), ("twist", self.twist)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::InvalidOption {
+                    name,
+                    value: v.to_string(),
+                    expected: "a finite angle >= 0 rad",
+                });
+            }
+        }
+        for (name, n) in [("n_tilt", self.n_tilt), ("n_twist", self.n_twist)] {
+            if n == 0 {
+                return Err(Error::InvalidOption {
+                    name,
+                    value: n.to_string(),
+                    expected: "at least 1 sample",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The samples (θx, θy, θz) in grid order: θx slowest, θz fastest.
+    pub fn samples(&self) -> Vec<Vector3<f64>> {
+        let t = linspace(self.tilt, self.n_tilt);
+        let z = linspace(self.twist, self.n_twist);
+        let mut out = Vec::with_capacity(t.len() * t.len() * z.len());
+        for &ax in &t {
+            for &ay in &t {
+                for &az in &z {
+                    out.push(Vector3::new(ax, ay, az));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Which positions count as dexterous (model.md §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Criterion {
+    /// Reach, no serial singularity, σ_i ≥ σ_min at every sample.
+    #[default]
+    Paper,
+    /// `Paper`, and det G_u^A keeps its home-pose sign at every sample.
+    Strict,
+}
+
+impl std::str::FromStr for Criterion {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "paper" => Ok(Criterion::Paper),
+            "strict" => Ok(Criterion::Strict),
+            other => Err(Error::InvalidOption {
+                name: "criterion",
+                value: other.to_string(),
+                expected: "\"paper\" or \"strict\"",
+            }),
+        }
+    }
+}
+
+/// Settings of the dexterous-workspace evaluation, with the defaults of model.md §7.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorkspaceSettings {
+    /// Grid step, m (default 0.010).
+    pub step: f64,
+    /// Lower corner of the position box, m (default (-0.2, -0.2, 0.0)).
+    pub box_min: [f64; 3],
+    /// Upper corner of the position box, m (default (0.2, 0.2, 0.32)).
+    pub box_max: [f64; 3],
+    pub orientations: OrientationBox,
+    /// σ_min (default 1e-3).
+    pub min_isotropy: f64,
+    pub criterion: Criterion,
+    /// l_NL of eq (38), m (default 0.150).
+    pub nominal_length: f64,
+    /// Reach margin below which a chain counts as serially singular (default 1e-9).
+    pub serial_margin: f64,
+}
+
+impl Default for WorkspaceSettings {
+    fn default() -> Self {
+        WorkspaceSettings {
+            step: 0.010,
+            box_min: [-0.2, -0.2, 0.0],
+            box_max: [0.2, 0.2, 0.32],
+            orientations: OrientationBox::default(),
+            min_isotropy: 1e-3,
+            criterion: Criterion::Paper,
+            nominal_length: crate::indices::NOMINAL_LENGTH,
+            serial_margin: 1e-9,
+        }
+    }
+}
+
+impl WorkspaceSettings {
+    /// Check every setting; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name: &'static str, v: f64, expected: &'static str| Error::InvalidOption {
+            name,
+            value: v.to_string(),
+            expected,
+        };
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return Err(bad("step", self.step, "a finite step > 0 m"));
+        }
+        for k in 0..3 {
+            let (lo, hi) = (self.box_min[k], self.box_max[k]);
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(bad("box", hi - lo, "finite ranges with min <= max"));
+            }
+        }
+        if !(self.min_isotropy.is_finite() && (0.0..=1.0).contains(&self.min_isotropy)) {
+            return Err(bad("min_isotropy", self.min_isotropy, "a value in [0, 1]"));
+        }
+        if !(self.nominal_length.is_finite() && self.nominal_length > 0.0) {
+            return Err(bad("nominal_length", self.nominal_length, "a length > 0 m"));
+        }
+        if !(self.serial_margin.is_finite() && self.serial_margin >= 0.0) {
+            return Err(bad("serial_margin", self.serial_margin, "a value >= 0"));
+        }
+        self.orientations.validate()?;
+        let n = self.grid_shape();
+        if n.iter().product::<usize>() > 50_000_000 {
+            return Err(bad(
+                "step",
+                self.step,
+                "a step giving at most 5e7 grid nodes",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Number of grid nodes along x, y, z: box_min + k·step, box_max included when on a node.
+    pub fn grid_shape(&self) -> [usize; 3] {
+        std::array::from_fn(|k| {
+            ((self.box_max[k] - self.box_min[k]) / self.step + 1e-9).floor() as usize + 1
+        })
+    }
+
+    /// Coordinates of grid node (i, j, k).
+    pub fn node(&self, idx: [usize; 3]) -> [f64; 3] {
+        std::array::from_fn(|a| self.box_min[a] + idx[a] as f64 * self.step)
+    }
+}
+
+/// The dexterous workspace of a device.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Workspace {
+    /// Dexterous grid nodes (x, y, z), m, in grid order (x slowest).
+    pub points: Vec<[f64; 3]>,
+    /// Grid index of each dexterous node.
+    pub nodes: Vec<[usize; 3]>,
+    /// Local indices at each dexterous node, averaged over the orientation samples.
+    pub local: Vec<LocalIndices>,
+    /// V (eq 35), m³.
+    pub volume: f64,
+    /// Global indices (eq 40, 42): means of `local` over the dexterous nodes (NaN if empty).
+    pub global: LocalIndices,
+    /// Grid shape (nx, ny, nz).
+    pub grid_shape: [usize; 3],
+    /// A dexterous node lies on the box boundary: the box may be too small.
+    pub touches_box: bool,
+    /// The settings used.
+    pub settings: WorkspaceSettings,
+}
+
+impl Device {
+    /// The local indices averaged over the orientation samples at a position, or `None` as soon
+    /// as one sample fails the criterion. `samples` should be the box's samples; `home_sign` the
+    /// sign of det G_u^A at the home pose (used by the strict criterion).
+    pub fn dexterous_at(
+        &self,
+        position: &[f64; 3],
+        samples: &[Vector3<f64>],
+        settings: &WorkspaceSettings,
+        home_sign: f64,
+    ) -> Option<LocalIndices> {
+        let mut sum = [0.0; 6];
+        for angles in samples {
+            let pose = Pose {
+                p: Vector3::from(*position),
+                angles: *angles,
+            };
+            let ev = self.evaluate(&pose, settings.nominal_length).ok()?;
+            let serial = ev.ik.legs.iter().any(|l| {
+                l.upper_margin < settings.serial_margin || l.lower_margin < settings.serial_margin
+            });
+            if serial || !(ev.indices.isotropy >= settings.min_isotropy) {
+                return None;
+            }
+            if settings.criterion == Criterion::Strict && !(ev.det * home_sign > 0.0) {
+                return None;
+            }
+            for (s, v) in sum.iter_mut().zip(ev.indices.to_array()) {
+                *s += v;
+            }
+        }
+        let n = samples.len() as f64;
+        Some(LocalIndices {
+            isotropy: sum[0] / n,
+            isotropy_t: sum[1] / n,
+            isotropy_r: sum[2] / n,
+            force_ratio: sum[3] / n,
+            force_ratio_t: sum[4] / n,
+            force_ratio_r: sum[5] / n,
+        })
+    }
+
+    /// Sign of det G_u^A at the home pose (+1 when the home pose is unreachable or singular).
+    pub fn home_sign(&self) -> f64 {
+        match self.evaluate(&Pose::home(), crate::indices::NOMINAL_LENGTH) {
+            Ok(ev) if ev.det < 0.0 => -1.0,
+            _ => 1.0,
+        }
+    }
+
+    /// The dexterous workspace on the settings' grid, evaluated in parallel.
+    pub fn dexterous_workspace(&self, settings: &WorkspaceSettings) -> Result<Workspace> {
+        settings.validate()?;
+        let shape = settings.grid_shape();
+        let mut samples = settings.orientations.samples();
+        // Extreme orientations first: a failing node is usually rejected by its first sample.
+        samples.sort_by(|a, b| b.norm_squared().total_cmp(&a.norm_squared()));
+        let home_sign = self.home_sign();
+        let idx: Vec<[usize; 3]> = (0..shape[0])
+            .flat_map(|i| (0..shape[1]).flat_map(move |j| (0..shape[2]).map(move |k| [i, j, k])))
+            .collect();
+        let results = crate::batch::map_chunked(&idx, 4, |n| {
+            self.dexterous_at(&settings.node(*n), &samples, settings, home_sign)
+        });
+        let mut points = Vec::new();
+        let mut nodes = Vec::new();
+        let mut local = Vec::new();
+        let mut touches_box = false;
+        for (n, r) in idx.iter().zip(results) {
+            if let Some(ix) = r {
+                touches_box |= (0..3).any(|a| n[a] == 0 || n[a] + 1 == shape[a]);
+                points.push(settings.node(*n));
+                nodes.push(*n);
+                local.push(ix);
+            }
+        }
+        let count = local.len() as f64;
+        let mean = |f: fn(&LocalIndices) -> f64| local.iter().map(f).sum::<f64>() / count;
+        let global = LocalIndices {
+            isotropy: mean(|l| l.isotropy),
+            isotropy_t: mean(|l| l.isotropy_t),
+            isotropy_r: mean(|l| l.isotropy_r),
+            force_ratio: mean(|l| l.force_ratio),
+            force_ratio_t: mean(|l| l.force_ratio_t),
+            force_ratio_r: mean(|l| l.force_ratio_r),
+        };
+        Ok(Workspace {
+            volume: count * settings.step.powi(3),
+            points,
+            nodes,
+            local,
+            global,
+            grid_shape: shape,
+            touches_box,
+            settings: *settings,
+        })
+    }
+}
+
+/// The three design indices of §IV (V, Σ_i, Σ_F) of one design, or why it has none.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignIndices {
+    /// V, m³.
+    pub volume: f64,
+    /// Σ_i (eq 40).
+    pub global_isotropy: f64,
+    /// Σ_F (eq 42), m.
+    pub global_force_ratio: f64,
+    /// Number of dexterous grid nodes.
+    pub dexterous_nodes: usize,
+}
+
+/// Evaluate V, Σ_i and Σ_F of a design. An invalid design is an error; an empty workspace is
+/// `Ok` with zero volume and NaN global indices.
+pub fn design_indices(
+    design: &Design,
+    lower_motor: LowerMotor,
+    settings: &WorkspaceSettings,
+) -> Result<DesignIndices> {
+    let dev = Device::new(*design, lower_motor)?;
+    let ws = dev.dexterous_workspace(settings)?;
+    Ok(DesignIndices {
+        volume: ws.volume,
+        global_isotropy: ws.global.isotropy,
+        global_force_ratio: ws.global.force_ratio,
+        dexterous_nodes: ws.points.len(),
+    })
+}

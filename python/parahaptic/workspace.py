@@ -1,0 +1,229 @@
+"""Dexterous workspace and global indices (§III.1, eq 35-36, 40, 42; model.md §7).
+
+The grid nodes are ``box_min + k·step`` along each axis (``box_max`` included when on a node); a
+node is dexterous when every orientation sample of the :class:`OrientationBox` passes the
+criterion (``"paper"``: reach, no serial singularity, σ_i ≥ ``min_isotropy``; ``"strict"``: also
+det G_u^A keeps its home-pose sign). The evaluation runs in Rust over all cores.
+
+References: model.md §7; the paper's eq (35), (36), (40), (42).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from math import radians
+from typing import Literal
+
+import numpy as np
+
+from . import _core
+from .device import INDEX_NAMES, NOMINAL_LENGTH, Device, Indices
+
+Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+DEFAULT_BOX: Box = ((-0.2, 0.2), (-0.2, 0.2), (0.0, 0.32))
+WorkspaceCriterion = Literal["paper", "strict"]
+
+
+@dataclass(frozen=True)
+class OrientationBox:
+    """The orientation box of eq (36): |θx|, |θy| ≤ ``tilt`` and |θz| ≤ ``twist`` (rad), sampled
+    on an ``n_tilt × n_tilt × n_twist`` grid, corners included (1 means the 0 angle only)."""
+
+    tilt: float = radians(45.0)
+    twist: float = radians(90.0)
+    n_tilt: int = 3
+    n_twist: int = 5
+
+    def as_tuple(self) -> tuple[float, float, int, int]:
+        return (float(self.tilt), float(self.twist), int(self.n_tilt), int(self.n_twist))
+
+    def samples(self) -> np.ndarray:
+        """The samples (θx, θy, θz), shape (n_tilt² · n_twist, 3), rad."""
+        return _core.orientation_samples(self.as_tuple())
+
+
+class BoxTooSmallWarning(UserWarning):
+    """The dexterous workspace touches the boundary of the position box."""
+
+
+@dataclass(frozen=True)
+class Extent:
+    """Ranges of the dexterous nodes (m) and the Table 3 figures: max width (the larger of the
+    x and y spans) and max height (the z span)."""
+
+    x: tuple[float, float]
+    y: tuple[float, float]
+    z: tuple[float, float]
+    max_width: float
+    max_height: float
+
+
+@dataclass(frozen=True)
+class DexterousWorkspace:
+    """Result of :func:`dexterous_workspace`.
+
+    ``points`` (K, 3) m; ``nodes`` (K, 3) grid indices; ``local`` the local indices at each node
+    (means over the orientation samples); ``volume`` V in m³ (eq 35); ``global_indices`` the
+    means over the nodes (eq 40, 42); ``touches_box`` True when a node lies on the box boundary.
+    """
+
+    points: np.ndarray
+    nodes: np.ndarray
+    local: Indices
+    volume: float
+    global_indices: Indices
+    grid_shape: tuple[int, int, int]
+    touches_box: bool
+    step: float
+    box: Box
+    orientations: OrientationBox
+    criterion: str
+    extent: Extent = field(init=False)
+
+    def __post_init__(self) -> None:
+        if len(self.points):
+            lo, hi = self.points.min(axis=0), self.points.max(axis=0)
+        else:
+            lo = hi = np.full(3, np.nan)
+        span = hi - lo
+        ext = Extent(
+            x=(float(lo[0]), float(hi[0])),
+            y=(float(lo[1]), float(hi[1])),
+            z=(float(lo[2]), float(hi[2])),
+            max_width=float(max(span[0], span[1])),
+            max_height=float(span[2]),
+        )
+        object.__setattr__(self, "extent", ext)
+
+
+def _settings_args(
+    step: float,
+    box: Box,
+    orientations: OrientationBox,
+    min_isotropy: float,
+    criterion: str,
+    nominal_length: float,
+    serial_margin: float,
+) -> tuple:
+    b = np.asarray(box, dtype=float)
+    if b.shape != (3, 2):
+        raise ValueError(f"box must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) in m, got {box}")
+    if criterion not in ("paper", "strict"):
+        raise ValueError(f"criterion must be 'paper' or 'strict', got {criterion!r}")
+    return (
+        float(step),
+        tuple(b[:, 0]),
+        tuple(b[:, 1]),
+        orientations.as_tuple(),
+        float(min_isotropy),
+        criterion,
+        float(nominal_length),
+        float(serial_margin),
+    )
+
+
+def dexterous_workspace(
+    device: Device,
+    step: float = 0.01,
+    box: Box = DEFAULT_BOX,
+    orientations: OrientationBox | None = None,
+    min_isotropy: float = 1e-3,
+    criterion: WorkspaceCriterion = "paper",
+    nominal_length: float = NOMINAL_LENGTH,
+    serial_margin: float = 1e-9,
+) -> DexterousWorkspace:
+    """The dexterous workspace of ``device`` and its global indices (model.md §7).
+
+    Warns with :class:`BoxTooSmallWarning` when the workspace touches the box.
+    """
+    orientations = orientations or OrientationBox()
+    args = _settings_args(
+        step, box, orientations, min_isotropy, criterion, nominal_length, serial_margin
+    )
+    try:
+        raw = _core.dexterous_workspace(device._inner, *args)
+    except ValueError as e:  # invalid settings: name the value as the core did
+        raise ValueError(str(e)) from None
+    ws = DexterousWorkspace(
+        points=raw["points"],
+        nodes=raw["nodes"],
+        local=Indices.from_columns(raw["local"]),
+        volume=float(raw["volume"]),
+        global_indices=Indices(*(float(v) for v in raw["global"])),
+        grid_shape=tuple(raw["grid_shape"]),
+        touches_box=bool(raw["touches_box"]),
+        step=float(step),
+        box=tuple(tuple(map(float, r)) for r in box),
+        orientations=orientations,
+        criterion=criterion,
+    )
+    if ws.touches_box:
+        warnings.warn(
+            "the dexterous workspace touches the position box; enlarge `box`",
+            BoxTooSmallWarning,
+            stacklevel=2,
+        )
+    return ws
+
+
+@dataclass(frozen=True)
+class DesignIndicesBatch:
+    """V (m³), Σ_i, Σ_F (m) and the dexterous node count of M designs; ``errors[k]`` is None or
+    why design k could not be evaluated (its values are NaN)."""
+
+    volume: np.ndarray
+    global_isotropy: np.ndarray
+    global_force_ratio: np.ndarray
+    dexterous_nodes: np.ndarray
+    errors: list[str | None]
+
+
+def design_indices(
+    designs: np.ndarray,
+    lower_motor: str = "vertical",
+    step: float = 0.01,
+    box: Box = DEFAULT_BOX,
+    orientations: OrientationBox | None = None,
+    min_isotropy: float = 1e-3,
+    criterion: WorkspaceCriterion = "paper",
+    nominal_length: float = NOMINAL_LENGTH,
+    serial_margin: float = 1e-9,
+) -> DesignIndicesBatch:
+    """Evaluate many designs at once in Rust. ``designs`` is (M, 9) in Design constructor order
+    (l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12), metres; invalid rows are reported, not raised."""
+    arr = np.ascontiguousarray(np.atleast_2d(np.asarray(designs, dtype=float)))
+    if arr.ndim != 2 or arr.shape[1] != 9:
+        raise ValueError(f"designs must have shape (M, 9), got {np.shape(designs)}")
+    orientations = orientations or OrientationBox()
+    args = _settings_args(
+        step, box, orientations, min_isotropy, criterion, nominal_length, serial_margin
+    )
+    values, errors = _core.design_indices(arr, lower_motor, *args)
+    return DesignIndicesBatch(values[:, 0], values[:, 1], values[:, 2], values[:, 3], errors)
+
+
+def index_map(
+    device: Device,
+    z: float = 0.15,
+    step: float = 0.005,
+    extent: tuple[tuple[float, float], tuple[float, float]] = ((-0.15, 0.15), (-0.15, 0.15)),
+    orientation: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    nominal_length: float = NOMINAL_LENGTH,
+) -> dict[str, np.ndarray]:
+    """Every local index on the plane ``z`` (Figs 9-10) at one orientation: a dict with ``x``
+    (nx,), ``y`` (ny,) and, for each index name, an (ny, nx) masked array (masked where the pose
+    is unreachable)."""
+    (x0, x1), (y0, y1) = extent
+    xs = np.arange(x0, x1 + 1e-12, step)
+    ys = np.arange(y0, y1 + 1e-12, step)
+    X, Y = np.meshgrid(xs, ys)
+    poses = np.column_stack(
+        [X.ravel(), Y.ravel(), np.full(X.size, z), *(np.full(X.size, a) for a in orientation)]
+    )
+    ix = device.indices(poses, nominal_length)
+    out: dict[str, np.ndarray] = {"x": xs, "y": ys}
+    for name in INDEX_NAMES:
+        v = getattr(ix, name).reshape(X.shape)
+        out[name] = np.ma.masked_invalid(v)
+    return out
