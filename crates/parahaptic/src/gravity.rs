@@ -9,6 +9,7 @@
 //! | U = g Σ m_k z_k | [`Device::potential_energy`] | gravitational potential energy, J |
 //! | ∂p_k/∂u | — | 3×6, from the per-leg joint rates θ̇_upper = [G_θ^c]⁻¹ Ċ (eq 22), θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper (eq 25) |
 //! | T_u^G = -Σ m_k (∂p_k/∂u)ᵀ g | [`Device::gravity_wrench`] | plate wrench that balances gravity, (N, N·m) |
+//! | [G_u^A], T_u^G | [`Device::g_u_a_and_gravity_wrench`] | both in one pass (shared joint-rate maps) |
 //! | T^G = [G_A^u]ᵀ T_u^G | [`Device::gravity_torques`] | motor torques holding the device static (virtual work, eq 34), N·m |
 //!
 //! Virtual work: the motors hold the device still against gravity when T^Gᵀ δq_A = δU for every
@@ -22,7 +23,7 @@ use crate::design::Device;
 use crate::error::{Chain, Error, Result};
 use crate::ik::IkSolution;
 use crate::pose::Pose;
-use nalgebra::{Matrix3, Matrix3x6, RowVector6, Vector6};
+use nalgebra::{Matrix3, Matrix3x6, Matrix6, RowVector6, Vector6};
 
 /// Gravitational acceleration, m/s², acting along -z of the base frame {B}.
 pub const GRAVITY: f64 = 9.81;
@@ -123,6 +124,20 @@ impl Device {
         ik: &IkSolution,
         mass: &MassModel,
     ) -> Result<Vector6<f64>> {
+        Ok(self.g_u_a_and_gravity_wrench(pose, ik, mass)?.1)
+    }
+
+    /// [G_u^A] (eq 32) and T_u^G in one pass: the per-leg joint-rate maps that give the link
+    /// velocities are the same that give the actuated rows (θ̇1 = row 1 of [G_θ^c]⁻¹[G_u^c],
+    /// θ̇4 = row 1 of [G_{l,θ}^D]⁻¹[G_{u,θ}^D][G_θ^c]⁻¹[G_u^c], eq 22-30), so the servo step pays
+    /// for them once.
+    pub fn g_u_a_and_gravity_wrench(
+        &self,
+        pose: &Pose,
+        ik: &IkSolution,
+        mass: &MassModel,
+    ) -> Result<(Matrix6<f64>, Vector6<f64>)> {
+        let mut g_u_a = Matrix6::zeros();
         // ∂z_plate/∂u = e_z on the translation.
         let mut dz_du = RowVector6::new(0.0, 0.0, mass.plate, 0.0, 0.0, 0.0);
         let l3 = self.design().l3;
@@ -147,6 +162,9 @@ impl Device {
                 .try_inverse()
                 .ok_or(serial(Chain::Lower))?;
             let j_low: Matrix3x6<f64> = g_lower_d_inv * g_upper_d * j_up;
+            // eq (26-32): the actuated rows θ̇1, θ̇4 of leg m.
+            g_u_a.set_row(2 * i, &j_up.row(0));
+            g_u_a.set_row(2 * i + 1, &j_low.row(0));
             let (h, n, dh) = self.arm_axes(i, leg.theta4);
             let (s5, c5) = leg.theta5.sin_cos();
             let df_dtheta4_z = l3 * c5 * dh.z;
@@ -161,8 +179,8 @@ impl Device {
                     + mass.l4 * (dz_f + dz_d));
         }
         let w = GRAVITY * dz_du.transpose();
-        if w.iter().all(|x| x.is_finite()) {
-            Ok(w)
+        if w.iter().chain(g_u_a.iter()).all(|x| x.is_finite()) {
+            Ok((g_u_a, w))
         } else {
             Err(Error::Singular { det: f64::NAN })
         }

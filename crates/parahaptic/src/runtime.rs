@@ -148,8 +148,26 @@ impl Device {
         if q_a.iter().any(|v| !v.is_finite()) {
             return out;
         }
-        let Ok(mut ik) = self.ik(guess) else {
+        let Ok(ik) = self.ik(guess) else {
             return out;
+        };
+        self.fk_motors_from(q_a, guess, ik, settings)
+    }
+
+    /// [`Device::fk_motors`] with the inverse kinematics at the guess already known.
+    fn fk_motors_from(
+        &self,
+        q_a: &[f64; 6],
+        guess: &Pose,
+        mut ik: IkSolution,
+        settings: &MotorFkSettings,
+    ) -> MotorFk {
+        let mut out = MotorFk {
+            pose: *guess,
+            converged: false,
+            iterations: 0,
+            residual: f64::INFINITY,
+            ik: None,
         };
         let mut pose = *guess;
         let (mut r, mut res) = closure_residual(&ik, q_a);
@@ -249,6 +267,10 @@ pub struct ServoSettings {
     pub max_disagreement_angle: f64,
     /// Add the mass model's gravity torques T^G.
     pub gravity_compensation: bool,
+    /// The motor-only FK starts from the sensor pose when that pose's closure residual
+    /// max |q_A^ik(u_s) - q_A| is at most this, rad; otherwise from the previous pose (then the
+    /// two FK are independent and their disagreement is the sensor check).
+    pub sensor_start_residual: f64,
 }
 
 impl Default for ServoSettings {
@@ -267,6 +289,7 @@ impl Default for ServoSettings {
             max_disagreement_position: 5e-4,
             max_disagreement_angle: 5e-3,
             gravity_compensation: true,
+            sensor_start_residual: 1e-3,
         }
     }
 }
@@ -295,6 +318,7 @@ impl ServoSettings {
             ("max_fit_residual", self.max_fit_residual),
             ("max_disagreement_position", self.max_disagreement_position),
             ("max_disagreement_angle", self.max_disagreement_angle),
+            ("sensor_start_residual", self.sensor_start_residual),
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
@@ -348,7 +372,7 @@ impl StepFlags {
     pub const TORQUE_LIMITED: u32 = 1 << 1;
     /// The isotropy is below `isotropy_full`: the wanted wrench was scaled by s < 1.
     pub const NEAR_SINGULAR: u32 = 1 << 2;
-    /// No previous pose: the motor-only FK started from the sensor FK (or home).
+    /// No previous pose (first step or after a pose loss): nothing to warm-start from.
     pub const COLD_START: u32 = 1 << 3;
 
     #[inline]
@@ -593,15 +617,24 @@ impl Servo {
         } else {
             None
         };
-        // 3. Motor-only FK, warm-started from the previous pose.
-        let guess = match (self.previous, &sensor) {
-            (Some(p), _) => p,
-            (None, s) => {
-                out.flags.0 |= StepFlags::COLD_START;
-                s.map(|s| s.pose).unwrap_or_else(Pose::home)
+        // 3. Motor-only FK. When the sensor pose nearly closes the motor loops (max |r| ≤
+        //    sensor_start_residual) Newton starts there (usually 0 updates); otherwise from the
+        //    previous pose, independently of the sensors.
+        let from_sensor = sensor.as_ref().and_then(|s| {
+            let ik = dev.ik(&s.pose).ok()?;
+            (closure_residual(&ik, q_a).1 <= st.sensor_start_residual).then_some((s.pose, ik))
+        });
+        if self.previous.is_none() {
+            out.flags.0 |= StepFlags::COLD_START;
+        }
+        let mfk = match (from_sensor, self.previous) {
+            (Some((start, ik)), _) => dev.fk_motors_from(q_a, &start, ik, &st.motor_fk),
+            (None, Some(previous)) => dev.fk_motors(q_a, &previous, &st.motor_fk),
+            (None, None) => {
+                let start = sensor.map(|s| s.pose).unwrap_or_else(Pose::home);
+                dev.fk_motors(q_a, &start, &st.motor_fk)
             }
         };
-        let mfk = dev.fk_motors(q_a, &guess, &st.motor_fk);
         out.fk_iterations = mfk.iterations;
         let ik = match (mfk.converged, mfk.ik) {
             (true, Some(ik)) => ik,
@@ -624,8 +657,15 @@ impl Servo {
                 return (fault(out, StepStatus::SensorInconsistent), None);
             }
         }
-        // 5. Jacobian (eq 32), its inverse (eq 33) and the isotropy (eq 39).
-        let Ok(g_u_a) = dev.g_u_a(&pose, &ik) else {
+        // 5. Jacobian (eq 32) with the gravity wrench when compensating (one pass), its inverse
+        //    (eq 33) and the isotropy (eq 39).
+        let gravity = st.gravity_compensation && !self.mass.is_zero();
+        let jac = if gravity {
+            dev.g_u_a_and_gravity_wrench(&pose, &ik, &self.mass)
+        } else {
+            dev.g_u_a(&pose, &ik).map(|g| (g, Vector6::zeros()))
+        };
+        let Ok((g_u_a, w_g)) = jac else {
             return (fault(out, StepStatus::Singular), None);
         };
         let Some(g_a_u_t) = g_u_a.transpose().lu().try_inverse() else {
@@ -644,15 +684,7 @@ impl Servo {
         if out.wrench_scale < 1.0 {
             out.flags.0 |= StepFlags::NEAR_SINGULAR;
         }
-        // 6. Gravity (virtual work).
-        let w_g = if st.gravity_compensation && !self.mass.is_zero() {
-            match dev.gravity_wrench(&pose, &ik, &self.mass) {
-                Ok(w_g) => w_g,
-                Err(_) => return (fault(out, StepStatus::Singular), None),
-            }
-        } else {
-            Vector6::zeros()
-        };
+        // 6. Gravity torques T^G (virtual work).
         let t_g = g_a_u_t * w_g;
         out.gravity_torques = t_g.into();
         (

@@ -156,3 +156,15 @@ fn gravity_torques_are_symmetric_on_the_axis() {
     }
     assert!(t[0].abs() > 1e-3, "a real load on the upper motors: {t:?}");
 }
+
+#[test]
+fn one_pass_jacobian_equals_the_paper_route() {
+    let dev = Device::paper();
+    for pose in random_poses(&dev, 20, 9) {
+        let ik = dev.ik(&pose).unwrap();
+        let (g, w) = dev.g_u_a_and_gravity_wrench(&pose, &ik, &masses()).unwrap();
+        let g_ref = dev.g_u_a(&pose, &ik).unwrap();
+        assert!((g - g_ref).amax() < 1e-12 * g_ref.amax());
+        assert_eq!(w, dev.gravity_wrench(&pose, &ik, &masses()).unwrap());
+    }
+}
