@@ -9,6 +9,13 @@ SI units throughout (m, rad, N, N·m); mm and degrees only in reports, the CLI a
 """
 
 from ._core import Design, DesignError, __version__
+from .composite import (
+    IndexBounds,
+    KcdiResult,
+    WorkspaceSettings,
+    estimate_bounds,
+    kcdi,
+)
 from .device import (
     INDEX_NAMES,
     NOMINAL_LENGTH,
@@ -35,6 +42,11 @@ HOME = (0.0, 0.0, 0.150, 0.0, 0.0, 0.0)
 
 __all__ = [
     "HOME",
+    "IndexBounds",
+    "KcdiResult",
+    "WorkspaceSettings",
+    "estimate_bounds",
+    "kcdi",
     "BoxTooSmallWarning",
     "DesignIndicesBatch",
     "DexterousWorkspace",

@@ -1,4 +1,4 @@
-"""Command-line interface: ``parahaptic report``.
+"""Command-line interface: ``parahaptic report`` and ``parahaptic optimize``.
 
 Lengths are shown in mm and angles in degrees, labelled; the library underneath is SI.
 """
@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import HOME, Design, Device
+from . import HOME, Design, Device, optimize_cli
 
 
 def home_analysis(device: Device) -> str:
@@ -47,6 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--design", help="design file (TOML, explicit units); default Table 2")
     rep.add_argument("--out", default="out/report", help="output directory")
     rep.set_defaults(func=_report)
+    optimize_cli.add_parser(sub)
     return parser
 
 

@@ -1,0 +1,119 @@
+"""``parahaptic optimize``: the §IV.3 GA or NSGA-II from the command line.
+
+Registered by :mod:`parahaptic.cli`; pymoo and Dask (the ``optimize`` extra) are imported only
+when the command runs. Lengths on the command line are in m (``--step``) as in the library;
+``result.json`` is SI, ``best.toml`` is in mm with explicit units.
+"""
+
+from __future__ import annotations
+
+import argparse
+from contextlib import ExitStack
+from typing import Any
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "optimize",
+        help="optimum design: maximise KCDI with the paper's GA, or a Pareto front (NSGA-II)",
+        description=__doc__,
+    )
+    p.add_argument("--population", type=int, default=20, help="population size (default 20)")
+    p.add_argument("--generations", type=int, default=100, help="generations (default 100)")
+    p.add_argument("--seed", type=int, default=1, help="GA seed (default 1)")
+    p.add_argument("--bits", type=int, default=10, help="bits per variable, eq 47 (default 10)")
+    p.add_argument(
+        "--objective",
+        choices=("kcdi", "pareto"),
+        default="kcdi",
+        help="kcdi: GA on KCDI (eq 46); pareto: NSGA-II on (V, Σ_i, Σ_F)",
+    )
+    p.add_argument("--out", default="out/optimize", help="output directory (default out/optimize)")
+    p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
+    p.add_argument(
+        "--dask",
+        metavar="ADDRESS|local:N",
+        help="evaluate on a Dask scheduler at ADDRESS, or on a LocalCluster of N worker processes",
+    )
+    p.add_argument(
+        "--step",
+        type=float,
+        default=None,
+        help="workspace grid step in m (default 0.02; model.md §7 uses 0.01)",
+    )
+    p.add_argument(
+        "--norm-sample",
+        type=int,
+        default=40,
+        help="feasible designs in the normalisation sample (default 40)",
+    )
+    p.add_argument("--norm-seed", type=int, default=0, help="seed of that sample (default 0)")
+    p.add_argument("--crossover-rate", type=float, default=0.9, help="default 0.9")
+    p.add_argument(
+        "--mutation-rate",
+        type=float,
+        default=None,
+        help="bit-flip probability per bit (default 1/(7·bits))",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+    return p
+
+
+def _client(spec: str, stack: ExitStack) -> Any:
+    from dask.distributed import Client, LocalCluster
+
+    if spec.startswith("local:"):
+        try:
+            n = int(spec.split(":", 1)[1])
+        except ValueError:
+            raise SystemExit(f"--dask local:N needs an integer N, got {spec!r}") from None
+        if n < 1:
+            raise SystemExit(f"--dask local:N needs N ≥ 1, got {n}")
+        cluster = stack.enter_context(
+            LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        )
+        return stack.enter_context(Client(cluster))
+    return stack.enter_context(Client(spec))
+
+
+def run(args: argparse.Namespace) -> int:
+    from .composite import WorkspaceSettings
+    from .optimize import GaSettings, optimize, write_outputs
+
+    ws = WorkspaceSettings() if args.step is None else WorkspaceSettings(step=args.step)
+    s = GaSettings(
+        population=args.population,
+        generations=args.generations,
+        seed=args.seed,
+        bits=args.bits,
+        objective=args.objective,
+        crossover_rate=args.crossover_rate,
+        mutation_rate=args.mutation_rate,
+        norm_sample=args.norm_sample,
+        norm_seed=args.norm_seed,
+        workspace=ws,
+    )
+    with ExitStack() as stack:
+        client = _client(args.dask, stack) if args.dask else None
+        result = optimize(
+            s, out_dir=args.out, resume=args.resume, client=client, progress=not args.no_progress
+        )
+    paths = write_outputs(result, args.out)
+    b, p, t = result.best, result.paper, result.timing
+    print(
+        f"best KCDI {b.kcdi:.6f} (Table 2 design: {p.kcdi:.6f}) after {result.generations} "
+        f"generations, seed {result.seed}"
+    )
+    print(f"{'':6s} {'best':>9s} {'Table 2':>9s}")
+    for name in b.design:
+        print(f"{name:6s} {b.design[name] * 1e3:9.2f} {p.design[name] * 1e3:9.2f}  mm")
+    print(f"V      {b.volume * 1e6:9.1f} {p.volume * 1e6:9.1f}  cm³")
+    print(f"Σ_i    {b.global_isotropy:9.5f} {p.global_isotropy:9.5f}")
+    print(f"Σ_F    {b.global_force_ratio * 1e3:9.1f} {p.global_force_ratio * 1e3:9.1f}  mm")
+    print(
+        f"time {t['wall_seconds']:.1f} s; {t['distinct_designs_evaluated']} distinct designs "
+        f"evaluated, {t['seconds_per_design'] * 1e3:.1f} ms each"
+    )
+    print("wrote " + ", ".join(str(v) for v in paths.values()))
+    return 0
