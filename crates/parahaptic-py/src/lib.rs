@@ -5,11 +5,11 @@
 //! Python exceptions in one place ([`CoreError`]); shape problems raise `ValueError`. The public,
 //! documented API is the Python package `parahaptic`; this module (`parahaptic._core`) is private.
 
-use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2};
+use numpy::ndarray::{Array1, Array2, Array3, Array4};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray2};
 use parahaptic::{
-    batch, Design, Device, Error, LowerMotor, OrientationBox, Pose, SingularityTolerance,
-    WorkspaceSettings,
+    batch, Design, Device, Error, LowerMotor, MassModel, OrientationBox, Pose,
+    SingularityTolerance, SizingSettings, WorkspaceSettings,
 };
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -661,6 +661,136 @@ fn design_indices<'py>(
     Ok((array2(values).into_pyarray(py), errors))
 }
 
+/// Joint points of (N, 6) poses -> (points (N, 3, 6, 3): leg × [A, B, C, D, E, F] × xyz in m,
+/// reachable (N,)); NaN rows where a pose is unreachable.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn leg_points<'py>(
+    py: Python<'py>,
+    device: &PyDevice,
+    poses_in: PyReadonlyArray2<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray4<f64>>, Bound<'py, PyArray1<bool>>)> {
+    let ps = poses(&poses_in)?;
+    let dev = device.inner;
+    let out = py.allow_threads(|| batch::map(&ps, |p| dev.ik(p).ok().map(|s| dev.leg_points(&s))));
+    let n = out.len();
+    let mut pts = Array4::from_elem((n, 3, 6, 3), f64::NAN);
+    let mut ok = Array1::from_elem(n, false);
+    for (k, r) in out.iter().enumerate() {
+        if let Some(legs) = r {
+            ok[k] = true;
+            for (m, leg) in legs.iter().enumerate() {
+                for (j, v) in leg.iter().enumerate() {
+                    for a in 0..3 {
+                        pts[(k, m, j, a)] = v[a];
+                    }
+                }
+            }
+        }
+    }
+    Ok((pts.into_pyarray(py), ok.into_pyarray(py)))
+}
+
+/// Sizing settings from keyword arguments; `masses` in MassModel order (plate, l1, l2, l3, l4,
+/// l5), kg. The orientations are chosen by the caller (the Python facade), so `over` is unused.
+fn sizing_settings(force: f64, moment: f64, masses: [f64; 6]) -> CoreResult<SizingSettings> {
+    let [plate, l1, l2, l3, l4, l5] = masses;
+    let s = SizingSettings {
+        force,
+        moment,
+        mass: MassModel::new(plate, l1, l2, l3, l4, l5)?,
+        ..SizingSettings::default()
+    };
+    s.validate()?;
+    Ok(s)
+}
+
+/// eq (50-51) at (N, 6) poses -> (required (N, 3, 6), external (N, 3, 6), gravity (N, 6)), N·m,
+/// the middle axis the cases force, moment, both; NaN rows where unreachable or singular.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn actuator_torques<'py>(
+    py: Python<'py>,
+    device: &PyDevice,
+    poses_in: PyReadonlyArray2<'py, f64>,
+    force: f64,
+    moment: f64,
+    masses: [f64; 6],
+) -> PyResult<(
+    Bound<'py, PyArray3<f64>>,
+    Bound<'py, PyArray3<f64>>,
+    Bound<'py, PyArray2<f64>>,
+)> {
+    let settings = sizing_settings(force, moment, masses)?;
+    let ps = poses(&poses_in)?;
+    let dev = device.inner;
+    let out = py.allow_threads(|| batch::map(&ps, |p| dev.actuator_torques(p, &settings).ok()));
+    let n = out.len();
+    let mut req = Array3::from_elem((n, 3, 6), f64::NAN);
+    let mut ext = Array3::from_elem((n, 3, 6), f64::NAN);
+    let mut grav = Array2::from_elem((n, 6), f64::NAN);
+    for (k, r) in out.iter().enumerate() {
+        if let Some(t) = r {
+            for c in 0..3 {
+                for j in 0..6 {
+                    req[(k, c, j)] = t.required[c][j];
+                    ext[(k, c, j)] = t.external[c][j];
+                }
+            }
+            for j in 0..6 {
+                grav[(k, j)] = t.gravity[j];
+            }
+        }
+    }
+    Ok((
+        req.into_pyarray(py),
+        ext.into_pyarray(py),
+        grav.into_pyarray(py),
+    ))
+}
+
+/// Actuator sizing (eq 48-51) over every (position, orientation) pair -> dict(cases: [dict(
+/// payload, upper, lower, upper_pose, lower_pose, upper_leg, lower_leg)], poses, skipped).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn size_actuators<'py>(
+    py: Python<'py>,
+    device: &PyDevice,
+    positions: PyReadonlyArray2<'py, f64>,
+    orientations: PyReadonlyArray2<'py, f64>,
+    force: f64,
+    moment: f64,
+    masses: [f64; 6],
+) -> PyResult<Bound<'py, PyDict>> {
+    let settings = sizing_settings(force, moment, masses)?;
+    let pos = rows::<3>(&positions, "positions")?;
+    let ori: Vec<nalgebra::Vector3<f64>> = rows::<3>(&orientations, "orientations")?
+        .into_iter()
+        .map(nalgebra::Vector3::from)
+        .collect();
+    let dev = device.inner;
+    let sizing = py
+        .allow_threads(|| dev.size_actuators_at(&pos, &ori, &settings))
+        .map_err(CoreError)?;
+    let d = PyDict::new(py);
+    let mut cases = Vec::new();
+    for c in sizing.cases.iter() {
+        let cd = PyDict::new(py);
+        cd.set_item("payload", c.payload.name())?;
+        cd.set_item("upper", c.upper.torque)?;
+        cd.set_item("lower", c.lower.torque)?;
+        cd.set_item("upper_pose", c.upper.pose.to_array().to_vec())?;
+        cd.set_item("lower_pose", c.lower.pose.to_array().to_vec())?;
+        cd.set_item("upper_leg", c.upper.leg)?;
+        cd.set_item("lower_leg", c.lower.leg)?;
+        cases.push(cd);
+    }
+    d.set_item("cases", cases)?;
+    d.set_item("poses", sizing.poses)?;
+    d.set_item("skipped", sizing.skipped)?;
+    Ok(d)
+}
+
 fn check_nominal_length(l: f64) -> PyResult<()> {
     if l.is_finite() && l > 0.0 {
         Ok(())
@@ -679,6 +809,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(orientation_samples, m)?)?;
     m.add_function(wrap_pyfunction!(dexterous_workspace, m)?)?;
     m.add_function(wrap_pyfunction!(design_indices, m)?)?;
+    m.add_function(wrap_pyfunction!(leg_points, m)?)?;
+    m.add_function(wrap_pyfunction!(actuator_torques, m)?)?;
+    m.add_function(wrap_pyfunction!(size_actuators, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -21,7 +21,11 @@
 //! Modules, one concept each: [`design`] (Table 1-2, the device), [`pose`] (eq 1-2), [`leg`]
 //! (one leg's chains), [`ik`] (§II.2), [`fk`] (eq 3-7), [`jacobian`] (eq 16-34), [`indices`]
 //! (eq 37-41), [`batch`] (parallel evaluation), [`gravity`] (mass model, T^G), [`runtime`]
-//! (motor-only FK and the servo step).
+//! (motor-only FK and the servo step), [`sizing`] (actuator sizing, eq 48-51),
+//! [`mechanism`] (joint points for drawing).
+
+// `!(x >= limit)` is written on purpose throughout: a NaN must fail every admissibility test.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod batch;
 pub mod design;
@@ -32,8 +36,10 @@ pub mod ik;
 pub mod indices;
 pub mod jacobian;
 pub mod leg;
+pub mod mechanism;
 pub mod pose;
 pub mod runtime;
+pub mod sizing;
 pub mod workspace;
 
 pub use design::{Design, DesignBounds, Device, LegFrame, LowerMotor};
@@ -44,11 +50,13 @@ pub use ik::{IkSolution, Reach};
 pub use indices::{local_indices, LocalIndices, PoseEvaluation, NOMINAL_LENGTH};
 pub use jacobian::{Singularities, SingularityTolerance};
 pub use leg::LegIk;
+pub use mechanism::LegPoints;
 pub use pose::Pose;
 pub use runtime::{
     IsotropyEstimate, MotorFk, MotorFkSettings, Servo, ServoSettings, StepFlags, StepInput,
     StepOutput, StepStatus,
 };
+pub use sizing::{ActuatorTorques, CaseSizing, MotorMax, Over, Payload, Sizing, SizingSettings};
 pub use workspace::{
     design_indices, Criterion, DesignIndices, OrientationBox, Workspace, WorkspaceSettings,
 };
