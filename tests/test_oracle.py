@@ -107,7 +107,7 @@ def test_gosselin_isotropy_vanishes_on_planes_through_r_m(paper, gosselin):
         poses[:, 0] = s * np.cos(phi)
         poses[:, 1] = s * np.sin(phi)
         poses[:, 2] = 0.15
-        assert np.nanmax(gosselin.indices(poses).isotropy) < 1e-9
+        assert np.nanmax(gosselin.indices(poses).isotropy) < 1e-6
         assert gosselin.singularities(poses).parallel.all()
         assert paper.indices(poses).isotropy.min() > 1e-2
         assert not paper.singularities(poses).parallel.any()

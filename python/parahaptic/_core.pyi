@@ -66,7 +66,7 @@ class Device:
         self,
         poses_in: F64,
         serial_margin: float = 1e-9,
-        parallel_isotropy: float = 1e-9,
+        parallel_isotropy: float = 1e-6,
         nominal_length: float = 0.15,
     ) -> tuple[B, F64, F64, B]: ...
     def statics(self, poses_in: F64, torques: F64) -> F64: ...

@@ -220,7 +220,7 @@ class Device:
         self,
         poses: ArrayLike,
         serial_margin: float = 1e-9,
-        parallel_isotropy: float = 1e-9,
+        parallel_isotropy: float = 1e-6,
         nominal_length: float = NOMINAL_LENGTH,
     ) -> Singularities:
         """Serial (per leg and chain) and parallel singularities (model.md §6)."""

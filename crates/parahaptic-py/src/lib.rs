@@ -418,7 +418,7 @@ impl PyDevice {
 
     /// Singularities -> (serial (N, 3, 2), margin (N, 3, 2), det (N,), parallel (N,)); unreachable
     /// rows have NaN margins and det and False flags.
-    #[pyo3(signature = (poses_in, serial_margin=1e-9, parallel_isotropy=1e-9, nominal_length=0.15))]
+    #[pyo3(signature = (poses_in, serial_margin=1e-9, parallel_isotropy=1e-6, nominal_length=0.15))]
     #[allow(clippy::type_complexity)]
     fn singularities<'py>(
         &self,

@@ -50,7 +50,9 @@ impl LocalIndices {
 }
 
 /// Extreme singular values (σ_min, σ_max) of a 6×6 matrix, from the eigenvalues of its Gram
-/// matrix MᵀM (symmetric tridiagonal QR, no singular vectors).
+/// matrix MᵀM (symmetric tridiagonal QR, no singular vectors). About 1.5× faster than
+/// nalgebra's SVD here; the price is a relative accuracy of ~ε/σ_i² on σ_min, which is ~1e-10 at
+/// the default dexterity threshold σ_i = 1e-3 and resolves isotropies down to ~1e-8.
 #[inline]
 fn sv_extremes6(m: &Matrix6<f64>) -> (f64, f64) {
     let ev = (m.transpose() * m).symmetric_eigenvalues();
@@ -109,7 +111,13 @@ pub fn inverse_isotropy(g_u_a: &Matrix6<f64>, nominal_length: f64) -> f64 {
 /// eq (37-41) from [G_u^A]. At a parallel singularity the isotropies are 0 and the force ratios
 /// infinite.
 pub fn local_indices(g_u_a: &Matrix6<f64>, nominal_length: f64) -> LocalIndices {
-    let (lo, hi) = sv_extremes6(&scaled_inverse_jacobian(g_u_a, nominal_length));
+    indices_and_det(g_u_a, nominal_length).0
+}
+
+/// The local indices and det [G_u^A] from one LU factorisation.
+pub(crate) fn indices_and_det(g_u_a: &Matrix6<f64>, nominal_length: f64) -> (LocalIndices, f64) {
+    let lu = g_u_a.lu();
+    let det = lu.determinant();
     let singular = LocalIndices {
         isotropy: 0.0,
         isotropy_t: 0.0,
@@ -118,22 +126,26 @@ pub fn local_indices(g_u_a: &Matrix6<f64>, nominal_length: f64) -> LocalIndices 
         force_ratio_t: f64::INFINITY,
         force_ratio_r: f64::INFINITY,
     };
+    let (lo, hi) = sv_extremes6(&scaled_inverse_jacobian(g_u_a, nominal_length));
     if !(lo > 0.0 && hi.is_finite()) {
-        return singular;
+        return (singular, det);
     }
-    let Ok(g_a_u) = Device::g_a_u(g_u_a) else {
-        return singular;
+    // eq (33): [G_A^u] from the same factorisation.
+    let g_a_u = match lu.try_inverse() {
+        Some(m) if m.iter().all(|x| x.is_finite()) => m,
+        _ => return (singular, det),
     };
     let (t_lo, t_hi) = sv_extremes3(&g_a_u.fixed_rows::<3>(0).into_owned());
     let (r_lo, r_hi) = sv_extremes3(&g_a_u.fixed_rows::<3>(3).into_owned());
-    LocalIndices {
+    let ix = LocalIndices {
         isotropy: lo / hi,
         isotropy_t: t_lo / t_hi,
         isotropy_r: r_lo / r_hi,
         force_ratio: 1.0 / lo,
         force_ratio_t: t_hi,
         force_ratio_r: r_hi,
-    }
+    };
+    (ix, det)
 }
 
 /// Everything the analysis needs at one pose, computed once.
@@ -151,11 +163,12 @@ impl Device {
     pub fn evaluate(&self, pose: &Pose, nominal_length: f64) -> Result<PoseEvaluation> {
         let ik = self.ik(pose)?;
         let g_u_a = self.g_u_a(pose, &ik)?;
+        let (indices, det) = indices_and_det(&g_u_a, nominal_length);
         Ok(PoseEvaluation {
             ik,
             g_u_a,
-            det: g_u_a.determinant(),
-            indices: local_indices(&g_u_a, nominal_length),
+            det,
+            indices,
         })
     }
 
@@ -173,7 +186,9 @@ mod tests {
     fn closed_form_3x3_eigenvalues_match_nalgebra() {
         let mut state = 12345u64;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         for _ in 0..1000 {
@@ -192,6 +207,8 @@ mod tests {
         let m = Matrix6::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 1.7 + (i == j) as u8 as f64);
         let sv = m.singular_values();
         let (lo, hi) = sv_extremes6(&m);
-        assert!((lo - sv.min()).abs() < 1e-9 * sv.max() && (hi - sv.max()).abs() < 1e-12 * sv.max());
+        assert!(
+            (lo - sv.min()).abs() < 1e-9 * sv.max() && (hi - sv.max()).abs() < 1e-12 * sv.max()
+        );
     }
 }

@@ -25,10 +25,10 @@ use nalgebra::{Matrix3, Matrix3x6, Matrix6, RowVector3, RowVector6, Vector3, Vec
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SingularityTolerance {
     /// A chain is serially singular when its reach margin (1 - |cos| of its closing angle)
-    /// falls below this.
+    /// falls below this (default 1e-6: the Gram-matrix singular values resolve isotropy down to ~1e-8).
     pub serial_margin: f64,
     /// The device is in a parallel singularity when the isotropy of G_u^A (σ_min/σ_max, scaled as
-    /// eq 38) falls below this.
+    /// eq 38) falls below this (default 1e-6: the Gram-matrix singular values resolve isotropy down to ~1e-8).
     pub parallel_isotropy: f64,
 }
 
@@ -36,7 +36,7 @@ impl Default for SingularityTolerance {
     fn default() -> Self {
         SingularityTolerance {
             serial_margin: 1e-9,
-            parallel_isotropy: 1e-9,
+            parallel_isotropy: 1e-6,
         }
     }
 }

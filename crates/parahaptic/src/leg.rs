@@ -32,6 +32,12 @@ pub struct LegIk {
     pub f: Vector3<f64>,
     /// Lever direction w = (C - E)/l2.
     pub w: Vector3<f64>,
+    /// Direction of l1: u1 = cos θ1 r + sin θ1 z.
+    pub u1: Vector3<f64>,
+    /// In-plane axis h of the lower arm plane (depends on θ4).
+    pub h: Vector3<f64>,
+    /// Fixed in-plane axis n of the lower arm plane.
+    pub n: Vector3<f64>,
     /// 1 - |cos| of the upper chain's closing angle: 0 at the reach boundary (serial singularity).
     pub upper_margin: f64,
     /// 1 - |cos θ6|: 0 when the lower arms are stretched or folded (serial singularity).
@@ -78,17 +84,20 @@ impl Device {
 
     /// Inverse kinematics of leg index `i` (0..3) for the plate contact point `c` in {B}
     /// (model.md §4). Errors name the leg (1-based) and the chain that cannot reach.
+    ///
+    /// Each angle costs one inverse trigonometric call; the unit vectors that the Jacobian needs
+    /// are formed algebraically from the same quantities instead of from sines and cosines.
     pub fn leg_ik(&self, i: usize, c: &Vector3<f64>) -> Result<LegIk> {
         let dz = self.design();
         let g = &self.legs[i];
-        let (r, t) = (g.frame.r, g.frame.t);
+        let (r, t, z) = (g.frame.r, g.frame.t, Vector3::z());
         let (l1, l2, l3, l4, l5) = (dz.l1, dz.l2(), dz.l3, dz.l4, dz.l5);
-        // Upper chain: |C - E(θ1)| = l2.
+        // Upper chain: |C - E(θ1)| = l2, i.e. d_r cos θ1 + d_z sin θ1 = K.
         let dv = c - g.a;
         let (d_r, d_z) = (dv.dot(&r), dv.z);
         let k = (dv.norm_squared() + l1 * l1 - l2 * l2) / (2.0 * l1);
-        let rho = d_r.hypot(d_z);
-        let ratio = k / rho;
+        let rho2 = d_r * d_r + d_z * d_z;
+        let ratio = k / rho2.sqrt();
         let upper_margin = 1.0 - ratio.abs();
         if !(upper_margin >= 0.0) {
             return Err(Error::Unreachable {
@@ -101,22 +110,34 @@ impl Device {
                 },
             });
         }
-        // Outward elbow: the smaller of the two elevations.
-        let theta1 = d_z.atan2(d_r) - ratio.acos();
-        let (s1, c1) = theta1.sin_cos();
-        let e = g.a + l1 * (c1 * r + s1 * Vector3::z());
+        // Outward elbow: θ1 = atan2(d_z, d_r) - acos(K/ρ), the smaller elevation.
+        let sb = (1.0 - ratio * ratio).max(0.0).sqrt();
+        let rho = rho2.sqrt();
+        let (c1, s1) = (
+            (d_r * ratio + d_z * sb) / rho,
+            (d_z * ratio - d_r * sb) / rho,
+        );
+        let theta1 = s1.atan2(c1);
+        let u1 = c1 * r + s1 * z;
+        let e = g.a + l1 * u1;
         let w = (c - e) / l2;
-        let theta3 = w.dot(&t).clamp(-1.0, 1.0).asin();
-        let theta2 = wrap(w.z.atan2(w.dot(&r)) - theta1);
+        let (w_r, w_t) = (w.dot(&r), w.dot(&t));
+        let theta3 = w_t.atan2(w_r.hypot(w.z));
+        let theta2 = wrap(w.z.atan2(w_r) - theta1);
         let d = e - l5 * w;
-        // Lower chain: planar two-link in the arm plane.
+        // Lower chain: θ4 is the azimuth of e = D - B about M2's axis; then planar two-link.
         let ev = d - g.b;
-        let theta4 = match self.lower_motor() {
-            LowerMotor::Vertical => ev.dot(&t).atan2(ev.dot(&r)),
-            LowerMotor::Horizontal => ev.z.atan2(ev.dot(&r)),
+        let other = self.arm_other(i);
+        let (e_r, e_o) = (ev.dot(&r), ev.dot(&other));
+        let theta4 = e_o.atan2(e_r);
+        let rho4 = e_r.hypot(e_o);
+        let h = if rho4 > 0.0 {
+            (e_r * r + e_o * other) / rho4
+        } else {
+            r
         };
-        let (h, n, _) = self.arm_axes(i, theta4);
-        let (pa, pb) = (ev.dot(&h), ev.dot(&n));
+        let n = self.arm_normal(i);
+        let (pa, pb) = (rho4, ev.dot(&n));
         let c6 = (pa * pa + pb * pb - l3 * l3 - l4 * l4) / (2.0 * l3 * l4);
         let lower_margin = 1.0 - c6.abs();
         if !(lower_margin >= 0.0) {
@@ -130,12 +151,17 @@ impl Device {
                 },
             });
         }
-        // Elbow down: θ6 in (0, π).
+        // Elbow down: θ6 in (0, π); θ5 = atan2(pb, pa) - atan2(l4 sin θ6, l3 + l4 cos θ6).
         let theta6 = c6.acos();
-        let (s6, c6v) = theta6.sin_cos();
-        let theta5 = pb.atan2(pa) - (l4 * s6).atan2(l3 + l4 * c6v);
-        let (s5, c5) = theta5.sin_cos();
-        let f = g.b + l3 * (c5 * h + s5 * n);
+        let (x6, y6) = (l3 + l4 * c6, l4 * (1.0 - c6 * c6).max(0.0).sqrt());
+        let (cx, sx) = (pa * x6 + pb * y6, pb * x6 - pa * y6);
+        let theta5 = sx.atan2(cx);
+        let norm5 = cx.hypot(sx);
+        let f = if norm5 > 0.0 {
+            g.b + (l3 / norm5) * (cx * h + sx * n)
+        } else {
+            g.b + l3 * h
+        };
         Ok(LegIk {
             theta1,
             theta2,
@@ -148,22 +174,51 @@ impl Device {
             e,
             f,
             w,
+            u1,
+            h,
+            n,
             upper_margin,
             lower_margin,
         })
     }
 
-    /// Partial derivatives of the lever direction w with respect to φ = θ1 + θ2 and θ3.
+    /// The in-plane partner of r in the plane normal to M2's axis: t for the vertical M2,
+    /// z for the Gosselin-type variant (θ4 = atan2(e·other, e·r)).
+    #[inline]
+    pub(crate) fn arm_other(&self, i: usize) -> Vector3<f64> {
+        match self.lower_motor() {
+            LowerMotor::Vertical => self.legs[i].frame.t,
+            LowerMotor::Horizontal => Vector3::z(),
+        }
+    }
+
+    /// The fixed in-plane axis n of the lower arm plane: z (vertical M2) or t (variant).
+    #[inline]
+    pub(crate) fn arm_normal(&self, i: usize) -> Vector3<f64> {
+        match self.lower_motor() {
+            LowerMotor::Vertical => Vector3::z(),
+            LowerMotor::Horizontal => self.legs[i].frame.t,
+        }
+    }
+
+    /// Partial derivatives of the lever direction w with respect to φ = θ1 + θ2 and θ3, from w:
+    /// with w = cos θ3 (cos φ r + sin φ z) + sin θ3 t,
+    /// ∂w/∂φ = -w_z r + w_r z and ∂w/∂θ3 = -w_t (w_r r + w_z z)/cos θ3 + cos θ3 t.
     #[inline]
     fn dw(&self, i: usize, leg: &LegIk) -> (Vector3<f64>, Vector3<f64>) {
         let fr = &self.legs[i].frame;
-        let phi = leg.theta1 + leg.theta2;
-        let (sp, cp) = phi.sin_cos();
-        let (s3, c3) = leg.theta3.sin_cos();
-        let radial = cp * fr.r + sp * Vector3::z();
-        let dphi = c3 * (-sp * fr.r + cp * Vector3::z());
-        let d3 = -s3 * radial + c3 * fr.t;
+        let (w_r, w_t, w_z) = (leg.w.dot(&fr.r), leg.w.dot(&fr.t), leg.w.z);
+        let c3 = w_r.hypot(w_z);
+        let dphi = -w_z * fr.r + w_r * Vector3::z();
+        let d3 = -(w_t / c3) * (w_r * fr.r + w_z * Vector3::z()) + c3 * fr.t;
         (dphi, d3)
+    }
+
+    /// ∂E/∂θ1 from the l1 direction u1 = cos θ1 r + sin θ1 z.
+    #[inline]
+    fn de_du1(&self, i: usize, u1: &Vector3<f64>) -> Vector3<f64> {
+        let r = self.legs[i].frame.r;
+        self.design().l1 * (-u1.z * r + u1.dot(&r) * Vector3::z())
     }
 
     /// ∂E/∂θ1 = l1 (-sin θ1 r + cos θ1 z).
@@ -178,7 +233,7 @@ impl Device {
         let l2 = self.design().l2();
         let (dphi, d3) = self.dw(i, leg);
         let c2 = l2 * dphi;
-        Matrix3::from_columns(&[self.de_dtheta1(i, leg.theta1) + c2, c2, l2 * d3])
+        Matrix3::from_columns(&[self.de_du1(i, &leg.u1) + c2, c2, l2 * d3])
     }
 
     /// eq (24), upper branch: columns ∂D/∂θ1, ∂D/∂θ2, ∂D/∂θ3 with D = E - l5 w.
@@ -186,18 +241,18 @@ impl Device {
         let l5 = self.design().l5;
         let (dphi, d3) = self.dw(i, leg);
         let c2 = -l5 * dphi;
-        Matrix3::from_columns(&[self.de_dtheta1(i, leg.theta1) + c2, c2, -l5 * d3])
+        Matrix3::from_columns(&[self.de_du1(i, &leg.u1) + c2, c2, -l5 * d3])
     }
 
-    /// eq (24), lower branch: columns ∂D/∂θ4, ∂D/∂θ5, ∂D/∂θ6 of the lower arms.
+    /// eq (24), lower branch: columns ∂D/∂θ4, ∂D/∂θ5, ∂D/∂θ6 of the lower arms. Each column is a
+    /// 90° turn of a lever arm: about M2's axis for θ4, in the arm plane for θ5 and θ6.
     pub fn g_lower_d(&self, i: usize, leg: &LegIk) -> Matrix3<f64> {
-        let dz = self.design();
-        let (h, n, dh) = self.arm_axes(i, leg.theta4);
-        let (s5, c5) = leg.theta5.sin_cos();
-        let (s56, c56) = (leg.theta5 + leg.theta6).sin_cos();
-        let reach = dz.l3 * c5 + dz.l4 * c56;
-        let d6 = dz.l4 * (-s56 * h + c56 * n);
-        let d5 = dz.l3 * (-s5 * h + c5 * n) + d6;
-        Matrix3::from_columns(&[reach * dh, d5, d6])
+        let r = self.legs[i].frame.r;
+        let other = self.arm_other(i);
+        let (h, n) = (leg.h, leg.n);
+        let dh = -h.dot(&other) * r + h.dot(&r) * other;
+        let in_plane = |v: Vector3<f64>| -v.dot(&n) * h + v.dot(&h) * n;
+        let db = leg.d - self.legs[i].b;
+        Matrix3::from_columns(&[db.dot(&h) * dh, in_plane(db), in_plane(leg.d - leg.f)])
     }
 }

@@ -106,7 +106,9 @@ fn rotating_a_pose_by_120_degrees_permutes_the_legs() {
         let a = dev.indices(&p, 0.15).unwrap();
         let b = dev.indices(&rotated, 0.15).unwrap();
         assert_relative_eq!(a.isotropy, b.isotropy, epsilon = 1e-9);
-        assert_relative_eq!(a.force_ratio, b.force_ratio, epsilon = 1e-9);
+        // Singular values come from Gram matrices: relative accuracy ~ ε / σ_i².
+        let tol = 1e-12 / a.isotropy.powi(2);
+        assert_relative_eq!(a.force_ratio, b.force_ratio, max_relative = tol.max(1e-12));
     }
 }
 
@@ -119,7 +121,7 @@ fn gosselin_isotropy_collapses_on_the_vertical_planes_through_each_r_m() {
         for s in [-0.06, -0.03, 0.02, 0.05] {
             let on = Pose::new(s * r.x, s * r.y, 0.15, 0.0, 0.0, 0.0);
             let ig = gos.indices(&on, 0.15).unwrap().isotropy;
-            assert!(ig < 1e-9, "leg {m} s {s}: {ig}");
+            assert!(ig < 1e-6, "leg {m} s {s}: {ig}");
             assert!(paper.indices(&on, 0.15).unwrap().isotropy > 1e-2);
         }
     }

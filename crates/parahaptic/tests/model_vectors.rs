@@ -93,7 +93,7 @@ fn gosselin_variant_home_is_singular_and_paper_device_is_not() {
     let paper = Device::paper();
     let ig = gos.indices(&Pose::home(), 0.15).unwrap();
     let ip = paper.indices(&Pose::home(), 0.15).unwrap();
-    assert!(ig.isotropy < 1e-9, "{}", ig.isotropy);
+    assert!(ig.isotropy < 1e-6, "{}", ig.isotropy);
     assert!(ip.isotropy > 0.05);
 }
 
