@@ -30,7 +30,13 @@ def test_ik_jacobian_indices_match_numpy_oracle(lower_motor):
         ix = dev.indices(poses)
         ixr = npm.indices(Gref)
         for name in ph.INDEX_NAMES:
-            np.testing.assert_allclose(getattr(ix, name)[ok], getattr(ixr, name)[ok], rtol=1e-7)
+            _close_to_svd(getattr(ix, name)[ok], getattr(ixr, name)[ok], ixr.isotropy[ok])
+
+
+def _close_to_svd(actual, svd, isotropy):
+    """The core takes singular values from Gram matrices: relative accuracy ~ ε / σ_i²."""
+    rtol = 1e-9 + 1e-13 / isotropy**2
+    assert (np.abs(actual - svd) <= rtol * np.abs(svd)).all()
 
 
 def test_fk_of_ik_round_trip_both_variants(paper, gosselin):
@@ -94,9 +100,8 @@ def test_120_degree_rotation_permutes_legs(paper):
     q0 = paper.ik(poses).q_a.reshape(-1, 3, 2)
     q1 = paper.ik(rot).q_a.reshape(-1, 3, 2)
     np.testing.assert_allclose(q1, np.roll(q0, 1, axis=1), atol=1e-9)
-    np.testing.assert_allclose(
-        paper.indices(rot).isotropy, paper.indices(poses).isotropy, rtol=1e-9
-    )
+    iso = paper.indices(poses).isotropy
+    _close_to_svd(paper.indices(rot).isotropy, iso, iso)
 
 
 def test_gosselin_isotropy_vanishes_on_planes_through_r_m(paper, gosselin):
