@@ -1,0 +1,331 @@
+"""KCDI (eq 43-46), eq (47) decoding, the roulette wheel, the GA's determinism, checkpoint/resume,
+Dask evaluation and NSGA-II (model.md §8). Tiny workspace settings keep the file fast."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pymoo")
+
+from pymoo.core.population import Population  # noqa: E402
+
+import parahaptic as ph  # noqa: E402
+from parahaptic.composite import (  # noqa: E402
+    EMPTY_WORKSPACE,
+    VARIABLES,
+    IndexBounds,
+    WorkspaceSettings,
+    kcdi_from_indices,
+    table1_bounds,
+)
+from parahaptic.optimize import (  # noqa: E402
+    CHECKPOINT,
+    DesignProblem,
+    GaSettings,
+    RouletteWheelSelection,
+    decode,
+    encode,
+    non_dominated,
+    optimize,
+    roulette_probabilities,
+    write_outputs,
+)
+
+TINY = WorkspaceSettings(step=0.04)
+
+
+@pytest.fixture(scope="module")
+def bounds() -> IndexBounds:
+    return ph.estimate_bounds(n_feasible=30, seed=0, settings=TINY)
+
+
+def _comparable(result) -> dict:
+    d = result.to_dict()
+    d.pop("timing")
+    return d
+
+
+# --- eq (47) -----------------------------------------------------------------------------------
+
+
+def test_decode_bit_extremes_and_msb():
+    lo, hi = table1_bounds()
+    bits = 10
+    zeros = np.zeros((1, 7 * bits), dtype=bool)
+    ones = np.ones((1, 7 * bits), dtype=bool)
+    np.testing.assert_allclose(decode(zeros, bits)[0], lo, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(decode(ones, bits)[0], hi, rtol=0, atol=1e-15)
+    # only the most significant bit of l1 set: dec = 512
+    msb = zeros.copy()
+    msb[0, 0] = True
+    x = decode(msb, bits)[0]
+    assert x[0] == pytest.approx(0.03 + 512 * (0.22 - 0.03) / 1023, abs=1e-15)
+    np.testing.assert_allclose(x[1:], lo[1:], atol=1e-15)
+    # only the least significant bit of H_B set: one quantum above its minimum
+    lsb = zeros.copy()
+    lsb[0, -1] = True
+    assert decode(lsb, bits)[0, 6] == pytest.approx(0.04 + (0.10 - 0.04) / 1023, abs=1e-15)
+
+
+def test_encode_inverts_decode_and_rejects_wrong_length():
+    rng = np.random.default_rng(3)
+    c = rng.random((5, 7 * 8)) < 0.5
+    np.testing.assert_array_equal(encode(decode(c, 8), 8), c)
+    with pytest.raises(ValueError, match="70 bits, got 69"):
+        decode(np.zeros((1, 69), dtype=bool), 10)
+
+
+# --- roulette wheel --------------------------------------------------------------------------
+
+
+def _chi2(counts: np.ndarray, p: np.ndarray) -> float:
+    exp = counts.sum() * p
+    m = exp > 0
+    return float((((counts - exp) ** 2)[m] / exp[m]).sum())
+
+
+def test_roulette_frequencies_match_fitness():
+    fitness = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 0.5])
+    pop = Population.new("X", np.zeros((6, 7), dtype=bool), "F", -fitness[:, None])
+    problem = DesignProblem(7, "kcdi")
+    rng = np.random.default_rng(12345)
+    idx = RouletteWheelSelection().do(problem, pop, 20_000, 2, to_pop=False, random_state=rng)
+    assert idx.shape == (20_000, 2)
+    counts = np.bincount(idx.ravel(), minlength=6)
+    assert counts[0] == 0  # zero fitness: no slot on the wheel
+    p = fitness / fitness.sum()
+    # df = 4 (5 non-empty slots); the 0.999 quantile of χ²(4) is 18.47
+    assert _chi2(counts, p) < 18.47
+    # the same draws are far from uniform, so the test has power
+    assert _chi2(counts, np.full(6, 1 / 6)) > 1000
+
+
+def test_roulette_all_zero_fitness_is_uniform():
+    np.testing.assert_array_equal(roulette_probabilities(np.zeros(4)), np.full(4, 0.25))
+    pop = Population.new("X", np.zeros((4, 7), dtype=bool), "F", np.zeros((4, 1)))
+    idx = RouletteWheelSelection().do(
+        DesignProblem(7, "kcdi"),
+        pop,
+        8_000,
+        2,
+        to_pop=False,
+        random_state=np.random.default_rng(7),
+    )
+    counts = np.bincount(idx.ravel(), minlength=4)
+    assert _chi2(counts, np.full(4, 0.25)) < 16.27  # χ²(3) 0.999 quantile
+
+
+# --- KCDI (eq 43-46) -------------------------------------------------------------------------
+
+
+def test_infeasible_designs_score_zero_with_reason(bounds):
+    p = ph.Design.paper()
+    bad_length = [0.25, p.l3, p.l4, p.l5, p.r_t, p.r_b2, p.h_b]  # l2 = 0
+    tiny_links = [0.03, 0.03, 0.03, 0.03, 0.13, 0.07, 0.10]  # cannot reach the plate
+    r = ph.kcdi(np.array([bad_length, tiny_links]), bounds)
+    np.testing.assert_array_equal(r.kcdi, [0.0, 0.0])
+    assert r.reasons[0] is not None and "l2" in r.reasons[0]
+    assert r.reasons[1] == EMPTY_WORKSPACE
+    assert r.raw.volume[1] == 0.0
+
+
+def test_kcdi_of_paper_design_is_the_min_of_clipped_normalised_indices(bounds):
+    r = ph.kcdi(ph.Design.paper(), bounds)
+    assert r.reasons == [None]
+    v, si, sf = r.raw.volume[0], r.raw.global_isotropy[0], r.raw.global_force_ratio[0]
+    (v0, v1), (s0, s1), (f0, f1) = (
+        bounds.volume,
+        bounds.global_isotropy,
+        bounds.global_force_ratio,
+    )
+    expect = [
+        np.clip((v - v0) / (v1 - v0), 0, 1),
+        np.clip((si - s0) / (s1 - s0), 0, 1),
+        np.clip((f1 - sf) / (f1 - f0), 0, 1),
+    ]
+    np.testing.assert_allclose([r.v_tilde[0], r.si_tilde[0], r.sf_tilde[0]], expect, atol=1e-15)
+    assert r.kcdi[0] == pytest.approx(min(expect), abs=1e-15)
+    assert 0.0 < r.kcdi[0] < 1.0
+
+
+def test_normalised_values_are_clipped(bounds):
+    # a design beyond the sample's range on every index
+    k, vt, st, ft = kcdi_from_indices(
+        np.array([bounds.volume[1] * 2]),
+        np.array([bounds.global_isotropy[1] * 2]),
+        np.array([bounds.global_force_ratio[0] / 2]),
+        bounds,
+    )
+    assert (k[0], vt[0], st[0], ft[0]) == (1.0, 1.0, 1.0, 1.0)
+    k, *_ = kcdi_from_indices(np.array([0.0]), np.array([0.0]), np.array([100.0]), bounds)
+    assert k[0] == 0.0
+
+
+def test_bounds_sample_counts_feasible_designs_and_round_trips(bounds):
+    assert bounds.n_feasible == 30 and bounds.n_draws > 30
+    assert bounds.volume[0] < bounds.volume[1]
+    again = ph.estimate_bounds(n_feasible=30, seed=0, settings=TINY)
+    assert again == bounds
+    assert IndexBounds.from_dict(json.loads(json.dumps(bounds.to_dict()))) == bounds
+    with pytest.raises(ValueError, match="n_feasible must be at least 2, got 1"):
+        ph.estimate_bounds(n_feasible=1, settings=TINY)
+
+
+# --- the GA ----------------------------------------------------------------------------------
+
+
+def _small(seed: int = 5, objective: str = "kcdi", generations: int = 6) -> GaSettings:
+    return GaSettings(
+        population=10,
+        generations=generations,
+        seed=seed,
+        bits=6,
+        objective=objective,
+        norm_sample=10,
+        workspace=TINY,
+    )
+
+
+def test_same_seed_same_run_other_seed_other_run(bounds):
+    a = optimize(_small(5), bounds=bounds)
+    b = optimize(_small(5), bounds=bounds)
+    c = optimize(_small(6), bounds=bounds)
+    assert _comparable(a) == _comparable(b)
+    assert a.history != c.history
+    assert a.generations == 6 and len(a.history) == 6
+
+
+def test_best_never_lost_and_best_is_consistent(bounds):
+    r = optimize(_small(5, generations=10), bounds=bounds)
+    best = [h["best_kcdi"] for h in r.history]
+    assert all(b1 >= b0 for b0, b1 in zip(best, best[1:], strict=False))
+    # elitism: the population's best is the best so far in every generation
+    assert [h["population_best_kcdi"] for h in r.history] == best
+    assert r.best_kcdi == best[-1] > 0.0
+    again = ph.kcdi(r.best_design(), bounds)
+    assert again.kcdi[0] == pytest.approx(r.best_kcdi, abs=1e-15)
+    assert set(r.best.design) == {*VARIABLES, "r_b1", "l12"}
+
+
+def test_resume_after_stop_equals_uninterrupted_run(tmp_path, bounds):
+    full = optimize(_small(5), out_dir=tmp_path / "a", bounds=bounds)
+    part = optimize(_small(5), out_dir=tmp_path / "b", bounds=bounds, stop_after=3)
+    assert part.generations == 3
+    resumed = optimize(_small(5), out_dir=tmp_path / "b", resume=True)
+    assert _comparable(resumed) == _comparable(full)
+    with pytest.raises(ValueError, match="other settings"):
+        optimize(_small(9), out_dir=tmp_path / "b", resume=True)
+
+
+def _cli(out: Path, *extra: str) -> list[str]:
+    return [
+        sys.executable,
+        "-m",
+        "parahaptic.cli",
+        "optimize",
+        "--population",
+        "10",
+        "--generations",
+        "25",
+        "--bits",
+        "6",
+        "--step",
+        "0.04",
+        "--norm-sample",
+        "10",
+        "--seed",
+        "2",
+        "--no-progress",
+        "--out",
+        str(out),
+        *extra,
+    ]
+
+
+def test_killed_cli_run_resumes_to_the_uninterrupted_result(tmp_path):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    ref = subprocess.run(_cli(tmp_path / "ref"), capture_output=True, text=True, env=env)
+    assert ref.returncode == 0, ref.stderr
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(_cli(out), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    ck = out / CHECKPOINT
+    deadline = time.monotonic() + 60
+    while not ck.exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    if proc.returncode != -signal.SIGKILL:
+        pytest.skip("the run finished before it could be killed")
+    assert not (out / "result.json").exists()
+    res = subprocess.run(_cli(out, "--resume"), capture_output=True, text=True, env=env)
+    assert res.returncode == 0, res.stderr
+    a = json.loads((tmp_path / "ref" / "result.json").read_text())
+    b = json.loads((out / "result.json").read_text())
+    a.pop("timing"), b.pop("timing")
+    assert a == b
+    assert set(a) >= {
+        "best_kcdi",
+        "paper_kcdi",
+        "best_design",
+        "seed",
+        "generations",
+        "bounds",
+        "history",
+    }
+    toml = (out / "best.toml").read_text()
+    assert "mm" in toml and "l1" in toml
+    assert (out / "convergence.png").stat().st_size > 0
+    assert (out / "pareto.png").stat().st_size > 0
+
+
+def test_dask_local_cluster_equals_local_run(bounds):
+    distributed = pytest.importorskip("distributed")
+    local = optimize(_small(5), bounds=bounds)
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        remote = optimize(_small(5), bounds=bounds, client=client)
+        assert len(client.scheduler_info()["workers"]) == 2
+    assert _comparable(remote) == _comparable(local)
+
+
+# --- NSGA-II ---------------------------------------------------------------------------------
+
+
+def test_pareto_front_is_non_dominated_and_places_table2(tmp_path, bounds):
+    r = optimize(_small(5, objective="pareto", generations=5), bounds=bounds)
+    front = r.pareto_front
+    assert front and all(p.reason is None for p in front)
+    F = np.array([[-p.volume, -p.global_isotropy, p.global_force_ratio] for p in front])
+    for i in range(len(F)):
+        dominated = np.all(F <= F[i], axis=1) & np.any(F < F[i], axis=1)
+        assert not dominated.any()
+    assert r.paper.reason is None and r.paper.volume > 0
+    assert r.best_kcdi == max(p.kcdi for p in front)
+    paths = write_outputs(r, tmp_path)
+    assert json.loads(paths["result"].read_text())["objective"] == "pareto"
+
+
+def test_non_dominated_ignores_infeasible():
+    from parahaptic.composite import RawIndices
+
+    raw = RawIndices(
+        np.array([1.0, 2.0, 0.0, 1.0]),
+        np.array([1.0, 1.0, np.nan, 0.5]),
+        np.array([1.0, 1.0, np.nan, 2.0]),
+        np.array([1, 1, 0, 1]),
+        [None, None, EMPTY_WORKSPACE, None],
+    )
+    np.testing.assert_array_equal(non_dominated(raw), [1])
