@@ -1,0 +1,701 @@
+//! # parahaptic-ffi: the C ABI of the servo runtime
+//!
+//! Builds `libparahaptic.a` and `libparahaptic.so` over [`parahaptic_core::runtime`]; the C header is
+//! `include/parahaptic.h` at the repository root.
+//!
+//! **Why a committed header instead of a `build.rs`:** a build script that writes into the source
+//! tree breaks read-only checkouts and `cargo package`, and would put cbindgen (syn, serde, toml)
+//! into every build of the library. Instead the header is committed, reviewable in diffs, and the
+//! test `tests/header.rs` regenerates it with cbindgen (a dev-dependency) and fails when it is
+//! stale; `PARAHAPTIC_BLESS=1 cargo test -p parahaptic-ffi --test header` rewrites it.
+//!
+//! ## Contract
+//! - Every function returns a [`PhStatus`] (or a static string), checks every pointer for null
+//!   and alignment, and runs its body inside `std::panic::catch_unwind`: no panic crosses the
+//!   boundary (`PH_STATUS_PANIC` instead).
+//! - Arrays are `double` pointers with the documented length: pose `[x, y, z, θx, θy, θz]`
+//!   (m, rad, eq 1-2), motor angles `q_a[6]` in the paper's order (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³),
+//!   `theta5[3]`, wrench `[f_x, f_y, f_z, m_x, m_y, m_z]` (N, N·m, base frame, about the plate
+//!   centre), torques `[6]` (N·m). SI units throughout.
+//! - [`ph_servo_step`] (and [`ph_servo_sense`] + [`ph_servo_actuate`]) allocate nothing, take no
+//!   lock, and never write a non-finite or over-limit torque: on a fault the torques are zero.
+//! - A `PhServo` is not thread-safe (it holds the warm start); use one per servo thread.
+//!
+//! | C symbol | Rust | meaning |
+//! |----------|------|---------|
+//! | `PhServo` | [`parahaptic_core::Servo`] | opaque handle: device, mass model, settings, warm start |
+//! | `PhDesign` | [`parahaptic_core::Design`] + [`parahaptic_core::LowerMotor`] | Table 1-2 parameters, m |
+//! | `PhMassModel` | [`parahaptic_core::MassModel`] | lumped masses, kg (model.md §9) |
+//! | `PhServoSettings` | [`parahaptic_core::ServoSettings`] | limits, thresholds, FK settings |
+//! | `PhStepOutput` | [`parahaptic_core::StepOutput`] | torques, pose, status, flags, diagnostics |
+
+#![allow(clippy::missing_safety_doc)] // the safety contract is the module's "Contract" above
+
+use parahaptic_core::{
+    Design, Device, IsotropyEstimate, LowerMotor, MassModel, MotorFkSettings, Pose, Servo,
+    ServoSettings, StepOutput, StepStatus,
+};
+use std::ffi::c_char;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// Status codes of every function. Codes 0-4 are the servo step's own outcomes
+/// ([`parahaptic_core::StepStatus`]); 10 and above are errors of the call itself.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PhStatus {
+    /// Success.
+    Ok = 0,
+    /// An input (encoder, θ5 reading, wrench, pose) is NaN or infinite.
+    NonFiniteInput = 1,
+    /// The θ5 sensors disagree with the motor encoders (plate fit or FK disagreement).
+    SensorInconsistent = 2,
+    /// The motor-only forward kinematics did not converge.
+    MotorFkNotConverged = 3,
+    /// Serial or parallel singularity: G_u^A not invertible.
+    Singular = 4,
+    /// A required pointer is null (or misaligned).
+    NullPointer = 10,
+    /// A design parameter, mass or setting is invalid.
+    InvalidArgument = 11,
+    /// The pose cannot be reached (inverse kinematics), or the sensors admit no assembly.
+    Unreachable = 12,
+    /// A Rust panic was caught at the boundary (a bug: please report).
+    Panic = 13,
+}
+
+impl From<StepStatus> for PhStatus {
+    fn from(s: StepStatus) -> Self {
+        match s {
+            StepStatus::Ok => PhStatus::Ok,
+            StepStatus::NonFiniteInput => PhStatus::NonFiniteInput,
+            StepStatus::SensorInconsistent => PhStatus::SensorInconsistent,
+            StepStatus::MotorFkNotConverged => PhStatus::MotorFkNotConverged,
+            StepStatus::Singular => PhStatus::Singular,
+        }
+    }
+}
+
+impl From<&parahaptic_core::Error> for PhStatus {
+    fn from(e: &parahaptic_core::Error) -> Self {
+        use parahaptic_core::Error as E;
+        match e {
+            E::NonFinite { .. } => PhStatus::NonFiniteInput,
+            E::Unreachable { .. } | E::NoAssembly { .. } => PhStatus::Unreachable,
+            E::SerialSingular { .. } | E::Singular { .. } => PhStatus::Singular,
+            _ => PhStatus::InvalidArgument,
+        }
+    }
+}
+
+/// Flag bit of `PhStepOutput.flags`: the wanted force or moment exceeded its limit and was scaled.
+pub const PH_FLAG_WRENCH_LIMITED: u32 = 1;
+/// Flag bit: a motor torque exceeded its limit; the torque vector was scaled down.
+pub const PH_FLAG_TORQUE_LIMITED: u32 = 2;
+/// Flag bit: isotropy below `isotropy_full`; the wanted wrench was scaled by `wrench_scale` < 1.
+pub const PH_FLAG_NEAR_SINGULAR: u32 = 4;
+/// Flag bit: no previous pose; the motor-only FK started from the sensor FK (or home).
+pub const PH_FLAG_COLD_START: u32 = 8;
+
+/// Design parameters (Table 1-2), metres. `lower_motor`: 0 vertical (the paper's device),
+/// 1 horizontal (Gosselin-type variant).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhDesign {
+    pub l1: f64,
+    pub l3: f64,
+    pub l4: f64,
+    pub l5: f64,
+    pub r_t: f64,
+    pub r_b2: f64,
+    pub h_b: f64,
+    pub r_b1: f64,
+    pub l12: f64,
+    pub lower_motor: u32,
+}
+
+/// Lumped masses, kg: plate + handle at the plate centre, each link at its middle (per leg).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PhMassModel {
+    pub plate: f64,
+    pub l1: f64,
+    pub l2: f64,
+    pub l3: f64,
+    pub l4: f64,
+    pub l5: f64,
+}
+
+/// Servo settings; get the defaults from `ph_servo_settings_default`. Booleans are 0 / non-zero.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhServoSettings {
+    /// Motor-only FK: maximum Newton updates.
+    pub fk_max_iterations: u32,
+    /// Motor-only FK: step halvings per update.
+    pub fk_max_backtracks: u32,
+    /// Motor-only FK: converged when max |q_A^ik(u) - q_A| <= this, rad.
+    pub fk_tolerance: f64,
+    /// Motor-only FK: largest position change per update, m.
+    pub fk_max_step_position: f64,
+    /// Motor-only FK: largest rotation per update, rad.
+    pub fk_max_step_angle: f64,
+    /// Use the θ5 sensors (closed-form FK and consistency checks).
+    pub use_theta5: u32,
+    /// Add the gravity torques of the mass model.
+    pub gravity_compensation: u32,
+    /// Isotropy by SVD (non-zero) or the cheap Frobenius bound (0, default).
+    pub isotropy_exact: u32,
+    /// Per-motor torque limits, N·m, paper order.
+    pub torque_limits: [f64; 6],
+    /// Largest rendered force, N.
+    pub max_force: f64,
+    /// Largest rendered moment, N·m.
+    pub max_moment: f64,
+    /// Wanted wrench scaled to zero at and below this isotropy.
+    pub isotropy_stop: f64,
+    /// Wanted wrench in full at and above this isotropy.
+    pub isotropy_full: f64,
+    /// l_NL of eq (38), m.
+    pub nominal_length: f64,
+    /// Sensor fault above this plate-fit residual, m.
+    pub max_fit_residual: f64,
+    /// Sensor fault above this sensor-FK / motor-FK position difference, m.
+    pub max_disagreement_position: f64,
+    /// Sensor fault above this orientation difference, rad.
+    pub max_disagreement_angle: f64,
+    /// Newton starts at the sensor pose when its closure residual is at most this, rad.
+    pub sensor_start_residual: f64,
+}
+
+/// Inputs of a step: encoders (rad), θ5 readings (rad), wanted plate wrench (N, N·m).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PhStepInput {
+    pub q_a: [f64; 6],
+    pub theta5: [f64; 3],
+    pub wrench: [f64; 6],
+}
+
+/// Outputs of a step. `torques` are always finite and within the limits, zero on a fault.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhStepOutput {
+    /// Outcome (one of codes 0-4).
+    pub status: PhStatus,
+    /// `PH_FLAG_*` bits.
+    pub flags: u32,
+    /// Motor torques to command, N·m, paper order.
+    pub torques: [f64; 6],
+    /// Gravity part T^G before limiting, N·m.
+    pub gravity_torques: [f64; 6],
+    /// Plate wrench the torques render beyond gravity compensation (eq 34), N and N·m.
+    pub wrench: [f64; 6],
+    /// Pose [x, y, z, θx, θy, θz] (m, rad): the motor-only FK, cross-checked by the sensors.
+    pub pose: [f64; 6],
+    /// Isotropy σ_i (as estimated by the settings).
+    pub isotropy: f64,
+    /// Singularity scale applied to the wanted wrench, in [0, 1].
+    pub wrench_scale: f64,
+    /// Scale applied by the torque limits, in [0, 1].
+    pub torque_scale: f64,
+    /// Plate-fit residual of the sensor FK, m (NaN when unused).
+    pub fit_residual: f64,
+    /// Sensor-FK / motor-FK position difference, m (NaN when not compared).
+    pub disagreement_position: f64,
+    /// Sensor-FK / motor-FK orientation difference, rad (NaN when not compared).
+    pub disagreement_angle: f64,
+    /// Newton updates of the motor-only FK.
+    pub fk_iterations: u32,
+}
+
+/// Result of `ph_fk_motors`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhMotorFk {
+    /// Last iterate [x, y, z, θx, θy, θz] (the solution when `converged`).
+    pub pose: [f64; 6],
+    /// max |q_A^ik(pose) - q_A|, rad.
+    pub residual: f64,
+    pub iterations: u32,
+    /// 1 when converged, 0 otherwise.
+    pub converged: u32,
+}
+
+/// Opaque servo handle (device, mass model, settings and the warm start).
+pub struct PhServo {
+    servo: Servo,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Boundary helpers
+// ---------------------------------------------------------------------------------------------
+
+/// Run `f` with panics turned into `PhStatus::Panic`.
+#[inline]
+fn guard(f: impl FnOnce() -> PhStatus) -> PhStatus {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or(PhStatus::Panic)
+}
+
+/// A shared reference from a pointer that must be non-null and aligned.
+#[inline]
+unsafe fn as_ref<'a, T>(p: *const T) -> Option<&'a T> {
+    if p.is_null() || (p as usize) % std::mem::align_of::<T>() != 0 {
+        None
+    } else {
+        Some(&*p)
+    }
+}
+
+/// A writable reference from a pointer that must be non-null and aligned.
+#[inline]
+unsafe fn as_mut<'a, T>(p: *mut T) -> Option<&'a mut T> {
+    if p.is_null() || (p as usize) % std::mem::align_of::<T>() != 0 {
+        None
+    } else {
+        Some(&mut *p)
+    }
+}
+
+/// Read `N` doubles from a pointer.
+#[inline]
+unsafe fn read_array<const N: usize>(p: *const f64) -> Option<[f64; N]> {
+    as_ref(p as *const [f64; N]).copied()
+}
+
+/// Write `N` doubles to a pointer.
+#[inline]
+unsafe fn write_array<const N: usize>(p: *mut f64, v: [f64; N]) -> bool {
+    match as_mut(p as *mut [f64; N]) {
+        Some(r) => {
+            *r = v;
+            true
+        }
+        None => false,
+    }
+}
+
+// The literal flag values (cbindgen cannot evaluate paths into the core) stay equal to the core's.
+const _: () = assert!(
+    PH_FLAG_WRENCH_LIMITED == parahaptic_core::StepFlags::WRENCH_LIMITED
+        && PH_FLAG_TORQUE_LIMITED == parahaptic_core::StepFlags::TORQUE_LIMITED
+        && PH_FLAG_NEAR_SINGULAR == parahaptic_core::StepFlags::NEAR_SINGULAR
+        && PH_FLAG_COLD_START == parahaptic_core::StepFlags::COLD_START
+);
+
+fn output_of(o: &StepOutput) -> PhStepOutput {
+    PhStepOutput {
+        status: o.status.into(),
+        flags: o.flags.0,
+        torques: o.torques,
+        gravity_torques: o.gravity_torques,
+        wrench: o.wrench,
+        pose: o.pose.to_array(),
+        isotropy: o.isotropy,
+        wrench_scale: o.wrench_scale,
+        torque_scale: o.torque_scale,
+        fit_residual: o.fit_residual,
+        disagreement_position: o.disagreement_position,
+        disagreement_angle: o.disagreement_angle,
+        fk_iterations: o.fk_iterations,
+    }
+}
+
+fn settings_to_c(s: &ServoSettings) -> PhServoSettings {
+    PhServoSettings {
+        fk_max_iterations: s.motor_fk.max_iterations,
+        fk_max_backtracks: s.motor_fk.max_backtracks,
+        fk_tolerance: s.motor_fk.tolerance,
+        fk_max_step_position: s.motor_fk.max_step_position,
+        fk_max_step_angle: s.motor_fk.max_step_angle,
+        use_theta5: s.use_theta5 as u32,
+        gravity_compensation: s.gravity_compensation as u32,
+        isotropy_exact: (s.isotropy_estimate == IsotropyEstimate::Exact) as u32,
+        torque_limits: s.torque_limits,
+        max_force: s.max_force,
+        max_moment: s.max_moment,
+        isotropy_stop: s.isotropy_stop,
+        isotropy_full: s.isotropy_full,
+        nominal_length: s.nominal_length,
+        max_fit_residual: s.max_fit_residual,
+        max_disagreement_position: s.max_disagreement_position,
+        max_disagreement_angle: s.max_disagreement_angle,
+        sensor_start_residual: s.sensor_start_residual,
+    }
+}
+
+fn settings_from_c(c: &PhServoSettings) -> ServoSettings {
+    ServoSettings {
+        motor_fk: MotorFkSettings {
+            max_iterations: c.fk_max_iterations.min(1000),
+            tolerance: c.fk_tolerance,
+            max_step_position: c.fk_max_step_position,
+            max_step_angle: c.fk_max_step_angle,
+            max_backtracks: c.fk_max_backtracks.min(60),
+        },
+        use_theta5: c.use_theta5 != 0,
+        torque_limits: c.torque_limits,
+        max_force: c.max_force,
+        max_moment: c.max_moment,
+        isotropy_stop: c.isotropy_stop,
+        isotropy_full: c.isotropy_full,
+        isotropy_estimate: if c.isotropy_exact != 0 {
+            IsotropyEstimate::Exact
+        } else {
+            IsotropyEstimate::Frobenius
+        },
+        nominal_length: c.nominal_length,
+        max_fit_residual: c.max_fit_residual,
+        max_disagreement_position: c.max_disagreement_position,
+        max_disagreement_angle: c.max_disagreement_angle,
+        gravity_compensation: c.gravity_compensation != 0,
+        sensor_start_residual: c.sensor_start_residual,
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Defaults and strings
+// ---------------------------------------------------------------------------------------------
+
+/// The library version, a static NUL-terminated string.
+#[no_mangle]
+pub extern "C" fn ph_version() -> *const c_char {
+    concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr() as *const c_char
+}
+
+/// A static NUL-terminated description of a status code (any integer is accepted).
+#[no_mangle]
+pub extern "C" fn ph_status_string(status: i32) -> *const c_char {
+    let s: &'static str = match status {
+        0 => "ok\0",
+        1 => "non-finite input\0",
+        2 => "theta5 sensors inconsistent with the motor encoders\0",
+        3 => "motor-only forward kinematics did not converge\0",
+        4 => "singular configuration\0",
+        10 => "null or misaligned pointer\0",
+        11 => "invalid argument\0",
+        12 => "pose unreachable\0",
+        13 => "panic caught at the C boundary\0",
+        _ => "unknown status\0",
+    };
+    s.as_ptr() as *const c_char
+}
+
+/// Write the paper's optimum design (Table 2, vertical lower motors) to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn ph_design_paper(out: *mut PhDesign) -> PhStatus {
+    guard(|| {
+        let Some(out) = as_mut(out) else {
+            return PhStatus::NullPointer;
+        };
+        let d = Design::paper();
+        *out = PhDesign {
+            l1: d.l1,
+            l3: d.l3,
+            l4: d.l4,
+            l5: d.l5,
+            r_t: d.r_t,
+            r_b2: d.r_b2,
+            h_b: d.h_b,
+            r_b1: d.r_b1,
+            l12: d.l12,
+            lower_motor: 0,
+        };
+        PhStatus::Ok
+    })
+}
+
+/// Write the default servo settings to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_settings_default(out: *mut PhServoSettings) -> PhStatus {
+    guard(|| {
+        let Some(out) = as_mut(out) else {
+            return PhStatus::NullPointer;
+        };
+        *out = settings_to_c(&ServoSettings::default());
+        PhStatus::Ok
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Handle
+// ---------------------------------------------------------------------------------------------
+
+/// Create a servo for `design`. `mass` may be NULL (all masses zero), `settings` may be NULL
+/// (defaults). On success `*out` holds a new handle to free with `ph_servo_destroy`; on error
+/// `*out` is set to NULL and the status says why (`PH_STATUS_INVALID_ARGUMENT` for an invalid
+/// design, mass or setting).
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_create(
+    design: *const PhDesign,
+    mass: *const PhMassModel,
+    settings: *const PhServoSettings,
+    out: *mut *mut PhServo,
+) -> PhStatus {
+    guard(|| {
+        let Some(out) = as_mut(out) else {
+            return PhStatus::NullPointer;
+        };
+        *out = std::ptr::null_mut();
+        let Some(d) = as_ref(design) else {
+            return PhStatus::NullPointer;
+        };
+        let lower = match d.lower_motor {
+            0 => LowerMotor::Vertical,
+            1 => LowerMotor::Horizontal,
+            _ => return PhStatus::InvalidArgument,
+        };
+        let design = Design {
+            l1: d.l1,
+            l3: d.l3,
+            l4: d.l4,
+            l5: d.l5,
+            r_t: d.r_t,
+            r_b2: d.r_b2,
+            h_b: d.h_b,
+            r_b1: d.r_b1,
+            l12: d.l12,
+        };
+        let Ok(device) = Device::new(design, lower) else {
+            return PhStatus::InvalidArgument;
+        };
+        let mass = if mass.is_null() {
+            MassModel::default()
+        } else {
+            let Some(m) = as_ref(mass) else {
+                return PhStatus::NullPointer;
+            };
+            MassModel {
+                plate: m.plate,
+                l1: m.l1,
+                l2: m.l2,
+                l3: m.l3,
+                l4: m.l4,
+                l5: m.l5,
+            }
+        };
+        let settings = if settings.is_null() {
+            ServoSettings::default()
+        } else {
+            let Some(s) = as_ref(settings) else {
+                return PhStatus::NullPointer;
+            };
+            settings_from_c(s)
+        };
+        match Servo::new(device, mass, settings) {
+            Ok(servo) => {
+                *out = Box::into_raw(Box::new(PhServo { servo }));
+                PhStatus::Ok
+            }
+            Err(e) => PhStatus::from(&e),
+        }
+    })
+}
+
+/// Free a handle from `ph_servo_create`. NULL is accepted (no-op).
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_destroy(servo: *mut PhServo) -> PhStatus {
+    guard(|| {
+        if !servo.is_null() {
+            drop(Box::from_raw(servo));
+        }
+        PhStatus::Ok
+    })
+}
+
+/// Forget the warm start: the next step starts from the sensor FK (or home).
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_reset(servo: *mut PhServo) -> PhStatus {
+    guard(|| match as_mut(servo) {
+        Some(s) => {
+            s.servo.reset();
+            PhStatus::Ok
+        }
+        None => PhStatus::NullPointer,
+    })
+}
+
+/// One servo step: pose from the encoders (motor-only FK warm-started, checked against the θ5
+/// sensors), torques for the wanted wrench plus gravity, safety limits. Writes `*out` (also on a
+/// fault, with zero torques) and returns `out->status`. Allocation-free and lock-free.
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_step(
+    servo: *mut PhServo,
+    input: *const PhStepInput,
+    out: *mut PhStepOutput,
+) -> PhStatus {
+    guard(|| {
+        let (Some(s), Some(i), Some(o)) = (as_mut(servo), as_ref(input), as_mut(out)) else {
+            return PhStatus::NullPointer;
+        };
+        let r = s.servo.step(&parahaptic_core::StepInput {
+            q_a: i.q_a,
+            theta5: i.theta5,
+            wrench: i.wrench,
+        });
+        *o = output_of(&r);
+        o.status
+    })
+}
+
+/// First half of a step: the pose from `q_a[6]` and `theta5[3]` (ignored without θ5 sensors).
+/// Writes `*out` with zero torques and returns its status; compute the wanted wrench from
+/// `out->pose`, then call `ph_servo_actuate`.
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_sense(
+    servo: *mut PhServo,
+    q_a: *const f64,
+    theta5: *const f64,
+    out: *mut PhStepOutput,
+) -> PhStatus {
+    guard(|| {
+        let (Some(s), Some(q), Some(t5), Some(o)) = (
+            as_mut(servo),
+            read_array::<6>(q_a),
+            read_array::<3>(theta5),
+            as_mut(out),
+        ) else {
+            return PhStatus::NullPointer;
+        };
+        *o = output_of(&s.servo.sense(&q, &t5));
+        o.status
+    })
+}
+
+/// Second half of a step: torques for `wrench[6]` at the pose of the last `ph_servo_sense`.
+/// Zero torques with the sense's status when that sense failed.
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_actuate(
+    servo: *mut PhServo,
+    wrench: *const f64,
+    out: *mut PhStepOutput,
+) -> PhStatus {
+    guard(|| {
+        let (Some(s), Some(w), Some(o)) = (as_mut(servo), read_array::<6>(wrench), as_mut(out))
+        else {
+            return PhStatus::NullPointer;
+        };
+        *o = output_of(&s.servo.actuate(&w));
+        o.status
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kinematics for simulation and tools (not needed in the servo loop)
+// ---------------------------------------------------------------------------------------------
+
+/// Inverse kinematics (§II.2): from `pose[6]` write the encoder angles `q_a[6]` and the θ5
+/// readings `theta5[3]` (may be NULL). `PH_STATUS_UNREACHABLE` when a chain cannot reach.
+#[no_mangle]
+pub unsafe extern "C" fn ph_ik(
+    servo: *const PhServo,
+    pose: *const f64,
+    q_a: *mut f64,
+    theta5: *mut f64,
+) -> PhStatus {
+    guard(|| {
+        let (Some(s), Some(u)) = (as_ref(servo), read_array::<6>(pose)) else {
+            return PhStatus::NullPointer;
+        };
+        if q_a.is_null() {
+            return PhStatus::NullPointer;
+        }
+        match s.servo.device().ik(&Pose::from_array(&u)) {
+            Ok(ik) => {
+                if !write_array(q_a, ik.q_a()) {
+                    return PhStatus::NullPointer;
+                }
+                if !theta5.is_null() && !write_array(theta5, ik.theta5()) {
+                    return PhStatus::NullPointer;
+                }
+                PhStatus::Ok
+            }
+            Err(e) => PhStatus::from(&e),
+        }
+    })
+}
+
+/// Closed-form forward kinematics with the θ5 sensors (eq 3-7): writes `pose[6]` and the
+/// plate-fit residual `*residual` (m; may be NULL).
+#[no_mangle]
+pub unsafe extern "C" fn ph_fk_sensors(
+    servo: *const PhServo,
+    q_a: *const f64,
+    theta5: *const f64,
+    pose: *mut f64,
+    residual: *mut f64,
+) -> PhStatus {
+    guard(|| {
+        let (Some(s), Some(q), Some(t5)) =
+            (as_ref(servo), read_array::<6>(q_a), read_array::<3>(theta5))
+        else {
+            return PhStatus::NullPointer;
+        };
+        if pose.is_null() {
+            return PhStatus::NullPointer;
+        }
+        match s.servo.device().fk(&q, &t5) {
+            Ok(fk) => {
+                if !write_array(pose, fk.pose.to_array()) {
+                    return PhStatus::NullPointer;
+                }
+                if let Some(r) = as_mut(residual) {
+                    *r = fk.residual;
+                }
+                PhStatus::Ok
+            }
+            Err(e) => PhStatus::from(&e),
+        }
+    })
+}
+
+/// Forward kinematics from the six motor angles alone (Newton-Raphson, the servo's FK
+/// settings), starting from `guess[6]` (NULL: home). Writes `*out`; returns
+/// `PH_STATUS_MOTOR_FK_NOT_CONVERGED` when it did not converge.
+#[no_mangle]
+pub unsafe extern "C" fn ph_fk_motors(
+    servo: *const PhServo,
+    q_a: *const f64,
+    guess: *const f64,
+    out: *mut PhMotorFk,
+) -> PhStatus {
+    guard(|| {
+        let (Some(s), Some(q), Some(o)) = (as_ref(servo), read_array::<6>(q_a), as_mut(out)) else {
+            return PhStatus::NullPointer;
+        };
+        let guess = if guess.is_null() {
+            Pose::home()
+        } else {
+            match read_array::<6>(guess) {
+                Some(g) => Pose::from_array(&g),
+                None => return PhStatus::NullPointer,
+            }
+        };
+        if q.iter()
+            .chain(guess.to_array().iter())
+            .any(|v| !v.is_finite())
+        {
+            *o = PhMotorFk {
+                pose: guess.to_array(),
+                residual: f64::INFINITY,
+                iterations: 0,
+                converged: 0,
+            };
+            return PhStatus::NonFiniteInput;
+        }
+        let m = s
+            .servo
+            .device()
+            .fk_motors(&q, &guess, &s.servo.settings().motor_fk);
+        *o = PhMotorFk {
+            pose: m.pose.to_array(),
+            residual: m.residual,
+            iterations: m.iterations,
+            converged: m.converged as u32,
+        };
+        if m.converged {
+            PhStatus::Ok
+        } else {
+            PhStatus::MotorFkNotConverged
+        }
+    })
+}
