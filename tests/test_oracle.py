@@ -30,7 +30,8 @@ def test_ik_jacobian_indices_match_numpy_oracle(lower_motor):
         ix = dev.indices(poses)
         ixr = npm.indices(Gref)
         for name in ph.INDEX_NAMES:
-            _close_to_svd(getattr(ix, name)[ok], getattr(ixr, name)[ok], ixr.isotropy[ok])
+            part = {"t": ixr.isotropy_t, "r": ixr.isotropy_r}.get(name[-1], ixr.isotropy)
+            _close_to_svd(getattr(ix, name)[ok], getattr(ixr, name)[ok], part[ok])
 
 
 def _close_to_svd(actual, svd, isotropy):

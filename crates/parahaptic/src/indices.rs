@@ -59,31 +59,11 @@ fn sv_extremes6(m: &Matrix6<f64>) -> (f64, f64) {
     (ev.min().max(0.0).sqrt(), ev.max().max(0.0).sqrt())
 }
 
-/// Eigenvalues (min, max) of a symmetric 3×3 matrix in closed form (trigonometric solution of
-/// the characteristic cubic).
-#[inline]
-fn sym3_eigen_extremes(a: &Matrix3<f64>) -> (f64, f64) {
-    let p1 = a[(0, 1)].powi(2) + a[(0, 2)].powi(2) + a[(1, 2)].powi(2);
-    let q = a.trace() / 3.0;
-    if p1 <= f64::EPSILON * q.abs().max(f64::MIN_POSITIVE) * 1e-3 {
-        let d = [a[(0, 0)], a[(1, 1)], a[(2, 2)]];
-        return (d[0].min(d[1]).min(d[2]), d[0].max(d[1]).max(d[2]));
-    }
-    let p2 = (a[(0, 0)] - q).powi(2) + (a[(1, 1)] - q).powi(2) + (a[(2, 2)] - q).powi(2) + 2.0 * p1;
-    let p = (p2 / 6.0).sqrt();
-    let b = (a - Matrix3::identity() * q) / p;
-    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
-    let phi = r.acos() / 3.0;
-    let hi = q + 2.0 * p * phi.cos();
-    let lo = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
-    (lo, hi)
-}
-
 /// Extreme singular values of a 3×6 matrix from the eigenvalues of M Mᵀ.
 #[inline]
 fn sv_extremes3(m: &Matrix3x6<f64>) -> (f64, f64) {
-    let (lo, hi) = sym3_eigen_extremes(&(m * m.transpose()));
-    (lo.max(0.0).sqrt(), hi.max(0.0).sqrt())
+    let ev = (m * m.transpose()).symmetric_eigenvalues();
+    (ev.min().max(0.0).sqrt(), ev.max().max(0.0).sqrt())
 }
 
 /// [G_u^A][S]⁻¹, whose inverse is [*G_A^u].
@@ -183,23 +163,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn closed_form_3x3_eigenvalues_match_nalgebra() {
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        for _ in 0..1000 {
-            let m = Matrix3x6::from_fn(|_, _| next());
-            let a = m * m.transpose();
-            let ev = a.symmetric_eigenvalues();
-            let (lo, hi) = sym3_eigen_extremes(&a);
-            assert!((lo - ev.min()).abs() < 1e-12 && (hi - ev.max()).abs() < 1e-12);
-        }
-        let d = Matrix3::from_diagonal(&nalgebra::Vector3::new(3.0, 1.0, 2.0));
-        assert_eq!(sym3_eigen_extremes(&d), (1.0, 3.0));
+    fn gram_singular_values_of_3x6_match_svd() {
+        let m = Matrix3x6::from_fn(|i, j| ((i * 5 + j * 2) % 7) as f64 - 2.9);
+        let sv = m.singular_values();
+        let (lo, hi) = sv_extremes3(&m);
+        assert!(
+            (lo - sv.min()).abs() < 1e-12 * sv.max() && (hi - sv.max()).abs() < 1e-12 * sv.max()
+        );
     }
 
     #[test]
