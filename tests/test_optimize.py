@@ -282,7 +282,16 @@ def test_killed_cli_run_resumes_to_the_uninterrupted_result(tmp_path):
         "history",
     }
     toml = (out / "best.toml").read_text()
-    assert "mm" in toml and "l1" in toml
+    assert f'l1   = "{b["best_design"]["l1"] * 1e3:.6f}'.rstrip("0").rstrip(".") in toml
+    try:
+        from parahaptic.design_file import load_design
+    except ImportError:
+        pass
+    else:
+        design, lower_motor, _ = load_design(out / "best.toml")
+        assert lower_motor == "vertical"
+        for k, v in b["best_design"].items():
+            assert getattr(design, k) == pytest.approx(v, abs=1e-9)
     assert (out / "convergence.png").stat().st_size > 0
     assert (out / "pareto.png").stat().st_size > 0
 

@@ -36,7 +36,6 @@ import os
 import pickle
 import tempfile
 import time
-from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -360,8 +359,9 @@ class DesignScore:
 class OptimizeResult:
     """Result of :func:`optimize`: the best design, Table 2's design under the same bounds and
     workspace settings, the bounds, per-generation history, the non-dominated set (V, Σ_i, Σ_F)
-    of every design evaluated (for ``pareto`` runs the final population's front first), and
-    timings (``seconds_per_design`` = Rust evaluation time / distinct designs evaluated)."""
+    of every design evaluated, how many front designs dominate Table 2's design and the best
+    (``placement``), and timings (``seconds_per_design``: Rust evaluation time per distinct
+    design evaluated)."""
 
     objective: str
     seed: int
@@ -372,6 +372,7 @@ class OptimizeResult:
     paper: DesignScore
     history: list[dict[str, Any]]
     pareto_front: list[DesignScore]
+    placement: dict[str, int]
     timing: dict[str, float]
 
     @property
@@ -399,6 +400,7 @@ class OptimizeResult:
             "settings": self.settings,
             "history": self.history,
             "pareto_front": [asdict(p) for p in self.pareto_front],
+            "placement": self.placement,
             "timing": self.timing,
             "units": "SI: m, m³; Σ_F in m (torque per unit wrench)",
         }
@@ -614,6 +616,17 @@ def _population_kcdi(pop, s: GaSettings, ev: CachedEvaluator, bounds: IndexBound
     return k
 
 
+def _dominating(front: list[DesignScore], d: DesignScore) -> int:
+    """How many front designs dominate ``d`` in (max V, max Σ_i, min Σ_F); −1 if infeasible."""
+    if d.reason is not None:
+        return -1
+    x = np.array([-d.volume, -d.global_isotropy, d.global_force_ratio])
+    F = np.array([[-p.volume, -p.global_isotropy, p.global_force_ratio] for p in front])
+    if len(F) == 0:
+        return 0
+    return int((np.all(F <= x, axis=1) & np.any(F < x, axis=1)).sum())
+
+
 def _result(
     algorithm,
     s: GaSettings,
@@ -641,6 +654,10 @@ def _result(
     ]
     t_paper = time.perf_counter() - t0
     n_gen = len(history)
+    placement = {
+        "paper_dominated_by": _dominating(front, paper_score),
+        "best_dominated_by": _dominating(front, best),
+    }
     timing = {
         "wall_seconds": wall,
         "evaluation_seconds": ev.seconds,
@@ -659,6 +676,7 @@ def _result(
         paper=paper_score,
         history=history,
         pareto_front=front,
+        placement=placement,
         timing=timing,
     )
 
@@ -668,24 +686,25 @@ def _result(
 # ---------------------------------------------------------------------------------------------
 
 
-def write_design_toml(design: Design, path: Path, comment: str = "") -> None:
-    """Write ``design`` as a TOML design file with explicit units (mm), via
-    ``parahaptic.design_file`` when available."""
+def write_design_toml(
+    design: Design, path: Path, name: str = "", lower_motor: str = "vertical"
+) -> None:
+    """Write ``design`` as a design file (TOML, lengths in mm with explicit units) in the format
+    of :mod:`parahaptic.design_file`, atomically."""
     try:
-        from . import design_file  # written alongside; use its format when present
-    except ImportError:
-        design_file = None
-    save: Callable[..., Any] | None = getattr(design_file, "save", None) if design_file else None
-    if save is not None:
-        save(design, path)
-        return
-    lines = ["# parahaptic design file: lengths with explicit units"]
-    if comment:
-        lines += [f"# {c}" for c in comment.splitlines()]
-    lines.append("[design]")
-    for name, v in design.to_dict().items():
-        lines.append(f'{name} = "{v * 1e3:.4f} mm"')
-    _atomic_text("\n".join(lines) + "\n", path)
+        from .design_file import dumps_design
+    except ImportError:  # design_file.py not present: the same format, written here
+        dumps_design = None
+    if dumps_design is not None:
+        text = dumps_design(design, lower_motor, name or None)
+    else:
+        lines = ['# parahaptic design file: lengths as "<number> <unit>"']
+        if name:
+            lines.append(f"name = {json.dumps(name, ensure_ascii=False)}")
+        lines.append(f'lower_motor = "{lower_motor}"')
+        lines += [f'{k:4s} = "{v * 1e3:.6f} mm"' for k, v in design.to_dict().items()]
+        text = "\n".join(lines) + "\n"
+    _atomic_text(text, path)
 
 
 def write_outputs(result: OptimizeResult, out_dir: str | os.PathLike) -> dict[str, Path]:
@@ -702,7 +721,8 @@ def write_outputs(result: OptimizeResult, out_dir: str | os.PathLike) -> dict[st
     write_design_toml(
         result.best_design(),
         paths["best"],
-        f"KCDI {result.best_kcdi:.6f} ({result.objective}, seed {result.seed})",
+        f"{result.objective} optimum, KCDI {result.best_kcdi:.6f}, seed {result.seed}",
+        result.bounds.settings.lower_motor,
     )
     from . import optimize_plots
 

@@ -68,7 +68,13 @@ def pareto(result: OptimizeResult, path: Path) -> None:
         )
     ax.set_xlabel("V, dexterous workspace (cm³)")
     ax.set_ylabel("Σ_F, global max force-transmission ratio (mm)")
-    ax.set_title("Pareto front of (max V, max Σ_i, min Σ_F)")
+    who = "NSGA-II" if result.objective == "pareto" else "designs the GA evaluated"
+    pl = result.placement
+    ax.set_title(
+        f"Non-dominated (max V, max Σ_i, min Σ_F), {who}\n"
+        f"Table 2 dominated by {pl['paper_dominated_by']} of {len(front)}",
+        fontsize=10,
+    )
     ax.legend(loc="upper left", fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
