@@ -2,6 +2,8 @@
 //! fuzzing with NaN, huge and random inputs. Each call returns a status; no crash, no panic, and
 //! the step never writes a non-finite or over-limit torque.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the C arrays
+
 use parahaptic::*;
 use parahaptic_core::{Device, Pose};
 use proptest::prelude::*;

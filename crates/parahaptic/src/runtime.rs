@@ -138,7 +138,7 @@ impl Device {
     /// the guess, so a cold start far from the answer may report no convergence (or, rarely, a
     /// different assembly mode). Per-update limits on the step keep it on its branch.
     pub fn fk_motors(&self, q_a: &[f64; 6], guess: &Pose, settings: &MotorFkSettings) -> MotorFk {
-        let mut out = MotorFk {
+        let out = MotorFk {
             pose: *guess,
             converged: false,
             iterations: 0,
