@@ -199,6 +199,12 @@ class GaSettings:
             raise ValueError(f"population must be at least 2, got {self.population}")
         if self.generations < 1:
             raise ValueError(f"generations must be at least 1, got {self.generations}")
+        if not 1 <= self.bits <= 52:
+            raise ValueError(f"bits must be in 1..52 (exact in float64), got {self.bits}")
+        if self.norm_sample < 2:
+            raise ValueError(f"norm_sample must be at least 2, got {self.norm_sample}")
+        if not 1 <= self.n_elite <= self.population:
+            raise ValueError(f"n_elite must be in 1..population, got {self.n_elite}")
         if self.objective not in ("kcdi", "pareto"):
             raise ValueError(f"objective must be 'kcdi' or 'pareto', got {self.objective!r}")
         if not 0.0 <= self.crossover_rate <= 1.0:

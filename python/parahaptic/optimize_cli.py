@@ -8,6 +8,7 @@ when the command runs. Lengths on the command line are in m (``--step``) as in t
 from __future__ import annotations
 
 import argparse
+import sys
 from contextlib import ExitStack
 from typing import Any
 
@@ -81,24 +82,36 @@ def run(args: argparse.Namespace) -> int:
     from .composite import WorkspaceSettings
     from .optimize import GaSettings, optimize, write_outputs
 
-    ws = WorkspaceSettings() if args.step is None else WorkspaceSettings(step=args.step)
-    s = GaSettings(
-        population=args.population,
-        generations=args.generations,
-        seed=args.seed,
-        bits=args.bits,
-        objective=args.objective,
-        crossover_rate=args.crossover_rate,
-        mutation_rate=args.mutation_rate,
-        norm_sample=args.norm_sample,
-        norm_seed=args.norm_seed,
-        workspace=ws,
-    )
+    try:
+        ws = WorkspaceSettings() if args.step is None else WorkspaceSettings(step=args.step)
+        s = GaSettings(
+            population=args.population,
+            generations=args.generations,
+            seed=args.seed,
+            bits=args.bits,
+            objective=args.objective,
+            crossover_rate=args.crossover_rate,
+            mutation_rate=args.mutation_rate,
+            norm_sample=args.norm_sample,
+            norm_seed=args.norm_seed,
+            workspace=ws,
+        )
+    except ValueError as e:
+        print(f"parahaptic optimize: {e}", file=sys.stderr)
+        return 2
     with ExitStack() as stack:
         client = _client(args.dask, stack) if args.dask else None
-        result = optimize(
-            s, out_dir=args.out, resume=args.resume, client=client, progress=not args.no_progress
-        )
+        try:
+            result = optimize(
+                s,
+                out_dir=args.out,
+                resume=args.resume,
+                client=client,
+                progress=not args.no_progress,
+            )
+        except (FileNotFoundError, ValueError) as e:  # no checkpoint, or other settings
+            print(f"parahaptic optimize: {e}", file=sys.stderr)
+            return 2
     paths = write_outputs(result, args.out)
     b, p, t = result.best, result.paper, result.timing
     print(
