@@ -16,6 +16,7 @@ from .composite import (
     estimate_bounds,
     kcdi,
 )
+from .design_file import DesignFileError, load_design, save_design
 from .device import (
     INDEX_NAMES,
     NOMINAL_LENGTH,
@@ -26,15 +27,24 @@ from .device import (
     Indices,
     Singularities,
 )
+from .sizing import (
+    ActuatorSizing,
+    ActuatorTorques,
+    MassModel,
+    actuator_torques,
+    size_actuators,
+)
 from .workspace import (
     BoxTooSmallWarning,
     DesignIndicesBatch,
     DexterousWorkspace,
     Extent,
     OrientationBox,
+    OrientationLimit,
     design_indices,
     dexterous_workspace,
     index_map,
+    largest_orientation_box,
 )
 
 HOME = (0.0, 0.0, 0.150, 0.0, 0.0, 0.0)
@@ -55,6 +65,16 @@ __all__ = [
     "design_indices",
     "dexterous_workspace",
     "index_map",
+    "largest_orientation_box",
+    "OrientationLimit",
+    "ActuatorSizing",
+    "ActuatorTorques",
+    "MassModel",
+    "actuator_torques",
+    "size_actuators",
+    "DesignFileError",
+    "load_design",
+    "save_design",
     "INDEX_NAMES",
     "NOMINAL_LENGTH",
     "Design",

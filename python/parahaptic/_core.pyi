@@ -70,3 +70,20 @@ class Device:
         nominal_length: float = 0.15,
     ) -> tuple[B, F64, F64, B]: ...
     def statics(self, poses_in: F64, torques: F64) -> F64: ...
+
+def leg_points(device: Device, poses_in: F64) -> tuple[F64, B]: ...
+def actuator_torques(
+    device: Device,
+    poses_in: F64,
+    force: float,
+    moment: float,
+    masses: tuple[float, float, float, float, float, float],
+) -> tuple[F64, F64, F64]: ...
+def size_actuators(
+    device: Device,
+    positions: F64,
+    orientations: F64,
+    force: float,
+    moment: float,
+    masses: tuple[float, float, float, float, float, float],
+) -> dict: ...

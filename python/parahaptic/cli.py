@@ -35,8 +35,34 @@ def home_analysis(device: Device) -> str:
 
 
 def _report(args: argparse.Namespace) -> int:
-    device = Device(Design.paper())
+    from .design_file import DesignFileError, load_design
+    from .report import ReportSettings, build_report
+
+    design, lower_motor, name = Design.paper(), "vertical", None
+    if args.design:
+        try:
+            design, lower_motor, name = load_design(args.design)
+        except DesignFileError as e:
+            print(f"parahaptic report: {e}", file=sys.stderr)
+            return 2
+    device = Device(design, lower_motor)
     print(home_analysis(device))
+    try:
+        settings = ReportSettings(step=args.step, quick=args.quick)
+    except ValueError as e:
+        print(f"parahaptic report: {e}", file=sys.stderr)
+        return 2
+    rep = build_report(args.out, design, lower_motor, name, settings)
+    ws = rep.results["workspace"]
+    print(
+        f"dexterous workspace: {ws['nodes']} nodes, V = {ws['volume_m3']:.3e} m³, "
+        f"{ws['max_width_mm']:.0f} mm wide × {ws['max_height_mm']:.0f} mm high "
+        f"({ws['seconds']:.2f} s)"
+    )
+    for case, v in rep.results["sizing"]["nominal"].items():
+        if isinstance(v, dict):
+            print(f"sizing {case:6s}: upper {v['upper_Nm']:.2f} N·m, lower {v['lower_Nm']:.2f} N·m")
+    print(f"wrote {rep.html}, {rep.json} and {len(rep.figures)} figures in {rep.seconds:.1f} s")
     return 0
 
 
@@ -46,6 +72,12 @@ def build_parser() -> argparse.ArgumentParser:
     rep = sub.add_parser("report", help="analyse a design and write the reproduction report")
     rep.add_argument("--design", help="design file (TOML, explicit units); default Table 2")
     rep.add_argument("--out", default="out/report", help="output directory")
+    rep.add_argument(
+        "--step", type=float, default=0.01, help="workspace grid step in m (default 0.01)"
+    )
+    rep.add_argument(
+        "--quick", action="store_true", help="coarser index maps, no sensitivity runs"
+    )
     rep.set_defaults(func=_report)
     optimize_cli.add_parser(sub)
     return parser

@@ -235,3 +235,11 @@ class Device:
         arr, single = as_rows(poses, 6, "poses")
         t, _ = as_rows(torques, 6, "torques")
         return _squeeze(single, self._inner.statics(arr, t))[0]
+
+    def leg_points(self, poses: ArrayLike) -> np.ndarray:
+        """Joint points of every leg, (N, 3, 6, 3) in m: leg × [A, B, C, D, E, F] × (x, y, z)
+        in {B} (model.md §3); NaN where the pose is unreachable. Links: A–E (l1), E–C (l2),
+        E–D (l5), B–F (l3), F–D (l4); the plate is the triangle of the C points."""
+        arr, single = as_rows(poses, 6, "poses")
+        pts, _ = _core.leg_points(self._inner, arr)
+        return _squeeze(single, pts)[0]

@@ -227,3 +227,112 @@ def index_map(
         v = getattr(ix, name).reshape(X.shape)
         out[name] = np.ma.masked_invalid(v)
     return out
+
+
+@dataclass(frozen=True)
+class OrientationLimit:
+    """Result of :func:`largest_orientation_box` at one ``position`` (m).
+
+    ``scale`` is the largest s in [0, 1] such that the position is dexterous for the box
+    (s·``base.tilt``, s·``base.twist``) sampled like ``base``; ``box`` is that box. ``tilt`` is the
+    largest tilt (rad) with no twist, ``twist`` the largest twist (rad) with no tilt, each found
+    the same way (capped at the base box's value). ``dexterous_at_nominal`` is False when even the
+    nominal orientation fails (then everything is 0). Bisection to ``tolerance`` (in s).
+    """
+
+    position: tuple[float, float, float]
+    criterion: str
+    base: OrientationBox
+    scale: float
+    box: OrientationBox
+    tilt: float
+    twist: float
+    dexterous_at_nominal: bool
+    tolerance: float
+
+
+def _dexterous_at(
+    device: Device,
+    position: tuple[float, float, float],
+    orientations: OrientationBox,
+    criterion: str,
+    min_isotropy: float,
+    nominal_length: float,
+) -> bool:
+    box = tuple((float(c), float(c)) for c in position)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", BoxTooSmallWarning)
+        ws = dexterous_workspace(
+            device,
+            step=0.01,
+            box=box,  # type: ignore[arg-type]
+            orientations=orientations,
+            min_isotropy=min_isotropy,
+            criterion=criterion,  # type: ignore[arg-type]
+            nominal_length=nominal_length,
+        )
+    return len(ws.points) == 1
+
+
+def _bisect(ok, tolerance: float) -> float:
+    """Largest s in [0, 1] with ok(s), assuming ok is monotone (ok(0) is checked by the caller)."""
+    if ok(1.0):
+        return 1.0
+    lo, hi = 0.0, 1.0
+    while hi - lo > tolerance:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return lo
+
+
+def largest_orientation_box(
+    device: Device,
+    position: tuple[float, float, float] = (0.0, 0.0, 0.15),
+    base: OrientationBox | None = None,
+    criterion: WorkspaceCriterion = "strict",
+    min_isotropy: float = 1e-3,
+    nominal_length: float = NOMINAL_LENGTH,
+    tolerance: float = 1e-3,
+) -> OrientationLimit:
+    """The largest orientation box at ``position`` for which the position is dexterous.
+
+    With the default ``criterion="strict"`` (model.md §7) this is the largest box the plate can
+    be turned through without crossing a parallel singularity: the paper's ±45°/±45°/±90° box
+    (``base``, default :class:`OrientationBox`) is not singularity-free in this model. The box is
+    scaled as a whole (s·tilt, s·twist) and, separately, tilt alone and twist alone are scaled;
+    each by bisection on s, sampling the box as ``base`` does (corners included). Between samples
+    a crossing can go unseen; a finer ``base`` sampling narrows that.
+
+    References: model.md §7; the paper's eq (36).
+    """
+    base = base or OrientationBox()
+    pos = tuple(float(c) for c in position)
+    if len(pos) != 3:
+        raise ValueError(f"position must be (x, y, z) in m, got {position}")
+
+    def at(box: OrientationBox) -> bool:
+        return _dexterous_at(device, pos, box, criterion, min_isotropy, nominal_length)  # type: ignore[arg-type]
+
+    def full(s: float) -> OrientationBox:
+        return OrientationBox(s * base.tilt, s * base.twist, base.n_tilt, base.n_twist)
+
+    nominal = at(OrientationBox(0.0, 0.0, 1, 1))
+    if not nominal:
+        zero = full(0.0)
+        return OrientationLimit(pos, criterion, base, 0.0, zero, 0.0, 0.0, False, tolerance)
+    s = _bisect(lambda s: at(full(s)), tolerance)
+    s_tilt = _bisect(lambda s: at(OrientationBox(s * base.tilt, 0.0, base.n_tilt, 1)), tolerance)
+    s_twist = _bisect(
+        lambda s: at(OrientationBox(0.0, s * base.twist, 1, base.n_twist)), tolerance
+    )
+    return OrientationLimit(
+        position=pos,
+        criterion=criterion,
+        base=base,
+        scale=s,
+        box=full(s),
+        tilt=s_tilt * base.tilt,
+        twist=s_twist * base.twist,
+        dexterous_at_nominal=True,
+        tolerance=tolerance,
+    )

@@ -1,0 +1,258 @@
+"""Figures of the reproduction report (matplotlib, Agg backend; plotly for the 3D view).
+
+Every function takes SI data and labels its axes in mm / degrees; it returns a matplotlib
+``Figure`` (or an HTML fragment for plotly) and never shows it.
+
+References: the paper's Fig 9, Fig 10, Table 3, Table 4; model.md §3, §7, §9.
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+#: Links of one leg by point index in [A, B, C, D, E, F] (Device.leg_points).
+LINKS = ((0, 4), (4, 2), (4, 3), (1, 5), (5, 3))
+LINK_NAMES = ("l1 (A–E)", "l2 (E–C)", "l5 (E–D)", "l3 (B–F)", "l4 (F–D)")
+LEG_COLOURS = ("tab:blue", "tab:orange", "tab:green")
+
+MAP_PANELS = (
+    ("isotropy_t", "translational isotropy", False),
+    ("isotropy_r", "rotational isotropy", False),
+    ("force_ratio_t", "translational force ratio σ_max (m)", True),
+    ("force_ratio_r", "rotational force ratio σ_max", True),
+)
+
+
+def design_figure(points: np.ndarray, design: dict[str, float], title: str) -> Figure:
+    """The mechanism at one pose: side view (x–z) and top view (x–y), with the design table.
+
+    ``points`` (3, 6, 3) from :meth:`Device.leg_points` (m); ``design`` name -> value (m)."""
+    fig = plt.figure(figsize=(12, 4.6))
+    ax_side = fig.add_subplot(1, 3, 1)
+    ax_top = fig.add_subplot(1, 3, 2)
+    ax_tab = fig.add_subplot(1, 3, 3)
+    mm = points * 1e3
+    for ax, (i, j), label in ((ax_side, (0, 2), "z"), (ax_top, (0, 1), "y")):
+        for leg in range(3):
+            for k, (a, b) in enumerate(LINKS):
+                ax.plot(
+                    mm[leg, [a, b], i],
+                    mm[leg, [a, b], j],
+                    "-o",
+                    color=LEG_COLOURS[leg],
+                    ms=3,
+                    lw=2 if k < 3 else 1.4,
+                    label=f"leg {leg + 1}" if k == 0 else None,
+                )
+        c = mm[:, 2, :]
+        tri = np.vstack([c, c[:1]])
+        ax.plot(tri[:, i], tri[:, j], "k-", lw=2.5, label="plate")
+        ax.set_xlabel("x (mm)")
+        ax.set_ylabel(f"{label} (mm)")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+    ax_side.axhline(0, color="grey", lw=0.8)
+    ax_side.set_title("side view (x–z)")
+    ax_top.set_title("top view (x–y)")
+    ax_top.legend(fontsize=7, loc="upper right")
+    ax_tab.axis("off")
+    rows = [[k, f"{v * 1e3:.1f}"] for k, v in design.items()]
+    table = ax_tab.table(cellText=rows, colLabels=["parameter", "mm"], loc="center")
+    table.scale(1, 1.3)
+    ax_tab.set_title("design (Table 2 layout)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def workspace_figure(
+    points: np.ndarray, isotropy: np.ndarray, title: str, table3=(0.200, 0.100, 0.150)
+) -> Figure:
+    """Fig 10(a): the dexterous workspace in 3D (coloured by σ_i) and its x–y and x–z
+    projections with Table 3's box (max width × max height, centred at ``table3[2]``) dashed."""
+    fig = plt.figure(figsize=(13, 4.4))
+    ax3 = fig.add_subplot(1, 3, 1, projection="3d")
+    mm = points * 1e3
+    if len(mm):
+        sc = ax3.scatter(mm[:, 0], mm[:, 1], mm[:, 2], c=isotropy, s=6, cmap="viridis")
+        fig.colorbar(sc, ax=ax3, shrink=0.6, pad=0.15, label="σ_i (mean over samples)")
+    ax3.set_xlabel("x (mm)")
+    ax3.set_ylabel("y (mm)")
+    ax3.set_zlabel("z (mm)")
+    ax3.set_title("(a) dexterous workspace")
+    w, h, zc = (v * 1e3 for v in table3)
+    for k, (i, j, name) in enumerate(((0, 1, "y"), (0, 2, "z"))):
+        ax = fig.add_subplot(1, 3, 2 + k)
+        if len(mm):
+            ax.scatter(mm[:, i], mm[:, j], s=5, alpha=0.35, color="tab:blue", label="nodes")
+        if name == "y":
+            ax.add_patch(plt.Rectangle((-w / 2, -w / 2), w, w, fill=False, ls="--", color="r"))
+        else:
+            ax.add_patch(
+                plt.Rectangle((-w / 2, zc - h / 2), w, h, fill=False, ls="--", color="r")
+            )
+        ax.plot([], [], "r--", label=f"Table 3: {w:.0f} × {h:.0f} mm")
+        ax.set_xlabel("x (mm)")
+        ax.set_ylabel(f"{name} (mm)")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+        ax.set_title(f"projection on x–{name}")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def index_maps_figure(
+    maps: dict[str, np.ndarray],
+    title: str,
+    slice_points: np.ndarray | None = None,
+    singular_azimuths: tuple[float, ...] = (),
+    letters: str = "bcde",
+) -> Figure:
+    """Figs 9-10 (b)-(e): the four index maps on a plane (from :func:`index_map`), masked where
+    unreachable; dexterous nodes of the slice as dots; dashed lines at ``singular_azimuths``
+    (rad, the traces of the vertical planes through z that contain each r_m)."""
+    fig, axes = plt.subplots(2, 2, figsize=(10.5, 9))
+    x, y = maps["x"] * 1e3, maps["y"] * 1e3
+    for ax, (name, label, log), letter in zip(axes.ravel(), MAP_PANELS, letters, strict=False):
+        v = np.ma.masked_invalid(maps[name])
+        if log:
+            good = v.compressed()
+            good = good[good > 0]
+            lo, hi = (np.percentile(good, 1), np.percentile(good, 99)) if good.size else (1, 10)
+            v = np.ma.masked_where(v <= 0, v).clip(lo, hi)
+            cs = ax.pcolormesh(x, y, v, shading="nearest", cmap="magma_r", norm=LogNorm(lo, hi))
+        else:
+            cs = ax.pcolormesh(x, y, v, shading="nearest", cmap="viridis", vmin=0)
+            if v.count() > 4 and np.ptp(v.compressed()) > 0:
+                ax.contour(x, y, v, levels=8, colors="white", linewidths=0.5, alpha=0.7)
+        fig.colorbar(cs, ax=ax, shrink=0.85)
+        if slice_points is not None and len(slice_points):
+            ax.plot(
+                slice_points[:, 0] * 1e3,
+                slice_points[:, 1] * 1e3,
+                "k.",
+                ms=2.5,
+                label="dexterous nodes",
+            )
+        reach = max(abs(x).max(), abs(y).max())
+        for k, phi in enumerate(singular_azimuths):
+            ax.plot(
+                [-reach * np.cos(phi), reach * np.cos(phi)],
+                [-reach * np.sin(phi), reach * np.sin(phi)],
+                "--",
+                color="red",
+                lw=1.6,
+                label="singular planes (contain z and r_m)" if k == 0 else None,
+            )
+        ax.set_xlim(x.min(), x.max())
+        ax.set_ylim(y.min(), y.max())
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (mm)")
+        ax.set_ylabel("y (mm)")
+        ax.set_title(f"({letter}) {label}")
+        if _has_labels(ax):
+            ax.legend(fontsize=7, loc="lower right")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _has_labels(ax) -> bool:
+    return any(not h.get_label().startswith("_") for h in ax.get_lines())
+
+
+def sizing_figure(computed: dict[str, dict[str, tuple[float, float]]], paper: dict) -> Figure:
+    """Table 4 next to the computed sizing: grouped bars per case, upper and lower motors (N·m).
+    ``computed`` label -> {case: (upper, lower)}."""
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=False)
+    cases = list(paper)
+    series = {"paper (Table 4)": paper, **computed}
+    width = 0.8 / len(series)
+    for m, (ax, motor) in enumerate(zip(axes, ("upper motor θ1 (T_A1)", "lower motor θ4 (T_A2)"),
+                                        strict=True)):
+        for k, (label, table) in enumerate(series.items()):
+            vals = [table[c][m] for c in cases]
+            ax.bar(np.arange(len(cases)) + (k - (len(series) - 1) / 2) * width, vals, width,
+                   label=label)
+        ax.set_xticks(np.arange(len(cases)), cases)
+        ax.set_ylabel("torque (N·m)")
+        ax.set_title(motor)
+        ax.grid(alpha=0.3, axis="y")
+    axes[0].legend(fontsize=7)
+    fig.suptitle("actuator sizing (eq 50-51): 20 N / 1 N·m payload")
+    fig.tight_layout()
+    return fig
+
+
+def mechanism_3d_html(
+    poses: list[tuple[str, np.ndarray]],
+    cloud: np.ndarray,
+    cloud_values: np.ndarray,
+    title: str,
+) -> str:
+    """An interactive plotly view (offline: plotly.js embedded inline) of the mechanism at the
+    given poses (label, leg points (3, 6, 3) m) and the workspace cloud (K, 3) m coloured by
+    ``cloud_values``. Returns an HTML fragment (a <div> with its scripts)."""
+    import plotly.graph_objects as go
+
+    fig = go.Figure()
+    if len(cloud):
+        mm = cloud * 1e3
+        fig.add_trace(
+            go.Scatter3d(
+                x=mm[:, 0],
+                y=mm[:, 1],
+                z=mm[:, 2],
+                mode="markers",
+                marker={"size": 2, "color": cloud_values, "colorscale": "Viridis",
+                        "opacity": 0.45, "colorbar": {"title": "σ_i"}},
+                name="dexterous workspace",
+            )
+        )
+    for p_i, (label, pts) in enumerate(poses):
+        mm = pts * 1e3
+        visible = True if p_i == 0 else "legendonly"
+        for leg in range(3):
+            xs, ys, zs = [], [], []
+            for a, b in LINKS:
+                for idx in (a, b):
+                    xs.append(mm[leg, idx, 0])
+                    ys.append(mm[leg, idx, 1])
+                    zs.append(mm[leg, idx, 2])
+                xs.append(None)
+                ys.append(None)
+                zs.append(None)
+            fig.add_trace(
+                go.Scatter3d(
+                    x=xs, y=ys, z=zs, mode="lines+markers",
+                    line={"width": 6, "color": LEG_COLOURS[leg].replace("tab:", "")},
+                    marker={"size": 3},
+                    name=f"{label}: leg {leg + 1}", legendgroup=label, visible=visible,
+                )
+            )
+        c = mm[:, 2, :]
+        tri = np.vstack([c, c[:1]])
+        fig.add_trace(
+            go.Scatter3d(
+                x=tri[:, 0], y=tri[:, 1], z=tri[:, 2], mode="lines",
+                line={"width": 9, "color": "black"},
+                name=f"{label}: plate", legendgroup=label, visible=visible,
+            )
+        )
+    fig.update_layout(
+        title=title,
+        scene={"xaxis_title": "x (mm)", "yaxis_title": "y (mm)", "zaxis_title": "z (mm)",
+               "aspectmode": "data"},
+        height=650,
+        margin={"l": 0, "r": 0, "t": 40, "b": 0},
+    )
+    return fig.to_html(full_html=False, include_plotlyjs=True)
