@@ -16,9 +16,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import numpy_model as npm  # noqa: E402
-
 import parahaptic as ph  # noqa: E402
+
+import numpy_model as npm  # noqa: E402
 
 
 def poses_in_box(n: int, seed: int = 0) -> np.ndarray:
