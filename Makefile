@@ -22,7 +22,9 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $@
 
+# Headless Chromium for the report's HTML test (tests/test_report.py); CI runs as root on Debian.
 setup: $(VENV)/.installed
+	command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
 
 # Rebuild the extension in place (a no-op build when the Rust code is unchanged).
 dev: setup

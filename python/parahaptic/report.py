@@ -312,7 +312,11 @@ def build_report(
     dist = np.min(
         [np.abs(np.sin(az - a)) * np.hypot(X, Y) for a in SINGULAR_AZIMUTHS], axis=0
     )
-    on = g_iso[dist < 0.5 * settings.map_step].compressed()
+    # on the planes: evaluated on the rays ±r_m themselves (not on the map's grid)
+    radii = np.linspace(-0.14, 0.14, 57)
+    rays = np.array([(r * math.cos(a), r * math.sin(a), settings.map_z, 0.0, 0.0, 0.0)
+                     for a in SINGULAR_AZIMUTHS for r in radii])
+    on = np.ma.masked_invalid(gosselin.indices(rays).isotropy).compressed()
     off = g_iso[dist > 0.03].compressed()
     results["gosselin_singular_planes"] = {
         "azimuths_deg": [0.0, 120.0, 240.0],

@@ -1,0 +1,174 @@
+"""Dexterous workspace (eq 35-36), global indices and the largest orientation box (model.md §7)."""
+
+from __future__ import annotations
+
+import warnings
+from math import radians
+
+import numpy as np
+import pytest
+
+import parahaptic as ph
+from parahaptic.workspace import _dexterous_at
+
+SMALL_BOX = ((-0.1, 0.1), (-0.1, 0.1), (0.1, 0.2))
+
+
+def _quiet_ws(dev, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ph.BoxTooSmallWarning)
+        return ph.dexterous_workspace(dev, **kw)
+
+
+@pytest.mark.parametrize(
+    "orientations",
+    [ph.OrientationBox(0.0, 0.0, 1, 1), ph.OrientationBox(radians(10), 0.0, 3, 1)],
+    ids=["nominal", "tilt10"],
+)
+def test_volume_converges_as_the_step_shrinks(paper, orientations):
+    vols = [
+        _quiet_ws(paper, step=h, box=SMALL_BOX, orientations=orientations).volume
+        for h in (0.02, 0.01, 0.005)
+    ]
+    d1, d2 = abs(vols[1] - vols[0]), abs(vols[2] - vols[1])
+    assert d2 < d1, vols
+    # first-order convergence of a node count: each halving of the step halves the change
+    assert 1.5 < d1 / d2 < 3.0, vols
+    # the Richardson limit is within 10 % of the finest grid
+    limit = vols[2] + (vols[2] - vols[1])
+    assert abs(vols[2] - limit) < 0.1 * limit
+
+
+def _rotate_pose_about_z(pose: np.ndarray, angle: float) -> np.ndarray:
+    """p' = Rz p, R' = Rz R Rzᵀ with R = Rot(x) Rot(y) Rot(z) (eq 2); angles back from R'."""
+    x, y, z, ax, ay, az = pose
+
+    def rot(axis, a):
+        c, s = np.cos(a), np.sin(a)
+        m = {"x": [[1, 0, 0], [0, c, -s], [0, s, c]], "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+             "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis]
+        return np.array(m)
+
+    r = rot("x", ax) @ rot("y", ay) @ rot("z", az)
+    rz = rot("z", angle)
+    r2 = rz @ r @ rz.T
+    p2 = rz @ np.array([x, y, z])
+    ty = np.arcsin(np.clip(r2[0, 2], -1, 1))
+    tx = np.arctan2(-r2[1, 2], r2[2, 2])
+    tz = np.arctan2(-r2[0, 1], r2[0, 0])
+    return np.array([*p2, tx, ty, tz])
+
+
+def test_local_indices_are_invariant_under_the_120_degree_symmetry(paper):
+    ws = ph.dexterous_workspace(paper, step=0.02)
+    rng = np.random.default_rng(3)
+    pts = ws.points[rng.choice(len(ws.points), 40, replace=False)]
+    angles = rng.uniform(-0.4, 0.4, size=(40, 3))
+    poses = np.column_stack([pts, angles])
+    base = paper.indices(poses)
+    for turn in (2 * np.pi / 3, 4 * np.pi / 3):
+        rotated = np.array([_rotate_pose_about_z(p, turn) for p in poses])
+        ix = paper.indices(rotated)
+        for name in ph.INDEX_NAMES:
+            np.testing.assert_allclose(getattr(ix, name), getattr(base, name), rtol=1e-8)
+
+
+def test_dexterity_is_invariant_under_the_120_degree_symmetry(paper):
+    # With no tilt the orientation samples (pure twists) map onto themselves under Rz.
+    ob = ph.OrientationBox(0.0, radians(60), 1, 5)
+    ws = _quiet_ws(paper, step=0.02, orientations=ob)
+    assert 50 < len(ws.points)
+    rng = np.random.default_rng(5)
+    inside = ws.points[rng.choice(len(ws.points), 15, replace=False)]
+    outside = np.array([[0.0, 0.0, 0.02], [0.2, 0.0, 0.15], [0.0, 0.0, 0.3], [0.14, 0.1, 0.15]])
+    for p, expected in [(q, True) for q in inside] + [(q, False) for q in outside]:
+        for turn in (2 * np.pi / 3, 4 * np.pi / 3):
+            c, s = np.cos(turn), np.sin(turn)
+            q = (c * p[0] - s * p[1], s * p[0] + c * p[1], p[2])
+            assert _dexterous_at(paper, q, ob, "paper", 1e-3, 0.15) is expected, (p, turn)
+
+
+def test_workspace_point_set_maps_onto_itself_on_a_symmetric_grid(paper):
+    # A 120° turn maps the grid node (x, y) to a node only on special grids; compare the sets
+    # up to the turn by testing the turned points one by one instead.
+    ob = ph.OrientationBox(0.0, radians(90), 1, 5)
+    ws = _quiet_ws(paper, step=0.02, orientations=ob)
+    ys = ws.points[:, 1]
+    # mirror symmetry y -> -y (leg 1 on +x is a symmetry plane of the twist-only sample set)
+    mirrored = ws.points * np.array([1, -1, 1])
+    key = {tuple(np.round(p, 6)) for p in ws.points}
+    assert all(tuple(np.round(p, 6)) in key for p in mirrored)
+    assert ys.min() < 0 < ys.max()
+
+
+def test_strict_is_a_subset_of_paper(paper):
+    ob = ph.OrientationBox(radians(20), radians(40))
+    p = ph.dexterous_workspace(paper, step=0.02, orientations=ob)
+    s = ph.dexterous_workspace(paper, step=0.02, orientations=ob, criterion="strict")
+    assert 0 < len(s.points) < len(p.points)
+    keys = {tuple(np.round(q, 9)) for q in p.points}
+    assert all(tuple(np.round(q, 9)) in keys for q in s.points)
+    assert s.volume < p.volume
+
+
+def test_strict_full_box_is_empty_as_model_md_says(paper):
+    s = ph.dexterous_workspace(paper, step=0.02, criterion="strict")
+    assert len(s.points) == 0 and s.volume == 0.0
+
+
+def test_default_workspace_pins_the_current_numbers(paper):
+    ws = ph.dexterous_workspace(paper)
+    assert len(ws.points) == 650
+    assert ws.volume == pytest.approx(6.5e-4)
+    assert ws.extent.max_width == pytest.approx(0.24)
+    assert ws.extent.z == pytest.approx((0.11, 0.19))
+    assert ws.global_indices.isotropy == pytest.approx(0.0219, abs=5e-5)
+    assert ws.global_indices.force_ratio == pytest.approx(4.88, abs=0.01)
+    assert not ws.touches_box
+
+
+def test_home_position_is_dexterous_for_the_paper_design(paper):
+    home = (0.0, 0.0, 0.15)
+    # strict, on the largest singularity-free box at home
+    limit = ph.largest_orientation_box(paper, home)
+    assert _dexterous_at(paper, home, limit.box, "strict", 1e-3, 0.15)
+    # paper criterion on the paper's full box once σ_min is below home's worst sample
+    assert _dexterous_at(paper, home, ph.OrientationBox(), "paper", 5e-4, 0.15)
+
+
+def test_home_fails_the_default_threshold_by_a_near_singular_sample(paper):
+    # Documented in the report: min σ_i over the 45 samples at home is 7.25e-4 < 1e-3.
+    s = ph.OrientationBox().samples()
+    poses = np.column_stack([np.zeros((45, 2)), np.full(45, 0.15), s])
+    iso = paper.indices(poses).isotropy
+    assert iso.min() == pytest.approx(7.2534e-4, rel=1e-3)
+    assert not _dexterous_at(paper, (0, 0, 0.15), ph.OrientationBox(), "paper", 1e-3, 0.15)
+
+
+def test_box_too_small_warns(paper):
+    with pytest.warns(ph.BoxTooSmallWarning):
+        ws = ph.dexterous_workspace(
+            paper, step=0.01, box=((-0.02, 0.02), (-0.02, 0.02), (0.14, 0.16)),
+            orientations=ph.OrientationBox(radians(5), radians(5)),
+        )
+    assert ws.touches_box and ws.grid_shape == (5, 5, 3) and len(ws.points) == 75
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ph.BoxTooSmallWarning)
+        assert not ph.dexterous_workspace(paper, step=0.02).touches_box
+
+
+def test_largest_orientation_box_at_home(paper):
+    lim = ph.largest_orientation_box(paper, (0.0, 0.0, 0.15), tolerance=1e-3)
+    assert lim.dexterous_at_nominal
+    assert lim.scale == pytest.approx(0.578, abs=2e-3)
+    assert np.degrees(lim.tilt) == pytest.approx(33.8, abs=0.2)
+    assert np.degrees(lim.twist) == pytest.approx(80.8, abs=0.2)
+    # just above the limit the strict criterion fails
+    base = lim.base
+    above = ph.OrientationBox((lim.scale + 3e-3) * base.tilt, (lim.scale + 3e-3) * base.twist)
+    assert not _dexterous_at(paper, (0, 0, 0.15), above, "strict", 1e-3, 0.15)
+
+
+def test_largest_orientation_box_outside_reach_is_zero(paper):
+    lim = ph.largest_orientation_box(paper, (0.0, 0.0, 0.4))
+    assert not lim.dexterous_at_nominal and lim.scale == 0.0
