@@ -12,7 +12,7 @@
 use crate::design::Device;
 use crate::error::Result;
 use crate::pose::Pose;
-use nalgebra::{Matrix3, Matrix3x6, Matrix6};
+use nalgebra::{Matrix3x6, Matrix6};
 
 /// Default nominal length l_NL of eq (38), m.
 pub const NOMINAL_LENGTH: f64 = 0.150;

@@ -32,12 +32,9 @@ proptest! {
     fn any_pose_gives_a_result_or_an_error(u in proptest::array::uniform6(any_f64())) {
         let dev = Device::paper();
         let pose = Pose::from_array(&u);
-        match dev.evaluate(&pose, 0.15) {
-            Ok(ev) => {
-                prop_assert!(ev.ik.q_a().iter().all(|q| q.is_finite()));
-                prop_assert!(ev.indices.isotropy >= 0.0 && ev.indices.isotropy <= 1.0);
-            }
-            Err(_) => {}
+        if let Ok(ev) = dev.evaluate(&pose, 0.15) {
+            prop_assert!(ev.ik.q_a().iter().all(|q| q.is_finite()));
+            prop_assert!(ev.indices.isotropy >= 0.0 && ev.indices.isotropy <= 1.0);
         }
         let _ = dev.reach(&pose);
     }
