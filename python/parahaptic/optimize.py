@@ -650,14 +650,14 @@ def _result(
         x = decode(algorithm.pop.get("X"), s.bits)
         pop_scores = _scores(x, ev(x), bounds)
         best = max(pop_scores, key=lambda d: d.kcdi)  # first of the ties: the elite
-    else:
-        best = max(all_scores, key=lambda d: d.kcdi)
     front = [all_scores[i] for i in non_dominated(all_raw)]
+    if s.objective == "pareto":
+        # a dominated design never has a larger KCDI, so the front holds the KCDI optimum
+        best = max(front or all_scores, key=lambda d: d.kcdi)
     paper = Design.paper()
     t0 = time.perf_counter()
-    paper_score = _scores(design_rows(paper), raw_indices(design_rows(paper), s.workspace), bounds)[
-        0
-    ]
+    paper_rows = design_rows(paper)
+    paper_score = _scores(paper_rows, raw_indices(paper_rows, s.workspace), bounds)[0]
     t_paper = time.perf_counter() - t0
     n_gen = len(history)
     placement = {
