@@ -27,8 +27,14 @@ fn target_dir() -> PathBuf {
     exe.ancestors().nth(3).unwrap().to_path_buf()
 }
 
-/// Build libparahaptic.a (release) and the C example; returns the executable.
+/// The C example, built once per test process.
 fn build_example() -> PathBuf {
+    static EXE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    EXE.get_or_init(build_example_once).clone()
+}
+
+/// Build libparahaptic.a (release) and the C example; returns the executable.
+fn build_example_once() -> PathBuf {
     let root = repo_root();
     let target = target_dir();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
@@ -44,7 +50,8 @@ fn build_example() -> PathBuf {
     );
     let lib = target.join("release/libparahaptic.a");
     assert!(lib.exists(), "{} missing", lib.display());
-    let exe = target.join("wall_example_c");
+    // Unique per process: test runs of several profiles share the target directory.
+    let exe = target.join(format!("wall_example_c-{}", std::process::id()));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let out = Command::new(cc)
         .args(["-O2", "-std=c11", "-Wall", "-Wextra", "-Werror", "-I"])
