@@ -71,6 +71,32 @@ class Device:
     ) -> tuple[B, F64, F64, B]: ...
     def statics(self, poses_in: F64, torques: F64) -> F64: ...
 
+Orientations = tuple[float, float, int, int]
+
+def orientation_samples(orientations: Orientations) -> F64: ...
+def dexterous_workspace(
+    device: Device,
+    step: float,
+    box_min: tuple[float, float, float],
+    box_max: tuple[float, float, float],
+    orientations: Orientations,
+    min_isotropy: float,
+    criterion: str,
+    nominal_length: float,
+    serial_margin: float,
+) -> dict[str, object]: ...
+def design_indices(
+    designs: F64,
+    lower_motor: str,
+    step: float,
+    box_min: tuple[float, float, float],
+    box_max: tuple[float, float, float],
+    orientations: Orientations,
+    min_isotropy: float,
+    criterion: str,
+    nominal_length: float,
+    serial_margin: float,
+) -> tuple[F64, list[str | None]]: ...
 def leg_points(device: Device, poses_in: F64) -> tuple[F64, B]: ...
 def actuator_torques(
     device: Device,
@@ -87,3 +113,42 @@ def size_actuators(
     moment: float,
     masses: tuple[float, float, float, float, float, float],
 ) -> dict: ...
+
+# Runtime (crates/parahaptic-py/src/runtime.rs)
+def fk_motors(
+    device: Device,
+    q_a: F64,
+    guess: F64 | None = None,
+    max_iterations: int | None = None,
+    tolerance: float | None = None,
+) -> tuple[F64, B, NDArray[np.uint32], F64]: ...
+def torques(device: Device, poses_in: F64, wrenches: F64) -> tuple[F64, B]: ...
+def gravity_torques(device: Device, poses_in: F64, mass: F64) -> tuple[F64, B]: ...
+
+class ServoLoop:
+    def __init__(
+        self,
+        device: Device,
+        mass: F64 | None = None,
+        *,
+        use_theta5: bool = True,
+        torque_limits: F64 | None = None,
+        max_force: float = 20.0,
+        max_moment: float = 1.0,
+        isotropy_stop: float | None = None,
+        isotropy_full: float | None = None,
+        isotropy_exact: bool = False,
+        gravity_compensation: bool = True,
+        max_fit_residual: float | None = None,
+        max_disagreement_position: float | None = None,
+        max_disagreement_angle: float | None = None,
+    ) -> None: ...
+    def step(self, q_a: F64, theta5: F64, wrench: F64) -> dict[str, object]: ...
+    def run(
+        self, q_a: F64, theta5: F64, wrenches: F64
+    ) -> tuple[F64, F64, NDArray[np.uint32], NDArray[np.uint32]]: ...
+    def reset(self) -> None: ...
+    @staticmethod
+    def status_names() -> list[str]: ...
+    @property
+    def torque_limits(self) -> list[float]: ...

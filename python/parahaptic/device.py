@@ -243,3 +243,17 @@ class Device:
         arr, single = as_rows(poses, 6, "poses")
         pts, _ = _core.leg_points(self._inner, arr)
         return _squeeze(single, pts)[0]
+
+    def fk_motors(self, q_a: ArrayLike, guess: ArrayLike | None = None):
+        """Forward kinematics from the six motor angles alone (Newton-Raphson on the closure
+        equations, warm-started from ``guess``); see :func:`parahaptic.runtime.fk_motors`."""
+        from . import runtime
+
+        return runtime.fk_motors(self, q_a, guess)
+
+    def torques(self, poses: ArrayLike, wrenches: ArrayLike) -> np.ndarray:
+        """Motor torques T_A = G_A^uᵀ T_u (N, 6) that make the plate exert the wrenches (eq 34);
+        see :func:`parahaptic.runtime.torques`."""
+        from . import runtime
+
+        return runtime.torques(self, poses, wrenches)

@@ -13,13 +13,13 @@ References: model.md §5-6, §9; the paper's eq (3)-(7), (32)-(34).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .device import as_rows
+from .device import _squeeze, as_rows
 
 if TYPE_CHECKING:
     from .device import Device
@@ -66,10 +66,6 @@ class MotorFk:
     converged: NDArray[np.bool_] | bool
     iterations: NDArray[np.uint32] | int
     residual: NDArray[np.float64] | float
-
-
-def _squeeze(single: bool, *arrays: np.ndarray) -> tuple[Any, ...]:
-    return tuple(a[0] if single else a for a in arrays)
 
 
 def fk_motors(

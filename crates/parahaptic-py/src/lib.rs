@@ -5,6 +5,8 @@
 //! Python exceptions in one place ([`CoreError`]); shape problems raise `ValueError`. The public,
 //! documented API is the Python package `parahaptic`; this module (`parahaptic._core`) is private.
 
+mod runtime;
+
 use numpy::ndarray::{Array1, Array2, Array3, Array4};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray2};
 use parahaptic::{
@@ -812,6 +814,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(leg_points, m)?)?;
     m.add_function(wrap_pyfunction!(actuator_torques, m)?)?;
     m.add_function(wrap_pyfunction!(size_actuators, m)?)?;
+    runtime::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
