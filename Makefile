@@ -10,7 +10,7 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 CARGO_TEST_FLAGS ?= --release --workspace
 
-.PHONY: all setup dev lint test test-rust test-python report bench clean
+.PHONY: all setup browser dev lint test test-rust test-python report bench clean
 
 all: test
 
@@ -22,8 +22,10 @@ $(VENV)/.installed: pyproject.toml
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $@
 
-# Headless Chromium for the report's HTML test (tests/test_report.py); CI runs as root on Debian.
 setup: $(VENV)/.installed
+
+# Headless Chromium for the report's HTML test (tests/test_report.py); CI runs as root on Debian.
+browser:
 	command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
 
 # Rebuild the extension in place (a no-op build when the Rust code is unchanged).
@@ -38,7 +40,7 @@ lint: setup
 test-rust:
 	cargo test $(CARGO_TEST_FLAGS)
 
-test-python: dev
+test-python: dev browser
 	$(PY) -m pytest -q
 
 test: lint test-rust test-python

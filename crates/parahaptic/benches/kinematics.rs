@@ -26,6 +26,10 @@ fn kinematics(c: &mut Criterion) {
     c.bench_function("g_u_a_paper_route", |b| {
         b.iter(|| dev.g_u_a(black_box(&pose), black_box(&ik)))
     });
+    let g = dev.g_u_a(&pose, &ik).unwrap();
+    c.bench_function("local_indices", |b| {
+        b.iter(|| parahaptic::local_indices(black_box(&g), 0.15))
+    });
     c.bench_function("ik_jacobian_indices", |b| {
         b.iter(|| dev.evaluate(black_box(&pose), 0.15))
     });
