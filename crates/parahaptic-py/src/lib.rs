@@ -388,24 +388,30 @@ impl PyDevice {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
         let dev = self.inner;
-        let out = py.allow_threads(|| batch::evaluate(&dev, &ps, nominal_length));
+        // Keep only what is returned: the full PoseEvaluation (every leg's points) is ~1 kB a pose.
+        let out = py.allow_threads(|| {
+            batch::map(&ps, |p| {
+                dev.evaluate(p, nominal_length)
+                    .map(|ev| (ev.ik.q_a(), ev.g_u_a, ev.det, ev.indices.to_array()))
+            })
+        });
         let n = out.len();
         let mut q = Array2::from_elem((n, 6), f64::NAN);
         let mut g = Array3::from_elem((n, 6, 6), f64::NAN);
         let mut det = Array1::from_elem(n, f64::NAN);
         let mut ix = Array2::from_elem((n, 6), f64::NAN);
         for (k, r) in out.iter().enumerate() {
-            if let Ok(ev) = r {
-                for (j, v) in ev.ik.q_a().iter().enumerate() {
+            if let Ok((qa, gm, d, ixa)) = r {
+                for (j, v) in qa.iter().enumerate() {
                     q[(k, j)] = *v;
                 }
                 for i in 0..6 {
                     for j in 0..6 {
-                        g[(k, i, j)] = ev.g_u_a[(i, j)];
+                        g[(k, i, j)] = gm[(i, j)];
                     }
                 }
-                det[k] = ev.det;
-                for (j, v) in ev.indices.to_array().iter().enumerate() {
+                det[k] = *d;
+                for (j, v) in ixa.iter().enumerate() {
                     ix[(k, j)] = *v;
                 }
             }
