@@ -11,15 +11,13 @@ import sys
 import time
 from pathlib import Path
 
+import distributed
 import numpy as np
 import pytest
+from pymoo.core.population import Population
 
-pytest.importorskip("pymoo")
-
-from pymoo.core.population import Population  # noqa: E402
-
-import parahaptic as ph  # noqa: E402
-from parahaptic.composite import (  # noqa: E402
+import parahaptic as ph
+from parahaptic.composite import (
     EMPTY_WORKSPACE,
     VARIABLES,
     IndexBounds,
@@ -27,7 +25,8 @@ from parahaptic.composite import (  # noqa: E402
     kcdi_from_indices,
     table1_bounds,
 )
-from parahaptic.optimize import (  # noqa: E402
+from parahaptic.design_file import load_design
+from parahaptic.optimize import (
     CHECKPOINT,
     DesignProblem,
     GaSettings,
@@ -283,21 +282,15 @@ def test_killed_cli_run_resumes_to_the_uninterrupted_result(tmp_path):
     }
     toml = (out / "best.toml").read_text()
     assert f'l1   = "{b["best_design"]["l1"] * 1e3:.6f}'.rstrip("0").rstrip(".") in toml
-    try:
-        from parahaptic.design_file import load_design
-    except ImportError:
-        pass
-    else:
-        design, lower_motor, _ = load_design(out / "best.toml")
-        assert lower_motor == "vertical"
-        for k, v in b["best_design"].items():
-            assert getattr(design, k) == pytest.approx(v, abs=1e-9)
+    design, lower_motor, _ = load_design(out / "best.toml")
+    assert lower_motor == "vertical"
+    for k, v in b["best_design"].items():
+        assert getattr(design, k) == pytest.approx(v, abs=1e-9)
     assert (out / "convergence.png").stat().st_size > 0
     assert (out / "pareto.png").stat().st_size > 0
 
 
 def test_dask_local_cluster_equals_local_run(bounds):
-    distributed = pytest.importorskip("distributed")
     local = optimize(_small(5), bounds=bounds)
     with (
         distributed.LocalCluster(
