@@ -92,8 +92,8 @@ def _chromium() -> str | None:
     return shutil.which("chromium") or shutil.which("chromium-browser")
 
 
-@pytest.mark.skipif(_chromium() is None, reason="chromium not installed (make setup installs it)")
 def test_html_loads_in_headless_chromium_without_console_errors(report, tmp_path):
+    assert _chromium(), "chromium is a test dependency: `make browser` installs it"
     html = report.html.read_text()
     probed = tmp_path / "probed.html"
     probed.write_text(html.replace("<head>", "<head>" + PROBE, 1))
