@@ -8,8 +8,14 @@
 //! | σ_i | `isotropy` | σ_min/σ_max of [*G_A^u] (eq 39) |
 //! | σ_F | `force_ratio` | σ_max of [*G_A^u] (eq 41): motor torque per unit wrench, m |
 //! | —_t, —_r | `*_t`, `*_r` | the same on rows 1-3 (translation, m) and 4-6 (rotation, N·m/N·m) of [G_A^u] |
+//!
+//! The singular values are the square roots of the extreme eigenvalues of the Gram matrices
+//! ([G_u^A][S]⁻¹)ᵀ([G_u^A][S]⁻¹) and R Rᵀ (R: 3 rows of [G_A^u]), computed by
+//! [`crate::eigen`] (absolute error ≤ ~16 ε σ_max² per eigenvalue, so σ_min has a relative error
+//! of ~ε (σ_max/σ_min)²).
 
 use crate::design::Device;
+use crate::eigen::{sym_extremes3, sym_extremes6};
 use crate::error::Result;
 use crate::pose::Pose;
 use nalgebra::{Matrix3x6, Matrix6};
@@ -49,21 +55,34 @@ impl LocalIndices {
     }
 }
 
-/// Extreme singular values (σ_min, σ_max) of a 6×6 matrix, from the eigenvalues of its Gram
-/// matrix MᵀM (symmetric tridiagonal QR, no singular vectors). About 1.5× faster than
-/// nalgebra's SVD here; the price is a relative accuracy of ~ε/σ_i² on σ_min, which is ~1e-10 at
-/// the default dexterity threshold σ_i = 1e-3 and resolves isotropies down to ~1e-8.
+/// Extreme singular values (σ_min, σ_max) of a 6×6 matrix, from the extreme eigenvalues of its
+/// Gram matrix MᵀM ([`crate::eigen`]: Householder tridiagonalisation and root-free QR, no
+/// singular vectors, absolute error ≤ ~16 ε σ_max² on each eigenvalue). The price of the Gram
+/// matrix is a relative accuracy of ~ε/σ_i² on σ_min, which is ~1e-10 at the default dexterity
+/// threshold σ_i = 1e-3 and resolves isotropies down to ~1e-8. A NaN (non-finite input) gives
+/// σ = NaN, which fails every admissibility test below.
 #[inline]
 fn sv_extremes6(m: &Matrix6<f64>) -> (f64, f64) {
-    let ev = (m.transpose() * m).symmetric_eigenvalues();
-    (ev.min().max(0.0).sqrt(), ev.max().max(0.0).sqrt())
+    let (lo, hi) = sym_extremes6(&m.tr_mul(m));
+    (clamp_sqrt(lo), clamp_sqrt(hi))
 }
 
-/// Extreme singular values of a 3×6 matrix from the eigenvalues of M Mᵀ.
+/// Extreme singular values of a 3×6 matrix from the extreme eigenvalues of M Mᵀ (same method
+/// and accuracy).
 #[inline]
 fn sv_extremes3(m: &Matrix3x6<f64>) -> (f64, f64) {
-    let ev = (m * m.transpose()).symmetric_eigenvalues();
-    (ev.min().max(0.0).sqrt(), ev.max().max(0.0).sqrt())
+    let (lo, hi) = sym_extremes3(&(m * m.transpose()));
+    (clamp_sqrt(lo), clamp_sqrt(hi))
+}
+
+/// √x with a rounding-negative eigenvalue taken as 0; NaN stays NaN.
+#[inline]
+fn clamp_sqrt(x: f64) -> f64 {
+    if x < 0.0 {
+        0.0
+    } else {
+        x.sqrt()
+    }
 }
 
 /// [G_u^A][S]⁻¹, whose inverse is [*G_A^u].

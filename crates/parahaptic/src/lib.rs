@@ -29,6 +29,7 @@
 
 pub mod batch;
 pub mod design;
+mod eigen;
 pub mod error;
 pub mod fk;
 pub mod gravity;
