@@ -213,7 +213,14 @@ class Device:
     def evaluate(self, poses: ArrayLike, nominal_length: float = NOMINAL_LENGTH) -> Evaluation:
         """IK, G_u^A, its determinant and the local indices in one pass."""
         arr, single = as_rows(poses, 6, "poses")
-        q, g, det, ix = _squeeze(single, *self._inner.evaluate(arr, float(nominal_length)))
+        table = self._inner.evaluate(arr, float(nominal_length))  # (N, 49), see _core.pyi
+        q, g, det, ix = _squeeze(
+            single,
+            table[:, :6],
+            table[:, 6:42].reshape(-1, 6, 6),
+            table[:, 42],
+            table[:, 43:],
+        )
         return Evaluation(q, g, det, Indices.from_columns(ix))
 
     def singularities(

@@ -57,6 +57,13 @@ pub fn rows<const K: usize>(
             view.shape()
         )));
     }
+    if let Ok(flat) = arr.as_slice() {
+        // C-contiguous (what the Python facade passes): copy row blocks directly.
+        return Ok(flat
+            .chunks_exact(K)
+            .map(|c| std::array::from_fn(|k| c[k]))
+            .collect());
+    }
     Ok(view
         .rows()
         .into_iter()
@@ -74,8 +81,18 @@ pub fn poses(arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Pose>> {
 
 fn array2<const K: usize>(data: Vec<[f64; K]>) -> Array2<f64> {
     let n = data.len();
-    Array2::from_shape_vec((n, K), data.into_iter().flatten().collect())
-        .expect("length n*K by construction")
+    Array2::from_shape_vec((n, K), data.into_flattened()).expect("length n*K by construction")
+}
+
+/// (N, A, B) from rows of A·B values in row-major order.
+fn array3<T, const K: usize>(data: Vec<[T; K]>, a: usize, b: usize) -> Array3<T> {
+    let n = data.len();
+    Array3::from_shape_vec((n, a, b), data.into_flattened()).expect("K = a*b by construction")
+}
+
+/// A 6×6 matrix in row-major order.
+fn row_major(m: &nalgebra::Matrix6<f64>) -> [f64; 36] {
+    std::array::from_fn(|k| m[(k / 6, k % 6)])
 }
 
 /// Design parameters in metres (Table 1); validated on construction.
@@ -250,34 +267,34 @@ impl PyDevice {
     )> {
         let ps = poses(&poses_in)?;
         let dev = self.inner;
-        let out = py.allow_threads(|| batch::ik(&dev, &ps));
+        let out = py.allow_threads(|| {
+            batch::map(&ps, |p| match dev.ik(p) {
+                Ok(sol) => {
+                    let passive: [f64; 12] = std::array::from_fn(|k| sol.passive()[k / 4][k % 4]);
+                    (sol.q_a(), passive, [true; 6])
+                }
+                Err(_) => {
+                    let r = dev.reach(p);
+                    let reach: [bool; 6] = std::array::from_fn(|k| r[k / 2][k % 2]);
+                    ([f64::NAN; 6], [f64::NAN; 12], reach)
+                }
+            })
+        });
         let n = out.len();
-        let mut q = Array2::from_elem((n, 6), f64::NAN);
-        let mut passive = Array3::from_elem((n, 3, 4), f64::NAN);
-        let mut ok = Array1::from_elem(n, false);
-        let mut reach = Array3::from_elem((n, 3, 2), false);
-        for (k, (sol, r)) in out.iter().enumerate() {
-            for m in 0..3 {
-                reach[(k, m, 0)] = r[m][0];
-                reach[(k, m, 1)] = r[m][1];
-            }
-            if let Ok(s) = sol {
-                ok[k] = true;
-                for (j, v) in s.q_a().iter().enumerate() {
-                    q[(k, j)] = *v;
-                }
-                for (m, leg) in s.passive().iter().enumerate() {
-                    for (j, v) in leg.iter().enumerate() {
-                        passive[(k, m, j)] = *v;
-                    }
-                }
-            }
+        let mut q = Vec::with_capacity(n);
+        let mut passive = Vec::with_capacity(n);
+        let mut reach = Vec::with_capacity(n);
+        for (qa, pa, r) in out {
+            q.push(qa);
+            passive.push(pa);
+            reach.push(r);
         }
+        let ok: Vec<bool> = reach.iter().map(|r| r.iter().all(|&b| b)).collect();
         Ok((
-            q.into_pyarray(py),
-            passive.into_pyarray(py),
-            ok.into_pyarray(py),
-            reach.into_pyarray(py),
+            array2(q).into_pyarray(py),
+            array3(passive, 3, 4).into_pyarray(py),
+            Array1::from_vec(ok).into_pyarray(py),
+            array3(reach, 3, 2).into_pyarray(py),
         ))
     }
 
@@ -337,18 +354,15 @@ impl PyDevice {
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let ps = poses(&poses_in)?;
         let dev = self.inner;
-        let out = py.allow_threads(|| batch::g_u_a(&dev, &ps));
-        let mut g = Array3::from_elem((out.len(), 6, 6), f64::NAN);
-        for (k, r) in out.iter().enumerate() {
-            if let Ok(m) = r {
-                for i in 0..6 {
-                    for j in 0..6 {
-                        g[(k, i, j)] = m[(i, j)];
-                    }
-                }
-            }
-        }
-        Ok(g.into_pyarray(py))
+        let out = py.allow_threads(|| {
+            batch::map(&ps, |p| {
+                dev.ik(p)
+                    .and_then(|sol| dev.g_u_a(p, &sol))
+                    .map(|g| row_major(&g))
+                    .unwrap_or([f64::NAN; 36])
+            })
+        });
+        Ok(array3(out, 6, 6).into_pyarray(py))
     }
 
     /// Local indices (N, 6): isotropy, isotropy_t, isotropy_r, force_ratio, force_ratio_t,
@@ -371,57 +385,32 @@ impl PyDevice {
         Ok(array2(data).into_pyarray(py))
     }
 
-    /// IK + G_u^A + indices in one pass -> (q_a (N, 6), g_u_a (N, 6, 6), det (N,), indices (N, 6)).
+    /// IK + G_u^A + indices in one pass -> one (N, 49) table per pose: q_a (6), G_u^A row-major
+    /// (36), det (1), indices (6); NaN rows where unreachable. One table filled in parallel and
+    /// handed to numpy without a copy; the Python facade takes views of its columns.
     #[pyo3(signature = (poses_in, nominal_length=0.15))]
-    #[allow(clippy::type_complexity)]
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
         nominal_length: f64,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray3<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray2<f64>>,
-    )> {
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
         let dev = self.inner;
-        // Keep only what is returned: the full PoseEvaluation (every leg's points) is ~1 kB a pose.
-        let out = py.allow_threads(|| {
+        let out: Vec<[f64; 49]> = py.allow_threads(|| {
             batch::map(&ps, |p| {
-                dev.evaluate(p, nominal_length)
-                    .map(|ev| (ev.ik.q_a(), ev.g_u_a, ev.det, ev.indices.to_array()))
+                let mut row = [f64::NAN; 49];
+                if let Ok(ev) = dev.evaluate(p, nominal_length) {
+                    row[..6].copy_from_slice(&ev.ik.q_a());
+                    row[6..42].copy_from_slice(&row_major(&ev.g_u_a));
+                    row[42] = ev.det;
+                    row[43..].copy_from_slice(&ev.indices.to_array());
+                }
+                row
             })
         });
-        let n = out.len();
-        let mut q = Array2::from_elem((n, 6), f64::NAN);
-        let mut g = Array3::from_elem((n, 6, 6), f64::NAN);
-        let mut det = Array1::from_elem(n, f64::NAN);
-        let mut ix = Array2::from_elem((n, 6), f64::NAN);
-        for (k, r) in out.iter().enumerate() {
-            if let Ok((qa, gm, d, ixa)) = r {
-                for (j, v) in qa.iter().enumerate() {
-                    q[(k, j)] = *v;
-                }
-                for i in 0..6 {
-                    for j in 0..6 {
-                        g[(k, i, j)] = gm[(i, j)];
-                    }
-                }
-                det[k] = *d;
-                for (j, v) in ixa.iter().enumerate() {
-                    ix[(k, j)] = *v;
-                }
-            }
-        }
-        Ok((
-            q.into_pyarray(py),
-            g.into_pyarray(py),
-            det.into_pyarray(py),
-            ix.into_pyarray(py),
-        ))
+        Ok(array2(out).into_pyarray(py))
     }
 
     /// Singularities -> (serial (N, 3, 2), margin (N, 3, 2), det (N,), parallel (N,)); unreachable
