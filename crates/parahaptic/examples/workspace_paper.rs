@@ -12,6 +12,13 @@ fn main() -> Result<(), parahaptic::Error> {
         let t = std::time::Instant::now();
         let ws = dev.dexterous_workspace(&settings)?;
         let dt = t.elapsed();
+        if ws.points.is_empty() {
+            println!(
+                "{criterion:?}: no dexterous node ({:.3} s)",
+                dt.as_secs_f64()
+            );
+            continue;
+        }
         let (mut lo, mut hi) = ([f64::MAX; 3], [f64::MIN; 3]);
         for p in &ws.points {
             for k in 0..3 {
