@@ -48,12 +48,12 @@ EMPTY_WORKSPACE = "empty dexterous workspace"
 class WorkspaceSettings:
     """How each design's V, Σ_i, Σ_F are evaluated during optimisation (model.md §7).
 
-    Defaults are those of model.md §7 except ``step``: 20 mm instead of 10 mm, so the paper's
-    budget of 20 × 100 evaluations fits in three minutes on two cores (a feasible design costs
-    ≈ 0.02 s at 20 mm against ≈ 0.15 s at 10 mm). Pass ``step=0.01`` for the model's grid.
+    Defaults are those of model.md §7 (10 mm grid): the paper's budget of 20 × 100 evaluations
+    takes about 105 s on two cores (≈ 0.06 s per distinct design, many designs of a GA repeat).
+    ``step=0.02`` is ~8× faster for exploration.
     """
 
-    step: float = 0.02
+    step: float = 0.01
     box: Box = DEFAULT_BOX
     orientations: OrientationBox = field(default_factory=OrientationBox)
     min_isotropy: float = 1e-3

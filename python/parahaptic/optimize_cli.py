@@ -40,7 +40,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         "--step",
         type=float,
         default=None,
-        help="workspace grid step in m (default 0.02; model.md §7 uses 0.01)",
+        help="workspace grid step in m (default 0.01, model.md §7; 0.02 is ~8x faster)",
     )
     p.add_argument(
         "--norm-sample",
