@@ -214,7 +214,7 @@ def mechanism_3d_html(
                 z=mm[:, 2],
                 mode="markers",
                 marker={"size": 2, "color": cloud_values, "colorscale": "Viridis",
-                        "opacity": 0.45, "colorbar": {"title": "σ_i"}},
+                        "opacity": 0.45, "colorbar": {"title": "σ_i", "x": -0.02}},
                 name="dexterous workspace",
             )
         )
@@ -254,5 +254,6 @@ def mechanism_3d_html(
                "aspectmode": "data"},
         height=650,
         margin={"l": 0, "r": 0, "t": 40, "b": 0},
+        legend={"x": 1.0, "xanchor": "right", "y": 1.0},
     )
     return fig.to_html(full_html=False, include_plotlyjs=True)
