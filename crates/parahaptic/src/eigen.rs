@@ -8,8 +8,11 @@
 //! form of Pal, Walker and Kahan (Parlett, *The Symmetric Eigenvalue Problem*, §8.15) on its
 //! diagonal and squared sub-diagonal only, with deflation of negligible sub-diagonal entries
 //! (GVL §8.3.5) and the last 2×2 blocks solved in closed form. No eigenvectors are formed.
-//! Cost (2.6 GHz Xeon): ~0.18 µs for 3×3 and ~0.72 µs for 6×6 against 0.34 and 1.45 µs for
-//! nalgebra's `symmetric_eigenvalues`.
+//! For 6×6 the QR iteration is preceded by a faster path that finds only the two extremes, by
+//! Laguerre's method on det(T - λI) from outside the spectrum (`newton_extremes`, typically
+//! 3-4 steps per end); QR runs only if that path gives up (rounding crossings near multiple
+//! extreme eigenvalues). Cost (2.6 GHz Xeon): ~0.18 µs for 3×3 and ~0.50 µs for 6×6
+//! (0.69 µs by QR) against 0.34 and 1.45 µs for nalgebra's `symmetric_eigenvalues`.
 //!
 //! Accuracy: every step is an orthogonal similarity, so the computed eigenvalues are the exact
 //! ones of A + E with ‖E‖₂ = O(ε‖A‖₂), and by Weyl's theorem each is within c·ε·λ_max of the
@@ -89,8 +92,25 @@ fn extremes<const N: usize>(m: [[f64; N]; N]) -> (f64, f64) {
     }
     let floor = ABS_FLOOR * amax * scale;
     let (mut d, mut e) = tridiagonalise(&mut a, floor);
-    for x in e.iter_mut() {
+    // Gershgorin bounds of the tridiagonal matrix, then e ← e².
+    let (mut g_lo, mut g_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut frob2 = 0.0;
+    for i in 0..N {
+        let left = if i > 0 { e[i - 1].abs() } else { 0.0 };
+        let right = if i + 1 < N { e[i].abs() } else { 0.0 };
+        g_lo = g_lo.min(d[i] - left - right);
+        g_hi = g_hi.max(d[i] + left + right);
+        frob2 += d[i] * d[i];
+    }
+    for x in e.iter_mut().take(N.saturating_sub(1)) {
         *x *= *x;
+        frob2 += 2.0 * *x;
+    }
+    if N > 3 {
+        let hi0 = g_hi.min(frob2.sqrt()) * (1.0 + 4.0 * f64::EPSILON);
+        if let Some((lo, hi)) = newton_extremes(&d, &e, g_lo, hi0) {
+            return (lo * unscale, hi * unscale);
+        }
     }
     if !qr_eigenvalues(&mut d, &mut e, floor) {
         return (f64::NAN, f64::NAN);
@@ -101,6 +121,114 @@ fn extremes<const N: usize>(m: [[f64; N]; N]) -> (f64, f64) {
         hi = hi.max(x);
     }
     (lo * unscale, hi * unscale)
+}
+
+/// Largest number of Laguerre steps per extreme eigenvalue before falling back to QR.
+const MAX_NEWTON_STEPS: usize = 40;
+
+/// (λ_min, λ_max) of the symmetric tridiagonal matrix with diagonal d and squared sub-diagonal
+/// e2 (e2[N-1] unused) by Laguerre's method on its characteristic polynomial p(x) = det(T - xI)
+/// from outside the spectrum: from an upper bound `hi0` down to λ_max and from a lower bound
+/// (0 for a PSD matrix, else the Gershgorin bound `lo0`) up to λ_min. p, p' and p'' come from
+/// the three-term recurrence of the leading principal minors, whose ratios are the pivots of
+/// the LDLᵀ factorisation of T - xI and whose signs give the Sturm count (Wilkinson, *The
+/// Algebraic Eigenvalue Problem*, ch. 5, Sturm sequences of tridiagonal matrices; Parlett, *The
+/// Symmetric Eigenvalue Problem*, ch. 3). For a polynomial with real roots Laguerre's iterates
+/// from outside the roots converge monotonically to the nearest root, cubically if it is simple
+/// (Wilkinson, ch. 7, Laguerre's method), linearly (ratio ≈ 0.28 for N = 6) if it is double.
+/// Returns None, and the caller runs QR, if an iterate lands beyond the extreme eigenvalue
+/// (possible only by rounding) before the steps have started to shrink, or the step bound is
+/// hit. Measured error: as QR's (module doc), ≤ 9.5 ε·λ_max on clustered extremes.
+#[inline]
+fn newton_extremes<const N: usize>(
+    d: &[f64; N],
+    e2: &[f64; N],
+    lo0: f64,
+    hi0: f64,
+) -> Option<(f64, f64)> {
+    // p'/p and p''/p at x for p(x) = det(T - xI) by the three-term recurrence of the leading
+    // minors p_k = (d_k - x) p_{k-1} - e2_{k-1} p_{k-2} (the pivots are q_k = p_k/p_{k-1}),
+    // and `ok` if every q_k has the sign `sign`.
+    #[inline(always)]
+    fn eval<const N: usize>(d: &[f64; N], e2: &[f64; N], x: f64, sign: f64) -> (f64, f64, bool) {
+        let (mut p0, mut p1) = (1.0, d[0] - x);
+        let (mut dp0, mut dp1) = (0.0, -1.0);
+        let (mut ddp0, mut ddp1) = (0.0, 0.0);
+        let mut ok = p1 * sign > 0.0;
+        let mut sg = sign;
+        for k in 1..N {
+            let c = d[k] - x;
+            let e = e2[k - 1];
+            let p2 = c * p1 - e * p0;
+            let dp2 = c * dp1 - p1 - e * dp0;
+            let ddp2 = c * ddp1 - 2.0 * dp1 - e * ddp0;
+            sg *= sign;
+            ok &= p2 * sg > 0.0;
+            (p0, p1, dp0, dp1, ddp0, ddp1) = (p1, p2, dp1, dp2, ddp1, ddp2);
+        }
+        let inv = 1.0 / p1;
+        (dp1 * inv, ddp1 * inv, ok)
+    }
+    // Laguerre's step from outside the spectrum (G = p'/p = Σ 1/(x - λ_i), H = G² - p''/p):
+    // x - n/(G ± √((n-1)(nH - G²))), the sign that of G.
+    #[inline(always)]
+    fn laguerre(n: f64, g: f64, pp: f64) -> f64 {
+        let h = g * g - pp;
+        let disc = ((n - 1.0) * (n * h - g * g)).max(0.0).sqrt();
+        n / (g + disc.copysign(g))
+    }
+    // Converged when the step is ≤ tol, or the steps shrink at least geometrically (ratio
+    // ρ ≤ 1/2) and the remaining distance, ≤ step·ρ/(1 - ρ), is ≤ 2·tol.
+    #[inline(always)]
+    fn converged(step: f64, prev: f64, tol: f64) -> bool {
+        step <= tol || (step <= 0.5 * prev && step * step <= tol * prev)
+    }
+    let n = N as f64;
+    let (mut x_hi, mut x_lo) = (hi0, if lo0 < 0.0 { 0.0 } else { lo0 });
+    let tol = 0.5 * f64::EPSILON * hi0;
+    let (mut done_hi, mut done_lo) = (false, false);
+    let mut lo_restarted = lo0 >= 0.0;
+    let (mut step_hi, mut step_lo) = (f64::NAN, f64::NAN);
+    let (mut shrinking_hi, mut shrinking_lo) = (false, false);
+    for _ in 0..MAX_NEWTON_STEPS {
+        if !done_hi {
+            let (g, pp, ok) = eval(d, e2, x_hi, -1.0);
+            if ok && g > 0.0 {
+                let step = laguerre(n, g, pp);
+                x_hi -= step;
+                done_hi = converged(step, step_hi, tol);
+                shrinking_hi = step <= 0.5 * step_hi;
+                step_hi = step;
+            } else if shrinking_hi || step_hi <= 16.0 * tol {
+                // Crossed by rounding after a step of a few ε: x_hi is within it.
+                done_hi = true;
+            } else {
+                return None;
+            }
+        }
+        if !done_lo {
+            let (g, pp, ok) = eval(d, e2, x_lo, 1.0);
+            if ok && g < 0.0 {
+                let step = -laguerre(n, g, pp);
+                x_lo += step;
+                done_lo = converged(step, step_lo, tol);
+                shrinking_lo = step <= 0.5 * step_lo;
+                step_lo = step;
+            } else if shrinking_lo || step_lo <= 16.0 * tol {
+                done_lo = true;
+            } else if !lo_restarted {
+                // 0 is not below the spectrum (not PSD to rounding): start at Gershgorin.
+                lo_restarted = true;
+                x_lo = lo0;
+            } else {
+                return None;
+            }
+        }
+        if done_hi && done_lo {
+            return Some((x_lo, x_hi));
+        }
+    }
+    None
 }
 
 /// Householder tridiagonalisation of a symmetric matrix (GVL Algorithm 8.3.1), in place on the
@@ -402,6 +530,32 @@ mod tests {
         }
         eprintln!("Gram vs SVD: max |λ - σ²| / (ε σmax²): {worst:.2}");
         // Forming the Gram matrix adds up to ~n·ε·σmax² to the eigenvalue error.
+        assert!(worst <= C_REF, "{worst}");
+    }
+
+    #[test]
+    fn clustered_extremes_6x6() {
+        // Extreme eigenvalues in tight clusters (gaps 1e-2 … 1e-14 of λ_max), where the
+        // Laguerre iteration of the fast path converges slowly or crosses by rounding.
+        let mut rng = StdRng::seed_from_u64(17);
+        let mut worst = 0.0f64;
+        for case in 0..20_000 {
+            let gap = 10f64.powf(-rng.gen_range(2.0..14.0));
+            let cond = 10f64.powf(rng.gen_range(0.0..12.0));
+            let mut l = [0.0; 6];
+            for x in l.iter_mut() {
+                *x = cond.powf(-rng.gen::<f64>());
+            }
+            l[0] = 1.0;
+            l[1] = 1.0 - gap * rng.gen::<f64>();
+            l[5] = 1.0 / cond;
+            l[4] = l[5] * (1.0 + gap * rng.gen::<f64>() * if case % 2 == 0 { 1.0 } else { cond });
+            let q = orthogonal::<6>(&mut rng);
+            let a = with_spectrum(&q, &l);
+            let lo = l.iter().cloned().fold(f64::INFINITY, f64::min);
+            worst = worst.max(error(&a, (lo, 1.0)));
+        }
+        eprintln!("6x6 clusters: max error / (ε λmax): {worst:.2}");
         assert!(worst <= C_REF, "{worst}");
     }
 
