@@ -8,11 +8,13 @@
 //! form of Pal, Walker and Kahan (Parlett, *The Symmetric Eigenvalue Problem*, §8.15) on its
 //! diagonal and squared sub-diagonal only, with deflation of negligible sub-diagonal entries
 //! (GVL §8.3.5) and the last 2×2 blocks solved in closed form. No eigenvectors are formed.
-//! For 6×6 the QR iteration is preceded by a faster path that finds only the two extremes, by
+//! The QR iteration is preceded by a faster path that finds only the two extremes, by
 //! Laguerre's method on det(T - λI) from outside the spectrum (`newton_extremes`, typically
-//! 3-4 steps per end); QR runs only if that path gives up (rounding crossings near multiple
-//! extreme eigenvalues). Cost (2.6 GHz Xeon): ~0.18 µs for 3×3 and ~0.50 µs for 6×6
-//! (0.69 µs by QR) against 0.34 and 1.45 µs for nalgebra's `symmetric_eigenvalues`.
+//! 3-4 steps per end); QR runs only if that path gives up (multiple extreme eigenvalues, e.g.
+//! at the device's axially symmetric poses, where it costs ~0.1-0.25 µs more than QR alone).
+//! Cost (2.6 GHz Xeon, general device poses): ~0.15-0.19 µs for 3×3 (0.21 by QR alone) and
+//! ~0.40 µs for 6×6 (0.69 by QR alone) against 0.34 and 1.45 µs for nalgebra's
+//! `symmetric_eigenvalues`.
 //!
 //! Accuracy: every step is an orthogonal similarity, so the computed eigenvalues are the exact
 //! ones of A + E with ‖E‖₂ = O(ε‖A‖₂), and by Weyl's theorem each is within c·ε·λ_max of the
@@ -106,11 +108,10 @@ fn extremes<const N: usize>(m: [[f64; N]; N]) -> (f64, f64) {
         *x *= *x;
         frob2 += 2.0 * *x;
     }
-    if N > 3 {
-        let hi0 = g_hi.min(frob2.sqrt()) * (1.0 + 4.0 * f64::EPSILON);
-        if let Some((lo, hi)) = newton_extremes(&d, &e, g_lo, hi0) {
-            return (lo * unscale, hi * unscale);
-        }
+    // Frobenius norm ≥ λ_max; the factor keeps a rank-one matrix's start outside.
+    let hi0 = g_hi.min(frob2.sqrt()) * (1.0 + 4.0 * f64::EPSILON);
+    if let Some((lo, hi)) = newton_extremes(&d, &e, g_lo, hi0) {
+        return (lo * unscale, hi * unscale);
     }
     if !qr_eigenvalues(&mut d, &mut e, floor) {
         return (f64::NAN, f64::NAN);
@@ -123,8 +124,9 @@ fn extremes<const N: usize>(m: [[f64; N]; N]) -> (f64, f64) {
     (lo * unscale, hi * unscale)
 }
 
-/// Largest number of Laguerre steps per extreme eigenvalue before falling back to QR.
-const MAX_NEWTON_STEPS: usize = 40;
+/// Largest number of Laguerre steps per extreme eigenvalue before falling back to QR (3-4 are
+/// typical; slow convergence is detected and handed to QR after three).
+const MAX_NEWTON_STEPS: usize = 8;
 
 /// (λ_min, λ_max) of the symmetric tridiagonal matrix with diagonal d and squared sub-diagonal
 /// e2 (e2[N-1] unused) by Laguerre's method on its characteristic polynomial p(x) = det(T - xI)
@@ -136,9 +138,14 @@ const MAX_NEWTON_STEPS: usize = 40;
 /// Symmetric Eigenvalue Problem*, ch. 3). For a polynomial with real roots Laguerre's iterates
 /// from outside the roots converge monotonically to the nearest root, cubically if it is simple
 /// (Wilkinson, ch. 7, Laguerre's method), linearly (ratio ≈ 0.28 for N = 6) if it is double.
-/// Returns None, and the caller runs QR, if an iterate lands beyond the extreme eigenvalue
-/// (possible only by rounding) before the steps have started to shrink, or the step bound is
-/// hit. Measured error: as QR's (module doc), ≤ 9.5 ε·λ_max on clustered extremes.
+/// The matrix is first split at negligible sub-diagonal entries (blocks of 1 and 2 in closed
+/// form). Converged when a step is ≤ ε·hi0/2 or the steps shrink geometrically to that size; an
+/// iterate that lands beyond the eigenvalue (by rounding only) ends the iteration once the
+/// steps shrink superlinearly, else is bisected back. Returns None, and the caller runs QR, if
+/// a start is inside the spectrum, the steps shrink by less than 1/5 after the first two
+/// (linear convergence to a multiple or tightly clustered extreme eigenvalue, as at the
+/// device's symmetric poses) or the step bound is hit. Measured error: as QR's (module doc),
+/// ≤ 9.5 ε·λ_max on clustered extremes.
 #[inline]
 fn newton_extremes<const N: usize>(
     d: &[f64; N],
@@ -146,17 +153,48 @@ fn newton_extremes<const N: usize>(
     lo0: f64,
     hi0: f64,
 ) -> Option<(f64, f64)> {
+    // Split at sub-diagonal entries |e| ≤ ε·hi0 (a perturbation ≤ ε·hi0 ≤ √N ε λ_max): an
+    // unreduced tridiagonal matrix has simple eigenvalues, and the multiple eigenvalues of
+    // symmetric poses show up as such splits, where Laguerre would converge only linearly.
+    let split2 = (f64::EPSILON * hi0) * (f64::EPSILON * hi0);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut a = 0;
+    for b in 0..N {
+        if b + 1 == N || e2[b] <= split2 {
+            let (l, h) = if a == b {
+                (d[a], d[a])
+            } else if a + 1 == b {
+                // 2×2 block in closed form, as in the QR iteration.
+                let mean = 0.5 * (d[a] + d[b]);
+                let half = 0.5 * (d[a] - d[b]);
+                let r = (half * half + e2[a]).sqrt();
+                (mean - r, mean + r)
+            } else {
+                block_extremes(&d[a..=b], &e2[a..b], lo0, hi0)?
+            };
+            lo = lo.min(l);
+            hi = hi.max(h);
+            a = b + 1;
+        }
+    }
+    Some((lo, hi))
+}
+
+/// [`newton_extremes`] on one unreduced block (d: diagonal, e2: its n - 1 squared sub-diagonal
+/// entries).
+#[inline(always)]
+fn block_extremes(d: &[f64], e2: &[f64], lo0: f64, hi0: f64) -> Option<(f64, f64)> {
     // p'/p and p''/p at x for p(x) = det(T - xI) by the three-term recurrence of the leading
     // minors p_k = (d_k - x) p_{k-1} - e2_{k-1} p_{k-2} (the pivots are q_k = p_k/p_{k-1}),
     // and `ok` if every q_k has the sign `sign`.
     #[inline(always)]
-    fn eval<const N: usize>(d: &[f64; N], e2: &[f64; N], x: f64, sign: f64) -> (f64, f64, bool) {
+    fn eval(d: &[f64], e2: &[f64], x: f64, sign: f64) -> (f64, f64, bool) {
         let (mut p0, mut p1) = (1.0, d[0] - x);
         let (mut dp0, mut dp1) = (0.0, -1.0);
         let (mut ddp0, mut ddp1) = (0.0, 0.0);
         let mut ok = p1 * sign > 0.0;
         let mut sg = sign;
-        for k in 1..N {
+        for k in 1..d.len() {
             let c = d[k] - x;
             let e = e2[k - 1];
             let p2 = c * p1 - e * p0;
@@ -183,49 +221,99 @@ fn newton_extremes<const N: usize>(
     fn converged(step: f64, prev: f64, tol: f64) -> bool {
         step <= tol || (step <= 0.5 * prev && step * step <= tol * prev)
     }
-    let n = N as f64;
-    let (mut x_hi, mut x_lo) = (hi0, if lo0 < 0.0 { 0.0 } else { lo0 });
+    // One end: the iterate x, the last iterate known to lie outside the spectrum, the last
+    // Laguerre step and whether the iteration has converged.
+    struct End {
+        x: f64,
+        valid: f64,
+        step: f64,
+        shrinking: bool,
+        done: bool,
+        count: u32,
+    }
+    impl End {
+        // Still in the first steps from the start, which may shrink slowly.
+        #[inline(always)]
+        fn done_early(&self) -> bool {
+            self.count < 2
+        }
+    }
+    // Steps shrinking by less than this factor after the first two mean linear convergence.
+    const SLOW: f64 = 0.2;
+    // One step at end `e`, `sign` = +1 below the spectrum and -1 above. An iterate that
+    // crossed the eigenvalue (by rounding: exact iterates never do) is accepted if the steps
+    // were already shrinking superlinearly, else replaced by the midpoint between it and the
+    // last valid one, until that interval is below tol. Returns false if the start itself is
+    // inside the spectrum.
+    #[inline(always)]
+    fn advance(end: &mut End, d: &[f64], e2: &[f64], sign: f64, tol: f64) -> Result<(), bool> {
+        let (g, pp, ok) = eval(d, e2, end.x, sign);
+        if ok && g * sign < 0.0 {
+            let step = laguerre(d.len() as f64, g, pp);
+            end.valid = end.x;
+            end.x -= step;
+            let step = step.abs();
+            end.done = converged(step, end.step, tol);
+            if !end.done && step > SLOW * end.step && !end.done_early() {
+                // Linear convergence: a multiple or tightly clustered extreme eigenvalue.
+                return Err(true);
+            }
+            end.shrinking = step <= 0.5 * end.step;
+            end.step = step;
+            end.count += 1;
+        } else if end.x == end.valid {
+            return Err(false);
+        } else if end.shrinking {
+            // Crossed after a step in the superlinear phase: the crossing is rounding noise
+            // around the eigenvalue.
+            end.done = true;
+        } else {
+            let half = 0.5 * (end.x - end.valid);
+            if half.abs() <= tol {
+                end.x = end.valid;
+                end.done = true;
+            } else {
+                end.x = end.valid + half;
+            }
+        }
+        Ok(())
+    }
     let tol = 0.5 * f64::EPSILON * hi0;
-    let (mut done_hi, mut done_lo) = (false, false);
+    let mut hi = End {
+        x: hi0,
+        valid: hi0,
+        step: f64::NAN,
+        shrinking: false,
+        done: false,
+        count: 0,
+    };
+    let mut lo = End {
+        x: lo0.max(0.0),
+        valid: lo0.max(0.0),
+        step: f64::NAN,
+        shrinking: false,
+        done: false,
+        count: 0,
+    };
     let mut lo_restarted = lo0 >= 0.0;
-    let (mut step_hi, mut step_lo) = (f64::NAN, f64::NAN);
-    let (mut shrinking_hi, mut shrinking_lo) = (false, false);
     for _ in 0..MAX_NEWTON_STEPS {
-        if !done_hi {
-            let (g, pp, ok) = eval(d, e2, x_hi, -1.0);
-            if ok && g > 0.0 {
-                let step = laguerre(n, g, pp);
-                x_hi -= step;
-                done_hi = converged(step, step_hi, tol);
-                shrinking_hi = step <= 0.5 * step_hi;
-                step_hi = step;
-            } else if shrinking_hi || step_hi <= 16.0 * tol {
-                // Crossed by rounding after a step of a few ε: x_hi is within it.
-                done_hi = true;
-            } else {
-                return None;
+        if !hi.done && advance(&mut hi, d, e2, -1.0, tol).is_err() {
+            return None;
+        }
+        if !lo.done {
+            match advance(&mut lo, d, e2, 1.0, tol) {
+                Ok(()) => {}
+                Err(false) if !lo_restarted => {
+                    // 0 is not below the spectrum (not PSD to rounding): start at Gershgorin.
+                    lo_restarted = true;
+                    lo.x = lo0;
+                    lo.valid = lo0;
+                }
+                Err(_) => return None,
             }
         }
-        if !done_lo {
-            let (g, pp, ok) = eval(d, e2, x_lo, 1.0);
-            if ok && g < 0.0 {
-                let step = -laguerre(n, g, pp);
-                x_lo += step;
-                done_lo = converged(step, step_lo, tol);
-                shrinking_lo = step <= 0.5 * step_lo;
-                step_lo = step;
-            } else if shrinking_lo || step_lo <= 16.0 * tol {
-                done_lo = true;
-            } else if !lo_restarted {
-                // 0 is not below the spectrum (not PSD to rounding): start at Gershgorin.
-                lo_restarted = true;
-                x_lo = lo0;
-            } else {
-                return None;
-            }
-        }
-        if done_hi && done_lo {
-            return Some((x_lo, x_hi));
+        if hi.done && lo.done {
+            return Some((lo.x, hi.x));
         }
     }
     None
