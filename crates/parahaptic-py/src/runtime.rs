@@ -13,8 +13,8 @@ use crate::{poses, rows, PyDevice};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use parahaptic::{
-    Device, IsotropyEstimate, MassModel, MotorFkSettings, Pose, Servo, ServoSettings, StepInput,
-    StepOutput, StepStatus,
+    batch, Device, IsotropyEstimate, MassModel, MotorFkSettings, Pose, Servo, ServoSettings,
+    StepInput, StepOutput, StepStatus,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -84,12 +84,8 @@ pub fn fk_motors<'py>(
     }
     st.validate().map_err(value_error)?;
     let dev: Device = device.inner;
-    let out: Vec<_> = py.allow_threads(|| {
-        q.iter()
-            .zip(&g)
-            .map(|(q, g)| dev.fk_motors(q, g, &st))
-            .collect()
-    });
+    let pairs: Vec<([f64; 6], Pose)> = q.into_iter().zip(g).collect();
+    let out = py.allow_threads(|| batch::map(&pairs, |(q, g)| dev.fk_motors(q, g, &st)));
     let n = out.len();
     let pose = flat(n, out.iter().map(|m| m.pose.to_array()));
     let conv = Array1::from_iter(out.iter().map(|m| m.converged));
@@ -122,15 +118,13 @@ pub fn torques<'py>(
         )));
     }
     let dev: Device = device.inner;
+    let pairs: Vec<(Pose, [f64; 6])> = ps.into_iter().zip(ws).collect();
     let out: Vec<Option<[f64; 6]>> = py.allow_threads(|| {
-        ps.iter()
-            .zip(&ws)
-            .map(|(p, w)| {
-                let ik = dev.ik(p).ok()?;
-                let g = dev.g_u_a(p, &ik).ok()?;
-                Device::torques(&g, &(*w).into()).ok().map(Into::into)
-            })
-            .collect()
+        batch::map(&pairs, |(p, w)| {
+            let ik = dev.ik(p).ok()?;
+            let g = dev.g_u_a(p, &ik).ok()?;
+            Device::torques(&g, &(*w).into()).ok().map(Into::into)
+        })
     });
     let n = out.len();
     let t = flat(n, out.iter().map(|t| t.unwrap_or([f64::NAN; 6])));
@@ -151,12 +145,10 @@ pub fn gravity_torques<'py>(
     let m = mass_model(Some(mass))?;
     let dev: Device = device.inner;
     let out: Vec<Option<[f64; 6]>> = py.allow_threads(|| {
-        ps.iter()
-            .map(|p| {
-                let ik = dev.ik(p).ok()?;
-                dev.gravity_torques(p, &ik, &m).ok().map(Into::into)
-            })
-            .collect()
+        batch::map(&ps, |p| {
+            let ik = dev.ik(p).ok()?;
+            dev.gravity_torques(p, &ik, &m).ok().map(Into::into)
+        })
     });
     let n = out.len();
     let t = flat(n, out.iter().map(|t| t.unwrap_or([f64::NAN; 6])));
