@@ -71,6 +71,18 @@ pub fn rows<const K: usize>(
         .collect())
 }
 
+/// Two row-aligned inputs must have as many rows as each other.
+pub fn same_rows(a: (&str, usize), b: (&str, usize)) -> PyResult<()> {
+    if a.1 == b.1 {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "{} and {} must have the same number of rows, got {} and {}",
+            a.0, b.0, a.1, b.1
+        )))
+    }
+}
+
 /// Poses from a (N, 6) array.
 pub fn poses(arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Pose>> {
     Ok(rows::<6>(arr, "poses")?
@@ -312,13 +324,7 @@ impl PyDevice {
     )> {
         let q = rows::<6>(&q_a, "q_a")?;
         let t5 = rows::<3>(&theta5, "theta5")?;
-        if q.len() != t5.len() {
-            return Err(PyValueError::new_err(format!(
-                "q_a and theta5 must have the same number of rows, got {} and {}",
-                q.len(),
-                t5.len()
-            )));
-        }
+        same_rows(("q_a", q.len()), ("theta5", t5.len()))?;
         let inputs: Vec<([f64; 6], [f64; 3])> = q.into_iter().zip(t5).collect();
         let dev = self.inner;
         let out = py.allow_threads(|| batch::fk(&dev, &inputs));
@@ -478,13 +484,7 @@ impl PyDevice {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let ps = poses(&poses_in)?;
         let ts = rows::<6>(&torques, "torques")?;
-        if ps.len() != ts.len() {
-            return Err(PyValueError::new_err(format!(
-                "poses and torques must have the same number of rows, got {} and {}",
-                ps.len(),
-                ts.len()
-            )));
-        }
+        same_rows(("poses", ps.len()), ("torques", ts.len()))?;
         let dev = self.inner;
         let pairs: Vec<(Pose, [f64; 6])> = ps.into_iter().zip(ts).collect();
         let out = py.allow_threads(|| {

@@ -9,7 +9,7 @@
 //! | `gravity_torques(device, poses (N,6), mass (6,))` | [`parahaptic::Device::gravity_torques`] |
 //! | `ServoLoop(device, ...)` | [`parahaptic::Servo`] |
 
-use crate::{poses, rows, PyDevice};
+use crate::{poses, rows, same_rows, PyDevice};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use parahaptic::{
@@ -68,13 +68,7 @@ pub fn fk_motors<'py>(
         Some(g) => poses(&g)?,
         None => vec![Pose::home(); q.len()],
     };
-    if g.len() != q.len() {
-        return Err(PyValueError::new_err(format!(
-            "guess has {} rows, q_a has {}",
-            g.len(),
-            q.len()
-        )));
-    }
+    same_rows(("q_a", q.len()), ("guess", g.len()))?;
     let mut st = MotorFkSettings::default();
     if let Some(n) = max_iterations {
         st.max_iterations = n;
@@ -110,13 +104,7 @@ pub fn torques<'py>(
 ) -> RowsAndOk<'py> {
     let ps = poses(&poses_in)?;
     let ws = rows::<6>(&wrenches, "wrenches")?;
-    if ps.len() != ws.len() {
-        return Err(PyValueError::new_err(format!(
-            "poses has {} rows, wrenches has {}",
-            ps.len(),
-            ws.len()
-        )));
-    }
+    same_rows(("poses", ps.len()), ("wrenches", ws.len()))?;
     let dev: Device = device.inner;
     let pairs: Vec<(Pose, [f64; 6])> = ps.into_iter().zip(ws).collect();
     let out: Vec<Option<[f64; 6]>> = py.allow_threads(|| {
