@@ -1,7 +1,10 @@
 """Python benchmark: batch IK + Jacobian + indices on 200 000 poses, parahaptic (Rust, all cores)
 against the vectorised NumPy implementation of the same model (benches/numpy_model.py).
 
-Same poses, one timed run each, after a small warm-up; prints both times and the ratio.
+Same poses, one timed run each, after one untimed warm-up run of each at full size; prints
+both times and the ratio. The warm-up matters: the first use of the ~80 MB of output pages in a
+fresh process costs the OS's page faults (0.1-0.2 s on a 2-core VM), which is neither
+implementation's work; the cold first call of parahaptic is printed too.
 Run with ``make bench`` or ``.venv/bin/python benches/bench_python.py [N]``.
 """
 
@@ -32,8 +35,10 @@ def main(n: int = 200_000) -> None:
     dev = ph.Device(ph.Design.paper())
     nd = npm.NpDesign()
     poses = poses_in_box(n)
-    dev.evaluate(poses[:1000])
-    npm.indices(npm.jacobian(nd, poses[:1000]))
+    t0 = time.perf_counter()
+    dev.evaluate(poses)
+    t_cold = time.perf_counter() - t0
+    npm.indices(npm.jacobian(nd, poses))
 
     t0 = time.perf_counter()
     ev = dev.evaluate(poses)
@@ -50,6 +55,7 @@ def main(n: int = 200_000) -> None:
     print(f"poses: {n} ({ok.mean():.1%} reachable), cores: {cores}")
     print(f"parahaptic (Rust) IK + G_u^A + indices: {t_rust * 1e3:9.1f} ms "
           f"({t_rust / n * 1e9 * cores:.0f} ns per pose per core)")
+    print(f"  (cold first call in this process: {t_cold * 1e3:.1f} ms)")
     print(f"NumPy baseline    IK + G_u^A + indices: {t_np * 1e3:9.1f} ms")
     print(f"ratio NumPy / parahaptic: {t_np / t_rust:.1f}x")
 

@@ -8,7 +8,9 @@
 mod runtime;
 
 use numpy::ndarray::{Array1, Array2, Array3, Array4};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray2};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2,
+};
 use parahaptic::{
     batch, Design, Device, Error, LowerMotor, MassModel, OrientationBox, Pose,
     SingularityTolerance, SizingSettings, WorkspaceSettings,
@@ -404,19 +406,25 @@ impl PyDevice {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
         let dev = self.inner;
-        let out: Vec<[f64; 49]> = py.allow_threads(|| {
-            batch::map(&ps, |p| {
-                let mut row = [f64::NAN; 49];
-                if let Ok(ev) = dev.evaluate(p, nominal_length) {
-                    row[..6].copy_from_slice(&ev.ik.q_a());
-                    row[6..42].copy_from_slice(&row_major(&ev.g_u_a));
-                    row[42] = ev.det;
-                    row[43..].copy_from_slice(&ev.indices.to_array());
-                }
-                row
-            })
-        });
-        Ok(array2(out).into_pyarray(py))
+        // Filled in place. The NaN fill touches the fresh pages from one thread first: faulting
+        // them in from all threads at once costs this VM ~2x more than the fill itself.
+        let table = PyArray2::<f64>::zeros(py, [ps.len(), 49], false);
+        {
+            let mut rw = table.readwrite();
+            let flat = rw.as_slice_mut().expect("a new array is contiguous");
+            py.allow_threads(|| {
+                flat.fill(f64::NAN);
+                batch::summarize_into(&dev, &ps, nominal_length, flat, 49, |r, row| {
+                    if let Ok(ev) = r {
+                        row[..6].copy_from_slice(&ev.q_a);
+                        row[6..42].copy_from_slice(&row_major(&ev.g_u_a));
+                        row[42] = ev.det;
+                        row[43..].copy_from_slice(&ev.indices.to_array());
+                    }
+                })
+            });
+        }
+        Ok(table)
     }
 
     /// Singularities -> (serial (N, 3, 2), margin (N, 3, 2), det (N,), parallel (N,)); unreachable

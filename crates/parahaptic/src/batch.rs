@@ -7,7 +7,8 @@ use crate::design::Device;
 use crate::error::Result;
 use crate::fk::FkSolution;
 use crate::ik::{IkSolution, Reach};
-use crate::indices::{LocalIndices, PoseEvaluation};
+use crate::indices::{LocalIndices, PoseEvaluation, PoseSummary};
+use crate::lanes;
 use crate::pose::Pose;
 use nalgebra::Matrix6;
 
@@ -45,14 +46,74 @@ pub fn g_u_a(dev: &Device, poses: &[Pose]) -> Vec<Result<Matrix6<f64>>> {
     map(poses, |p| dev.ik(p).and_then(|s| dev.g_u_a(p, &s)))
 }
 
-/// Local indices of every pose.
+/// Local indices of every pose (four poses per SIMD lane group, [`crate::lanes`]).
 pub fn indices(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<LocalIndices>> {
-    map(poses, |p| dev.indices(p, nominal_length))
+    let mut out = vec![Ok(LocalIndices::default()); poses.len()];
+    summarize_into(dev, poses, nominal_length, &mut out, 1, |r, slot| {
+        slot[0] = r.map(|e| e.indices)
+    });
+    out
 }
 
-/// IK, [G_u^A] and indices of every pose in one pass.
+/// IK, [G_u^A] and indices of every pose in one pass (four poses per SIMD lane group,
+/// [`crate::lanes`]; the same results as [`Device::evaluate`] to rounding).
 pub fn evaluate(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<PoseEvaluation>> {
-    map(poses, |p| dev.evaluate(p, nominal_length))
+    #[cfg(feature = "rayon")]
+    {
+        use rayon::prelude::*;
+        poses
+            .par_chunks(MIN_CHUNK)
+            .flat_map_iter(|c| lanes::evaluate(dev, c, nominal_length))
+            .collect()
+    }
+    #[cfg(not(feature = "rayon"))]
+    {
+        lanes::evaluate(dev, poses, nominal_length)
+    }
+}
+
+/// Summarise every pose ([`PoseSummary`]: q_A, [G_u^A], det, indices; four poses per SIMD lane
+/// group) in parallel and let `f(result, slot)` fill pose k's `width` consecutive items
+/// `out[k·width..(k+1)·width]` (a row of a table, or one item): for callers that keep only
+/// part of each.
+///
+/// # Panics
+/// If `out.len() != poses.len() * width` (a caller's bug, not an input error).
+pub fn summarize_into<T, F>(
+    dev: &Device,
+    poses: &[Pose],
+    nominal_length: f64,
+    out: &mut [T],
+    width: usize,
+    f: F,
+) where
+    T: Send,
+    F: Fn(Result<PoseSummary>, &mut [T]) + Sync,
+{
+    assert_eq!(
+        out.len(),
+        poses.len() * width,
+        "width output slots per pose"
+    );
+    if width == 0 {
+        return;
+    }
+    let fill = |(o, p): (&mut [T], &[Pose])| {
+        lanes::summarize_each(dev, p, nominal_length, |k, r| {
+            f(r, &mut o[k * width..(k + 1) * width])
+        });
+    };
+    #[cfg(feature = "rayon")]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(MIN_CHUNK * width)
+            .zip(poses.par_chunks(MIN_CHUNK))
+            .for_each(fill);
+    }
+    #[cfg(not(feature = "rayon"))]
+    {
+        fill((out, poses));
+    }
 }
 
 /// Forward kinematics with sensors of every (q_A, θ5) pair.

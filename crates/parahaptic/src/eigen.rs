@@ -35,7 +35,7 @@ const MAX_STEPS_PER_EIGENVALUE: usize = 30;
 /// Sub-diagonal entries below this (the matrix being scaled to a largest entry of ~1) are
 /// treated as zero: a perturbation of 1e-50·max|a_ij|, which keeps every square in the shift
 /// and the 2×2 solution clear of underflow.
-const ABS_FLOOR: f64 = 1e-50;
+pub(crate) const ABS_FLOOR: f64 = 1e-50;
 
 /// Products of the QR iteration above this are far from underflow.
 const SAFE_PRODUCT: f64 = 1e-280;

@@ -157,6 +157,28 @@ pub struct PoseEvaluation {
     pub indices: LocalIndices,
 }
 
+/// The actuated-joint part of a [`PoseEvaluation`]: what the batch tables and the workspace keep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseSummary {
+    /// q_A in the paper's order (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³), rad.
+    pub q_a: [f64; 6],
+    /// [G_u^A] (eq 32).
+    pub g_u_a: Matrix6<f64>,
+    pub det: f64,
+    pub indices: LocalIndices,
+}
+
+impl From<&PoseEvaluation> for PoseSummary {
+    fn from(ev: &PoseEvaluation) -> Self {
+        PoseSummary {
+            q_a: ev.ik.q_a(),
+            g_u_a: ev.g_u_a,
+            det: ev.det,
+            indices: ev.indices,
+        }
+    }
+}
+
 impl Device {
     /// IK, [G_u^A], its determinant and the local indices at a pose.
     pub fn evaluate(&self, pose: &Pose, nominal_length: f64) -> Result<PoseEvaluation> {
