@@ -89,14 +89,6 @@ impl V3 {
         }
     }
     #[inline(always)]
-    fn div(self, s: F) -> V3 {
-        V3 {
-            x: self.x / s,
-            y: self.y / s,
-            z: self.z / s,
-        }
-    }
-    #[inline(always)]
     fn dot(self, o: V3) -> F {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
@@ -140,6 +132,12 @@ struct DeviceConst {
     l3: F,
     l4: F,
     l5: F,
+    /// l1² - l2², 1/(2 l1), 1/l2, l3² + l4², 1/(2 l3 l4).
+    l1_sq_minus_l2_sq: F,
+    inv_2l1: F,
+    inv_l2: F,
+    l3_sq_plus_l4_sq: F,
+    inv_2l3l4: F,
     z: V3,
 }
 
@@ -170,6 +168,11 @@ impl DeviceConst {
             l3: F::splat(dz.l3),
             l4: F::splat(dz.l4),
             l5: F::splat(dz.l5),
+            l1_sq_minus_l2_sq: F::splat(dz.l1 * dz.l1 - dz.l2() * dz.l2()),
+            inv_2l1: F::splat(1.0 / (2.0 * dz.l1)),
+            inv_l2: F::splat(1.0 / dz.l2()),
+            l3_sq_plus_l4_sq: F::splat(dz.l3 * dz.l3 + dz.l4 * dz.l4),
+            inv_2l3l4: F::splat(1.0 / (2.0 * dz.l3 * dz.l4)),
             z: V3::splat(&z),
         }
     }
@@ -211,23 +214,24 @@ fn sqrt_pos(x: F) -> F {
 #[inline(always)]
 fn leg_ik<const PASSIVE: bool>(k: &DeviceConst, g: &LegConst, c: V3, ok: &mut F) -> LegLanes {
     let one = F::ONE;
-    let (l1, l2, l3, l4, l5) = (k.l1, k.l2, k.l3, k.l4, k.l5);
+    let (l1, l3, l4, l5) = (k.l1, k.l3, k.l4, k.l5);
     let z = k.z;
     let dv = c.sub(g.a);
     let (d_r, d_z) = (dv.dot(g.r), dv.z);
-    let kk = (dv.dot(dv) + l1 * l1 - l2 * l2) / (F::splat(2.0) * l1);
+    let kk = (dv.dot(dv) + k.l1_sq_minus_l2_sq) * k.inv_2l1;
     let rho2 = d_r * d_r + d_z * d_z;
     let ratio = kk / rho2.sqrt();
     let upper_margin = one - ratio.abs();
     *ok &= upper_margin.cmp_ge(F::ZERO);
     let sb = sqrt_pos(one - ratio * ratio);
     let rho = rho2.sqrt();
-    let c1 = (d_r * ratio + d_z * sb) / rho;
-    let s1 = (d_z * ratio - d_r * sb) / rho;
+    let inv_rho = F::ONE / rho;
+    let c1 = (d_r * ratio + d_z * sb) * inv_rho;
+    let s1 = (d_z * ratio - d_r * sb) * inv_rho;
     let theta1 = s1.atan2(c1);
     let u1 = g.r.scale(c1).add(z.scale(s1));
     let e = g.a.add(u1.scale(l1));
-    let w = c.sub(e).div(l2);
+    let w = c.sub(e).scale(k.inv_l2);
     let (w_r, w_t) = (w.dot(g.r), w.dot(g.t));
     let (theta2, theta3) = if PASSIVE {
         (
@@ -243,9 +247,9 @@ fn leg_ik<const PASSIVE: bool>(k: &DeviceConst, g: &LegConst, c: V3, ok: &mut F)
     let theta4 = e_o.atan2(e_r);
     let rho4 = (e_r * e_r + e_o * e_o).sqrt();
     *ok &= rho4.cmp_gt(F::ZERO);
-    let h = g.r.scale(e_r).add(g.other.scale(e_o)).div(rho4);
+    let h = g.r.scale(e_r).add(g.other.scale(e_o)).scale(F::ONE / rho4);
     let (pa, pb) = (rho4, ev.dot(g.n));
-    let c6 = (pa * pa + pb * pb - l3 * l3 - l4 * l4) / (F::splat(2.0) * l3 * l4);
+    let c6 = (pa * pa + pb * pb - k.l3_sq_plus_l4_sq) * k.inv_2l3l4;
     let lower_margin = one - c6.abs();
     *ok &= lower_margin.cmp_ge(F::ZERO);
     let (x6, y6) = (l3 + l4 * c6, l4 * sqrt_pos(one - c6 * c6));
@@ -290,9 +294,10 @@ fn leg_rows(k: &DeviceConst, g: &LegConst, leg: &LegLanes, p: V3) -> [[F; 6]; 2]
     // eq (21) columns and its inverse by the adjugate: rows (c1×c2, c2×c0, c0×c1)/det.
     let (t0, t1, t2) = (de.add(dphi.scale(l2)), dphi.scale(l2), d3.scale(l2));
     let det_t = t0.dot(t1.cross(t2));
-    let q0 = t1.cross(t2).div(det_t);
-    let q1 = t2.cross(t0).div(det_t);
-    let q2 = t0.cross(t1).div(det_t);
+    let inv_det_t = F::ONE / det_t;
+    let q0 = t1.cross(t2).scale(inv_det_t);
+    let q1 = t2.cross(t0).scale(inv_det_t);
+    let q2 = t0.cross(t1).scale(inv_det_t);
     // eq (24): upper branch columns and the first row of the lower branch's inverse.
     let (u0, u1, u2) = (de.sub(dphi.scale(l5)), dphi.scale(-l5), d3.scale(-l5));
     let other = g.other;
@@ -305,7 +310,8 @@ fn leg_rows(k: &DeviceConst, g: &LegConst, leg: &LegLanes, p: V3) -> [[F; 6]; 2]
         in_plane(db),
         in_plane(leg.d.sub(leg.f)),
     );
-    let lower_row = m1.cross(m2).div(m0.dot(m1.cross(m2)));
+    let m12 = m1.cross(m2);
+    let lower_row = m12.scale(F::ONE / m0.dot(m12));
     // eq (25): θ̇4 row over the upper rates, then both rows over Ċ (eq 26-30) and u̇ (eq 17).
     let (a0, a1, a2) = (lower_row.dot(u0), lower_row.dot(u1), lower_row.dot(u2));
     let x1 = q0;
@@ -477,9 +483,21 @@ fn indices_lanes(g: &[[F; 6]; 6], nominal_length: f64, ok: &mut F) -> (F, [F; 6]
             m[j][i] = s;
         }
     }
-    let (lo2, hi2) = extremes_lanes(&m, ok);
-    let (t_lo2, t_hi2) = extremes_lanes(&gram3(0), ok);
-    let (r_lo2, r_hi2) = extremes_lanes(&gram3(3), ok);
+    // The three Laguerre iterations advance together: independent work for the processor to
+    // overlap (3 matrices × 2 ends × 4 lanes) instead of three dependent chains in turn.
+    let mut six = extremes_lanes(&m, ok);
+    let mut t3 = extremes_lanes(&gram3(0), ok);
+    let mut r3 = extremes_lanes(&gram3(3), ok);
+    for _ in 0..MAX_STEPS {
+        six.step(ok);
+        t3.step(ok);
+        r3.step(ok);
+        if ((six.done() & t3.done() & r3.done()) | !*ok).all() {
+            break;
+        }
+    }
+    *ok &= six.done() & t3.done() & r3.done();
+    let ((lo2, hi2), (t_lo2, t_hi2), (r_lo2, r_hi2)) = (six.result(), t3.result(), r3.result());
     let (lo, hi) = (sqrt_pos(lo2), sqrt_pos(hi2));
     *ok &= lo.cmp_gt(F::ZERO) & hi.is_finite();
     let (t_lo, t_hi, r_lo, r_hi) = (
@@ -500,10 +518,11 @@ fn indices_lanes(g: &[[F; 6]; 6], nominal_length: f64, ok: &mut F) -> (F, [F; 6]
 /// 3-4 steps are typical. A lane still iterating after this many goes to the reference.
 const MAX_STEPS: usize = 16;
 
-/// (λ_min, λ_max) of a symmetric PSD matrix in lanes by the method of [`crate::eigen`]; lanes
-/// that would leave its common path (module doc) are cleared in `ok`.
+/// The extreme eigenvalues of a symmetric PSD matrix in lanes by the method of
+/// [`crate::eigen`], up to the Laguerre iteration: scaling, tridiagonalisation, bounds and the
+/// starts. Lanes that would leave its common path (module doc) are cleared in `ok`.
 #[inline(always)]
-fn extremes_lanes<const N: usize>(m: &[[F; N]; N], ok: &mut F) -> (F, F) {
+fn extremes_lanes<const N: usize>(m: &[[F; N]; N], ok: &mut F) -> Extremes<N> {
     let mut amax = F::ZERO;
     for (i, row) in m.iter().enumerate() {
         for x in &row[..=i] {
@@ -592,18 +611,44 @@ fn extremes_lanes<const N: usize>(m: &[[F; N]; N], ok: &mut F) -> (F, F) {
     for x in e2.iter().take(N - 1) {
         *ok &= x.cmp_gt(eps_hi * eps_hi);
     }
-    let tol = F::splat(0.5) * eps_hi;
-    let mut hi = End::start(hi0);
-    let mut lo = End::start(g_lo.max(F::ZERO));
-    for _ in 0..MAX_STEPS {
-        hi.advance(&d, &e2, -1.0, tol, ok);
-        lo.advance(&d, &e2, 1.0, tol, ok);
-        if ((hi.done & lo.done) | !*ok).all() {
-            break;
-        }
+    Extremes {
+        d,
+        e2,
+        tol: F::splat(0.5) * eps_hi,
+        unscale,
+        hi: End::start(hi0),
+        lo: End::start(g_lo.max(F::ZERO)),
     }
-    *ok &= hi.done & lo.done;
-    (lo.x * unscale, hi.x * unscale)
+}
+
+/// The Laguerre iteration of one tridiagonal matrix in lanes, from both ends.
+struct Extremes<const N: usize> {
+    d: [F; N],
+    e2: [F; N],
+    tol: F,
+    unscale: F,
+    hi: End,
+    lo: End,
+}
+
+impl<const N: usize> Extremes<N> {
+    /// One step at each end.
+    #[inline(always)]
+    fn step(&mut self, ok: &mut F) {
+        self.hi.advance(&self.d, &self.e2, -1.0, self.tol, ok);
+        self.lo.advance(&self.d, &self.e2, 1.0, self.tol, ok);
+    }
+
+    #[inline(always)]
+    fn done(&self) -> F {
+        self.hi.done & self.lo.done
+    }
+
+    /// (λ_min, λ_max), unscaled.
+    #[inline(always)]
+    fn result(&self) -> (F, F) {
+        (self.lo.x * self.unscale, self.hi.x * self.unscale)
+    }
 }
 
 /// One end of the Laguerre iteration in lanes (the reference's `End`).
