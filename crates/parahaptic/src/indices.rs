@@ -166,6 +166,8 @@ pub struct PoseSummary {
     pub g_u_a: Matrix6<f64>,
     pub det: f64,
     pub indices: LocalIndices,
+    /// Reach margins `[leg][0]` upper, `[leg][1]` lower chain ([`crate::LegIk`]).
+    pub margins: [[f64; 2]; 3],
 }
 
 impl From<&PoseEvaluation> for PoseSummary {
@@ -175,6 +177,7 @@ impl From<&PoseEvaluation> for PoseSummary {
             g_u_a: ev.g_u_a,
             det: ev.det,
             indices: ev.indices,
+            margins: ev.ik.legs.map(|l| [l.upper_margin, l.lower_margin]),
         }
     }
 }

@@ -878,6 +878,9 @@ fn lane_summary(res: &GroupResult, l: usize) -> PoseSummary {
             force_ratio_t: ix[4],
             force_ratio_r: ix[5],
         },
+        margins: legs
+            .each_ref()
+            .map(|leg| [at(&leg.upper_margin), at(&leg.lower_margin)]),
     }
 }
 

@@ -237,24 +237,51 @@ impl Device {
         home_sign: f64,
     ) -> Option<LocalIndices> {
         let mut sum = [0.0; 6];
-        for angles in samples {
-            let pose = Pose {
-                p: Vector3::from(*position),
-                angles: *angles,
+        // Whether a sample passes the criterion; its indices are added to the sums.
+        let mut check = |r: Result<crate::PoseSummary>| {
+            let Ok(ev) = r else {
+                return false;
             };
-            let ev = self.evaluate(&pose, settings.nominal_length).ok()?;
-            let serial = ev.ik.legs.iter().any(|l| {
-                l.upper_margin < settings.serial_margin || l.lower_margin < settings.serial_margin
-            });
-            if serial || !(ev.indices.isotropy >= settings.min_isotropy) {
-                return None;
-            }
-            if settings.criterion == Criterion::Strict && !(ev.det * home_sign > 0.0) {
-                return None;
-            }
+            let serial = ev
+                .margins
+                .iter()
+                .flatten()
+                .any(|m| *m < settings.serial_margin);
+            let strict_ok = settings.criterion != Criterion::Strict || ev.det * home_sign > 0.0;
             for (s, v) in sum.iter_mut().zip(ev.indices.to_array()) {
                 *s += v;
             }
+            !serial && ev.indices.isotropy >= settings.min_isotropy && strict_ok
+        };
+        let pose_at = |angles: &Vector3<f64>| Pose {
+            p: Vector3::from(*position),
+            angles: *angles,
+        };
+        // The first (most extreme) sample alone by the one-pose path, which rejects an
+        // unreachable node after its IK; the others four at a time through the SIMD lanes,
+        // stopping at the first group with a failure.
+        let (first, rest) = samples.split_first()?;
+        let mut dexterous = check(
+            self.evaluate(&pose_at(first), settings.nominal_length)
+                .map(|e| crate::PoseSummary::from(&e)),
+        );
+        let mut group = [Pose::home(); crate::lanes::LANES];
+        for chunk in std::iter::once(&[][..]).chain(rest.chunks(crate::lanes::LANES)) {
+            if !dexterous {
+                return None;
+            }
+            for (pose, angles) in group.iter_mut().zip(chunk) {
+                *pose = pose_at(angles);
+            }
+            crate::lanes::summarize_each(
+                self,
+                &group[..chunk.len()],
+                settings.nominal_length,
+                |_, r| dexterous &= check(r),
+            );
+        }
+        if !dexterous {
+            return None;
         }
         let n = samples.len() as f64;
         Some(LocalIndices {
