@@ -406,20 +406,20 @@ impl PyDevice {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
         let dev = self.inner;
-        // Filled in place. The NaN fill touches the fresh pages from one thread first: faulting
-        // them in from all threads at once costs this VM ~2x more than the fill itself.
+        // Filled in place, every row written once (NaN where the pose is not evaluated).
         let table = PyArray2::<f64>::zeros(py, [ps.len(), 49], false);
         {
             let mut rw = table.readwrite();
             let flat = rw.as_slice_mut().expect("a new array is contiguous");
             py.allow_threads(|| {
-                flat.fill(f64::NAN);
                 batch::summarize_into(&dev, &ps, nominal_length, flat, 49, |r, row| {
                     if let Ok(ev) = r {
                         row[..6].copy_from_slice(&ev.q_a);
                         row[6..42].copy_from_slice(&row_major(&ev.g_u_a));
                         row[42] = ev.det;
                         row[43..].copy_from_slice(&ev.indices.to_array());
+                    } else {
+                        row.fill(f64::NAN);
                     }
                 })
             });

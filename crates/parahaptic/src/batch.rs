@@ -58,18 +58,12 @@ pub fn indices(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<
 /// IK, [G_u^A] and indices of every pose in one pass (four poses per SIMD lane group,
 /// [`crate::lanes`]; the same results as [`Device::evaluate`] to rounding).
 pub fn evaluate(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<PoseEvaluation>> {
-    #[cfg(feature = "rayon")]
-    {
-        use rayon::prelude::*;
-        poses
-            .par_chunks(MIN_CHUNK)
-            .flat_map_iter(|c| lanes::evaluate(dev, c, nominal_length))
-            .collect()
-    }
-    #[cfg(not(feature = "rayon"))]
-    {
-        lanes::evaluate(dev, poses, nominal_length)
-    }
+    // Every slot is overwritten; the placeholder only sizes the Vec once.
+    let mut out = vec![Err(crate::Error::Singular { det: f64::NAN }); poses.len()];
+    in_chunks(poses, &mut out, 1, |p, o| {
+        lanes::evaluate_each(dev, p, nominal_length, |k, r| o[k] = r);
+    });
+    out
 }
 
 /// Summarise every pose ([`PoseSummary`]: q_A, [G_u^A], det, indices; four poses per SIMD lane
@@ -90,29 +84,38 @@ pub fn summarize_into<T, F>(
     T: Send,
     F: Fn(Result<PoseSummary>, &mut [T]) + Sync,
 {
+    in_chunks(poses, out, width, |p, o| {
+        lanes::summarize_each(dev, p, nominal_length, |k, r| {
+            f(r, &mut o[k * width..(k + 1) * width])
+        });
+    });
+}
+
+/// Run `fill(poses chunk, its output slots)` over chunks of [`MIN_CHUNK`] poses and their
+/// `width`-item output slots, in parallel when the `rayon` feature is on.
+fn in_chunks<T, F>(poses: &[Pose], out: &mut [T], width: usize, fill: F)
+where
+    T: Send,
+    F: Fn(&[Pose], &mut [T]) + Sync,
+{
     assert_eq!(
         out.len(),
         poses.len() * width,
         "width output slots per pose"
     );
-    if width == 0 {
+    if width == 0 || poses.is_empty() {
         return;
     }
-    let fill = |(o, p): (&mut [T], &[Pose])| {
-        lanes::summarize_each(dev, p, nominal_length, |k, r| {
-            f(r, &mut o[k * width..(k + 1) * width])
-        });
-    };
     #[cfg(feature = "rayon")]
     {
         use rayon::prelude::*;
         out.par_chunks_mut(MIN_CHUNK * width)
             .zip(poses.par_chunks(MIN_CHUNK))
-            .for_each(fill);
+            .for_each(|(o, p)| fill(p, o));
     }
     #[cfg(not(feature = "rayon"))]
     {
-        fill((out, poses));
+        fill(poses, out);
     }
 }
 

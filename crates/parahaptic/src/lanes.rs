@@ -18,14 +18,25 @@
 //!
 //! Same method as the reference, lane by lane: the same closed-form IK and the same
 //! eigenvalue method ([`crate::eigen`]: power-of-two scaling, Householder tridiagonalisation,
-//! Laguerre's iteration from outside the spectrum) with the same convergence tests. Any lane
-//! that leaves the common path — unreachable or non-finite pose, |angle| > [`MAX_LANE_ANGLE`],
-//! a singular block, a split tridiagonal matrix (multiple extreme eigenvalues, as at the
-//! symmetric poses), a Laguerre iterate that needs bisection or a restart, slow convergence —
-//! is recomputed by the one-pose reference, so every result, error and edge case is the
-//! reference's. The lanes differ from the reference only by rounding (wide's polynomial
+//! Laguerre's iteration from outside the spectrum with the same crossing and bisection rules).
+//! Two differences in the iteration, both for lanes that must wait for each other: the
+//! three iterations of a group (6×6, two 3×3) advance together, and linear convergence (an
+//! extreme eigenvalue close to the next) keeps iterating instead of switching to QR; a step
+//! that shrinks at least quadratically also ends the iteration when the bound on what remains,
+//! step·(step/prev)², is ≤ tol (one step before the reference's geometric test would).
+//!
+//! Any lane that leaves the common path — unreachable or non-finite pose, |angle| >
+//! [`MAX_LANE_ANGLE`], a singular block, a split tridiagonal matrix (multiple extreme
+//! eigenvalues, as at the symmetric poses), a start inside the spectrum, no convergence in
+//! [`MAX_STEPS`] steps — is recomputed by the one-pose reference, so every error and edge case
+//! is the reference's. The lanes differ from the reference only by rounding (wide's polynomial
 //! atan2/acos/sin_cos, ≤ ~2 ulp, against the C library's; R⁻¹R⁻ᵀ against an LU inverse): the
-//! tests bound the differences on random and special poses.
+//! tests bound the differences on random and special poses (`tests/lanes.rs`: angles 3e-14 rad,
+//! [G_u^A] 4e-13 of its largest entry, indices 2e-16·κ² with κ = 1/σ_i).
+//!
+//! Speed (one core, 2-core Xeon VM, baseline x86-64 = SSE2, `one_thread_1024_poses` bench):
+//! 0.55 µs per pose for [`summarize_each`] and 0.70 µs for [`evaluate_each`], against 1.9 µs for
+//! [`Device::evaluate`]; 0.49 µs for `evaluate_each` when built with `-C target-cpu=native`.
 
 use crate::design::{Device, LowerMotor};
 use crate::eigen::ABS_FLOOR;
@@ -35,10 +46,10 @@ use crate::indices::{LocalIndices, PoseEvaluation, PoseSummary};
 use crate::leg::LegIk;
 use crate::pose::Pose;
 use nalgebra::{Matrix6, Vector3};
-use wide::{f64x4, CmpEq, CmpGe, CmpGt, CmpLe, CmpLt};
+mod simd4;
 
-/// Four f64 lanes.
-pub type F = f64x4;
+/// Four f64 lanes ([`simd4::F4`]: compiled for AVX2 + FMA when the processor has them).
+pub type F = simd4::F4;
 
 /// Number of poses per lane group.
 pub const LANES: usize = 4;
@@ -516,7 +527,7 @@ fn indices_lanes(g: &[[F; 6]; 6], nominal_length: f64, ok: &mut F) -> (F, [F; 6]
 /// convergence (an extreme eigenvalue within a small gap of the next) to QR after three steps,
 /// the lanes keep iterating: the convergence test is valid for linear convergence too, and
 /// 3-4 steps are typical. A lane still iterating after this many goes to the reference.
-const MAX_STEPS: usize = 16;
+pub const MAX_STEPS: usize = 16;
 
 /// The extreme eigenvalues of a symmetric PSD matrix in lanes by the method of
 /// [`crate::eigen`], up to the Laguerre iteration: scaling, tridiagonalisation, bounds and the
@@ -778,8 +789,48 @@ fn lane_result(res: &GroupResult, l: usize) -> PoseEvaluation {
 /// Run `group` over every lane group of `poses` and hand each result to `sink(k, result)` in
 /// order: `lane(res, l)` for lanes on the common path, `reference(pose)` otherwise (and for
 /// the last `poses.len() % 4`). Returns how many poses were computed in lanes.
-#[inline(always)]
 fn run<const PASSIVE: bool, T>(
+    dev: &Device,
+    poses: &[Pose],
+    nominal_length: f64,
+    lane: impl Fn(&GroupResult, usize) -> T,
+    reference: impl Fn(&Pose) -> Result<T>,
+    sink: impl FnMut(usize, Result<T>),
+) -> usize {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: `run_avx2` only needs AVX2 and FMA, which this processor has (checked
+            // just above); it is otherwise the same safe code as `run_impl`.
+            return unsafe {
+                run_avx2::<PASSIVE, T>(dev, poses, nominal_length, lane, reference, sink)
+            };
+        }
+    }
+    run_impl::<PASSIVE, T>(dev, poses, nominal_length, lane, reference, sink)
+}
+
+/// [`run_impl`] compiled for AVX2 + FMA (the lane arithmetic of [`F`] becomes 256-bit).
+///
+/// # Safety
+/// The processor must support AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_avx2<const PASSIVE: bool, T>(
+    dev: &Device,
+    poses: &[Pose],
+    nominal_length: f64,
+    lane: impl Fn(&GroupResult, usize) -> T,
+    reference: impl Fn(&Pose) -> Result<T>,
+    sink: impl FnMut(usize, Result<T>),
+) -> usize {
+    run_impl::<PASSIVE, T>(dev, poses, nominal_length, lane, reference, sink)
+}
+
+/// The loop of [`run`], inlined into its dispatch targets.
+#[inline(always)]
+fn run_impl<const PASSIVE: bool, T>(
     dev: &Device,
     poses: &[Pose],
     nominal_length: f64,
@@ -889,4 +940,46 @@ pub fn evaluate(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result
     let mut out = Vec::with_capacity(poses.len());
     evaluate_each(dev, poses, nominal_length, |_, r| out.push(r));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The baseline build of the loop and the dispatched one (AVX2 + FMA where the processor has
+    /// them) give the same bits: the same IEEE operations, only wider registers.
+    #[test]
+    fn dispatched_and_baseline_loops_agree_bit_for_bit() {
+        let dev = Device::paper();
+        let poses: Vec<Pose> = (0..997)
+            .map(|k| {
+                let s = (k as f64 * 0.618_033_988_7).fract() - 0.5;
+                let r = (k as f64 * 0.414_213_562_4).fract() - 0.5;
+                Pose::new(
+                    0.2 * s,
+                    0.2 * r,
+                    0.15 + 0.1 * s * r,
+                    0.9 * r,
+                    0.9 * s,
+                    2.0 * s,
+                )
+            })
+            .collect();
+        let collect = |dispatched: bool| {
+            let mut out = Vec::new();
+            let reference = |p: &Pose| dev.evaluate(p, 0.15).map(|e| PoseSummary::from(&e));
+            let sink = |_: usize, r: Result<PoseSummary>| out.push(r);
+            let n = if dispatched {
+                run::<false, _>(&dev, &poses, 0.15, lane_summary, reference, sink)
+            } else {
+                run_impl::<false, _>(&dev, &poses, 0.15, lane_summary, reference, sink)
+            };
+            (n, out)
+        };
+        let (n_a, a) = collect(true);
+        let (n_b, b) = collect(false);
+        assert_eq!(n_a, n_b);
+        assert!(n_a > 300, "{n_a} poses in lanes");
+        assert_eq!(a, b);
+    }
 }

@@ -223,3 +223,39 @@ fn summaries_match_the_full_evaluation() {
         "{n} summaries, {in_lanes} in lanes"
     );
 }
+
+#[test]
+fn batches_keep_input_order_across_chunks() {
+    use parahaptic::batch;
+    let dev = Device::paper();
+    // Not a multiple of the chunk (256) nor of the lane group (4); some unreachable poses.
+    let poses = random_poses(3 * batch::MIN_CHUNK + 7, 23, 1.4);
+    let full = batch::evaluate(&dev, &poses, 0.15);
+    assert_eq!(full.len(), poses.len());
+    let mut det = vec![f64::NAN; 2 * poses.len()];
+    batch::summarize_into(&dev, &poses, 0.15, &mut det, 2, |r, slot| {
+        if let Ok(s) = r {
+            slot[0] = s.det;
+            slot[1] = s.indices.isotropy;
+        }
+    });
+    let indices = batch::indices(&dev, &poses, 0.15);
+    let mut reachable = 0;
+    for (k, pose) in poses.iter().enumerate() {
+        let reference = dev.evaluate(pose, 0.15);
+        assert_eq!(full[k].is_ok(), reference.is_ok(), "pose {k}");
+        if let (Ok(a), Ok(b)) = (&full[k], &reference) {
+            reachable += 1;
+            assert!((a.det - b.det).abs() <= 1e-9 * b.det.abs(), "pose {k}");
+            assert_eq!(det[2 * k], a.det, "pose {k}");
+            assert_eq!(det[2 * k + 1], a.indices.isotropy, "pose {k}");
+            assert_eq!(indices[k].as_ref().unwrap().isotropy, a.indices.isotropy);
+        } else {
+            assert!(det[2 * k].is_nan() && indices[k].is_err(), "pose {k}");
+        }
+    }
+    assert!(
+        reachable > poses.len() / 3 && reachable < poses.len(),
+        "{reachable}"
+    );
+}
