@@ -9,12 +9,6 @@ PY := $(VENV)/bin/python
 export VIRTUAL_ENV := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 CARGO_TEST_FLAGS ?= --release --workspace
-# NATIVE=1 (e.g. `make dev NATIVE=1`): build for this machine's CPU (-C target-cpu=native, AVX2 or
-# AVX-512 for the SIMD lanes: ~25% faster batches on the reference VM). The build then runs only
-# on CPUs with the same instruction sets, so it is not the default.
-ifeq ($(NATIVE),1)
-export RUSTFLAGS += -C target-cpu=native
-endif
 
 .PHONY: all setup browser dev lint test test-rust test-python report bench clean
 

@@ -34,9 +34,13 @@
 //! tests bound the differences on random and special poses (`tests/lanes.rs`: angles 3e-14 rad,
 //! [G_u^A] 4e-13 of its largest entry, indices 2e-16·κ² with κ = 1/σ_i).
 //!
-//! Speed (one core, 2-core Xeon VM, baseline x86-64 = SSE2, `one_thread_1024_poses` bench):
-//! 0.55 µs per pose for [`summarize_each`] and 0.70 µs for [`evaluate_each`], against 1.9 µs for
-//! [`Device::evaluate`]; 0.49 µs for `evaluate_each` when built with `-C target-cpu=native`.
+//! Instruction set: the lane type [`F`] is a plain `[f64; 4]` (module `simd4`) so that the whole
+//! loop can be compiled twice — for AVX2 + FMA, chosen at run time when the processor has them,
+//! and for the baseline target (SSE2 on x86-64) — with bit-identical results (a test).
+//!
+//! Speed (one core of the 2-core Xeon VM, `one_thread_1024_poses` bench): 0.44 µs per pose for
+//! [`summarize_each`] and 0.62 µs for [`evaluate_each`] on the AVX2 path (0.61 µs for
+//! `summarize_each` on the baseline path), against 1.9 µs for [`Device::evaluate`].
 
 use crate::design::{Device, LowerMotor};
 use crate::eigen::ABS_FLOOR;
