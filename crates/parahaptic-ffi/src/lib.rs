@@ -6,8 +6,8 @@
 //! **Why a committed header instead of a `build.rs`:** a build script that writes into the source
 //! tree breaks read-only checkouts and `cargo package`, and would put cbindgen (syn, serde, toml)
 //! into every build of the library. Instead the header is committed, reviewable in diffs, and the
-//! test `tests/header.rs` regenerates it with cbindgen (a dev-dependency) and fails when it is
-//! stale; `PARAHAPTIC_BLESS=1 cargo test -p parahaptic-ffi --test header` rewrites it.
+//! test `src/tests/header.rs` regenerates it with cbindgen (a dev-dependency) and fails when it is
+//! stale; `PARAHAPTIC_BLESS=1 cargo test -p parahaptic-ffi header` rewrites it.
 //!
 //! ## Contract
 //! - Every function returns a [`PhStatus`] (or a static string), checks every pointer for null
@@ -699,3 +699,6 @@ pub unsafe extern "C" fn ph_fk_motors(
         }
     })
 }
+
+#[cfg(test)]
+mod tests;

@@ -4,7 +4,7 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the C arrays
 
-use parahaptic::*;
+use crate::*;
 use parahaptic_core::{Device, Pose};
 use proptest::prelude::*;
 use std::ptr::{null, null_mut};

@@ -1,5 +1,5 @@
 //! The committed C header `include/parahaptic.h` is what cbindgen generates from the crate.
-//! `PARAHAPTIC_BLESS=1 cargo test -p parahaptic-ffi --test header` rewrites it.
+//! `PARAHAPTIC_BLESS=1 cargo test -p parahaptic-ffi header` rewrites it.
 
 use std::path::PathBuf;
 
@@ -22,7 +22,7 @@ fn committed_header_matches_cbindgen() {
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         committed == generated,
-        "include/parahaptic.h is stale: run PARAHAPTIC_BLESS=1 cargo test -p parahaptic-ffi --test header"
+        "include/parahaptic.h is stale: run PARAHAPTIC_BLESS=1 cargo test -p parahaptic-ffi header"
     );
     for symbol in [
         "ph_servo_create",

@@ -1,0 +1,7 @@
+//! The crate's tests. They live inside the crate (unit tests) rather than in `tests/`: the crate
+//! builds only a static and a dynamic C library, and an extra Rust library (`rlib`) for
+//! integration tests would share its file name, `libparahaptic.rlib`, with the core's.
+
+mod abi;
+mod header;
+mod wall_example;
