@@ -109,3 +109,33 @@ def test_any_design_is_valid_or_a_design_error(values):
         assert "invalid design" in str(e)
     else:
         assert d.l2 > 0 and all(v > 0 for v in d.to_dict().values())
+
+
+def test_batch_rows_match_one_pose_calls(paper):
+    """A batch runs four poses per SIMD lane group (lanes.rs); a single pose runs the one-pose
+    reference. Row k of a batch is pose k's result, to rounding, NaN where it is NaN."""
+    rng = np.random.default_rng(4)
+    lo = np.array([-0.14, -0.14, 0.08, -1.0, -1.0, -2.0])
+    poses = rng.uniform(lo, -lo * [1, 1, -2.8, 1, 1, 1], size=(203, 6))
+    poses[[5, 77]] = ph.HOME
+    poses[9, 2] = np.nan
+    batch = paper.evaluate(poses)
+    ix = paper.indices(poses)
+    ok = np.isfinite(batch.det)
+    assert 40 < ok.sum() < len(poses)
+    for k in range(len(poses)):
+        one = paper.evaluate(poses[k])
+        assert np.isnan(one.det) == (not ok[k])
+        if not ok[k]:
+            assert np.isnan(batch.q_a[k]).all() and np.isnan(ix.isotropy[k])
+            continue
+        np.testing.assert_allclose(batch.q_a[k], one.q_a, rtol=0, atol=1e-12)
+        scale = np.abs(one.g_u_a).max()
+        np.testing.assert_allclose(batch.g_u_a[k], one.g_u_a, rtol=0, atol=1e-11 * scale)
+        np.testing.assert_allclose(batch.det[k], one.det, rtol=1e-9)
+        kappa2 = one.indices.isotropy ** -2.0
+        for name in ("isotropy", "isotropy_t", "isotropy_r", "force_ratio", "force_ratio_t",
+                     "force_ratio_r"):
+            b, o = getattr(batch.indices, name)[k], getattr(one.indices, name)
+            assert abs(b - o) <= 1e-14 * kappa2 * abs(o), (name, k, b, o)
+            assert getattr(ix, name)[k] == b
