@@ -31,8 +31,9 @@
 //! [`MAX_STEPS`] steps — is recomputed by the one-pose reference, so every error and edge case
 //! is the reference's. The lanes differ from the reference only by rounding (wide's polynomial
 //! atan2/acos/sin_cos, ≤ ~2 ulp, against the C library's; R⁻¹R⁻ᵀ against an LU inverse): the
-//! tests bound the differences on random and special poses (`tests/lanes.rs`: angles 3e-14 rad,
-//! [G_u^A] 4e-13 of its largest entry, indices 2e-16·κ² with κ = 1/σ_i).
+//! tests bound the differences on random and special poses (`tests/lanes.rs`, largest seen:
+//! angles 1e-13 rad, [G_u^A] 3e-12 of its largest entry, det 4e-11 relative, indices
+//! 2.4e-16·κ² with κ = 1/σ_i).
 //!
 //! Instruction set: the lane type [`F`] is a plain `[f64; 4]` (module `simd4`) so that the whole
 //! loop can be compiled twice — for AVX2 + FMA, chosen at run time when the processor has them,

@@ -104,8 +104,9 @@ fn check(dev: &Device, poses: &[Pose]) -> (usize, Worst) {
     (in_lanes, w)
 }
 
-/// Observed (20 000 random poses, both variants): angles 2.6e-14 rad, points 2.2e-14 m,
-/// G_u^A 4.1e-13 of its largest entry, det 1.9e-11 relative, indices 2.0e-16 κ².
+/// Largest observed over these tests (random poses of both variants and of 20 random designs,
+/// special poses): angles 9.7e-14 rad, points 9.7e-14 m, G_u^A 2.9e-12 of its largest entry,
+/// det 4.0e-11 relative, indices 2.4e-16 κ².
 fn assert_close(w: &Worst) {
     assert!(w.angle < 1e-12, "{w:?}");
     assert!(w.point < 1e-12, "{w:?}");
