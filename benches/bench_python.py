@@ -51,7 +51,8 @@ def main(n: int = 200_000) -> None:
 
     ok = np.isfinite(ev.indices.isotropy)
     assert np.allclose(ev.indices.isotropy[ok], ix.isotropy[ok], rtol=1e-6)
-    cores = os.cpu_count() or 1
+    # The cores the Rust batch runs on: rayon's pool, RAYON_NUM_THREADS if set.
+    cores = int(os.environ.get("RAYON_NUM_THREADS") or 0) or os.cpu_count() or 1
     print(f"poses: {n} ({ok.mean():.1%} reachable), cores: {cores}")
     print(f"parahaptic (Rust) IK + G_u^A + indices: {t_rust * 1e3:9.1f} ms "
           f"({t_rust / n * 1e9 * cores:.0f} ns per pose per core)")

@@ -20,7 +20,8 @@
 //!
 //! Modules, one concept each: [`design`] (Table 1-2, the device), [`pose`] (eq 1-2), [`leg`]
 //! (one leg's chains), [`ik`] (§II.2), [`fk`] (eq 3-7), [`jacobian`] (eq 16-34), [`indices`]
-//! (eq 37-41), [`batch`] (parallel evaluation), [`gravity`] (mass model, T^G), [`runtime`]
+//! (eq 37-41), [`batch`] (parallel evaluation), [`lanes`] (the batch kernel: four poses per
+//! SIMD lane group, tested against the one-pose functions), [`gravity`] (mass model, T^G), [`runtime`]
 //! (motor-only FK and the servo step), [`sizing`] (actuator sizing, eq 48-51),
 //! [`mechanism`] (joint points for drawing).
 
