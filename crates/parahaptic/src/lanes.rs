@@ -64,7 +64,7 @@ pub const LANES: usize = 4;
 pub const MAX_LANE_ANGLE: f64 = 64.0;
 
 /// A 3-vector of lanes.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 struct V3 {
     x: F,
     y: F,
@@ -195,7 +195,7 @@ impl DeviceConst {
 }
 
 /// One leg's IK in lanes (the fields of [`LegIk`]).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 struct LegLanes {
     theta: [F; 6],
     c: V3,
@@ -380,7 +380,7 @@ fn group<const PASSIVE: bool>(
         [sx * sy * cz + cx * sz, -sx * sy * sz + cx * cz, -sx * cy],
         [-cx * sy * cz + sx * sz, cx * sy * sz + sx * cz, cx * cy],
     ];
-    let mut legs = [None; 3];
+    let mut legs = [LegLanes::default(); 3];
     let mut g = [[F::ZERO; 6]; 6];
     for (i, lc) in k.legs.iter().enumerate() {
         let cl = lc.c_local;
@@ -393,9 +393,8 @@ fn group<const PASSIVE: bool>(
         let rows = leg_rows(k, lc, &leg, p);
         g[2 * i] = rows[0];
         g[2 * i + 1] = rows[1];
-        legs[i] = Some(leg);
+        legs[i] = leg;
     }
-    let legs = legs.map(|l| l.expect("every leg is set above"));
     for row in &g {
         for x in row {
             ok &= x.is_finite();

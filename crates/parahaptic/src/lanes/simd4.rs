@@ -18,7 +18,7 @@ use std::ops::{
 use wide::f64x4;
 
 /// Four f64 lanes (or a mask of four lanes).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(32))]
 pub struct F4(pub [f64; 4]);
 
