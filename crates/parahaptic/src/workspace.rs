@@ -227,7 +227,7 @@ pub struct Workspace {
 
 impl Device {
     /// The local indices averaged over the orientation samples at a position, or `None` as soon
-    /// as one sample fails the criterion. `samples` should be the box's samples; `home_sign` the
+    /// as one sample fails the criterion (or if there are no samples). `samples` should be the box's samples; `home_sign` the
     /// sign of det G_u^A at the home pose (used by the strict criterion).
     pub fn dexterous_at(
         &self,
@@ -265,11 +265,11 @@ impl Device {
             self.evaluate(&pose_at(first), settings.nominal_length)
                 .map(|e| crate::PoseSummary::from(&e)),
         );
+        if !dexterous {
+            return None;
+        }
         let mut group = [Pose::home(); crate::lanes::LANES];
-        for chunk in std::iter::once(&[][..]).chain(rest.chunks(crate::lanes::LANES)) {
-            if !dexterous {
-                return None;
-            }
+        for chunk in rest.chunks(crate::lanes::LANES) {
             for (pose, angles) in group.iter_mut().zip(chunk) {
                 *pose = pose_at(angles);
             }
@@ -279,9 +279,9 @@ impl Device {
                 settings.nominal_length,
                 |_, r| dexterous &= check(r),
             );
-        }
-        if !dexterous {
-            return None;
+            if !dexterous {
+                return None;
+            }
         }
         let n = samples.len() as f64;
         Some(LocalIndices {
