@@ -227,8 +227,9 @@ pub struct Workspace {
 
 impl Device {
     /// The local indices averaged over the orientation samples at a position, or `None` as soon
-    /// as one sample fails the criterion (or if there are no samples). `samples` should be the box's samples; `home_sign` the
-    /// sign of det G_u^A at the home pose (used by the strict criterion).
+    /// as one sample fails the criterion (or if there are no samples). `samples` should be the
+    /// box's samples; `home_sign` the sign of det G_u^A at the home pose (used by the strict
+    /// criterion).
     pub fn dexterous_at(
         &self,
         position: &[f64; 3],
