@@ -3,7 +3,7 @@ against the vectorised NumPy implementation of the same model (benches/numpy_mod
 
 Same poses, one timed run each, after one untimed warm-up run of each at full size; prints
 both times and the ratio. The warm-up matters: the first use of the ~80 MB of output pages in a
-fresh process costs the OS's page faults (0.1-0.2 s on a 2-core VM), which is neither
+fresh process costs the OS's page faults (0.07-0.46 s seen on a 2-core VM), which is neither
 implementation's work; the cold first call of parahaptic is printed too.
 Run with ``make bench`` or ``.venv/bin/python benches/bench_python.py [N]``.
 """
