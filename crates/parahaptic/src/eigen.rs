@@ -56,8 +56,15 @@ pub(crate) fn sym_extremes6(a: &Matrix6<f64>) -> (f64, f64) {
 
 /// 2^k as an f64 for |k| ≤ 1022 (a normal number, built from its exponent bits).
 #[inline]
-fn pow2(k: i32) -> f64 {
+pub(crate) fn pow2(k: i32) -> f64 {
     f64::from_bits(((1023 + k) as u64) << 52)
+}
+
+/// The binary exponent k of `amax` (clamped so that 2^-k and 2^k are normal): amax·2^-k lies
+/// in [1/2, 2) for a normal amax. A NaN or infinity gives the clamp's top.
+#[inline]
+pub(crate) fn scale_exponent(amax: f64) -> i32 {
+    ((((amax.to_bits() >> 52) & 0x7ff) as i32) - 1023).clamp(-1021, 1021)
 }
 
 /// The scaling, tridiagonalisation and QR iteration of the module doc on an N×N array whose
@@ -82,7 +89,7 @@ fn extremes<const N: usize>(m: [[f64; N]; N]) -> (f64, f64) {
     // Exact power-of-two scaling: amax·2^-k in [1/2, 2) for normal amax (clamped so both 2^-k
     // and 2^k stay normal; a subnormal amax is then only scaled up to ≥ 2^-53, which is
     // harmless since all tolerances below are relative to the scaled amax).
-    let k = ((((amax.to_bits() >> 52) & 0x7ff) as i32) - 1023).clamp(-1021, 1021);
+    let k = scale_exponent(amax);
     let (scale, unscale) = (pow2(-k), pow2(k));
     let mut a = [[0.0f64; N]; N];
     for j in 0..N {

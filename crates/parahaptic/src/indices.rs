@@ -53,6 +53,18 @@ impl LocalIndices {
             self.force_ratio_r,
         ]
     }
+
+    /// The inverse of [`LocalIndices::to_array`].
+    pub fn from_array(a: [f64; 6]) -> Self {
+        LocalIndices {
+            isotropy: a[0],
+            isotropy_t: a[1],
+            isotropy_r: a[2],
+            force_ratio: a[3],
+            force_ratio_t: a[4],
+            force_ratio_r: a[5],
+        }
+    }
 }
 
 /// Extreme singular values (σ_min, σ_max) of a 6×6 matrix, from the extreme eigenvalues of its

@@ -44,7 +44,7 @@
 //! `summarize_each` on the baseline path), against 1.9 µs for [`Device::evaluate`].
 
 use crate::design::{Device, LowerMotor};
-use crate::eigen::ABS_FLOOR;
+use crate::eigen::{pow2, scale_exponent, ABS_FLOOR};
 use crate::error::Result;
 use crate::ik::IkSolution;
 use crate::indices::{LocalIndices, PoseEvaluation, PoseSummary};
@@ -547,11 +547,9 @@ fn extremes_lanes<const N: usize>(m: &[[F; N]; N], ok: &mut F) -> Extremes<N> {
     }
     *ok &= amax.cmp_gt(F::ZERO);
     // Exact power-of-two scaling per lane, as the reference.
-    let kexp = amax
-        .to_array()
-        .map(|x| ((((x.to_bits() >> 52) & 0x7ff) as i32) - 1023).clamp(-1021, 1021));
-    let scale = F::from(kexp.map(|k| f64::from_bits(((1023 - k) as u64) << 52)));
-    let unscale = F::from(kexp.map(|k| f64::from_bits(((1023 + k) as u64) << 52)));
+    let kexp = amax.to_array().map(scale_exponent);
+    let scale = F::from(kexp.map(|k| pow2(-k)));
+    let unscale = F::from(kexp.map(pow2));
     let mut a = [[F::ZERO; N]; N];
     for i in 0..N {
         for j in 0..N {
@@ -754,39 +752,34 @@ impl End {
 }
 
 /// Lane `l` of a group as the reference's [`PoseEvaluation`].
-fn lane_result(res: &GroupResult, l: usize) -> PoseEvaluation {
+fn lane_result(res: &GroupResult, l: usize, normals: &[Vector3<f64>; 3]) -> PoseEvaluation {
     let at = |x: &F| x.as_array_ref()[l];
-    let legs = res.legs.map(|leg| LegIk {
-        theta1: at(&leg.theta[0]),
-        theta2: at(&leg.theta[1]),
-        theta3: at(&leg.theta[2]),
-        theta4: at(&leg.theta[3]),
-        theta5: at(&leg.theta[4]),
-        theta6: at(&leg.theta[5]),
-        c: leg.c.lane(l),
-        d: leg.d.lane(l),
-        e: leg.e.lane(l),
-        f: leg.f.lane(l),
-        w: leg.w.lane(l),
-        u1: leg.u1.lane(l),
-        h: leg.h.lane(l),
-        n: Vector3::zeros(),
-        upper_margin: at(&leg.upper_margin),
-        lower_margin: at(&leg.lower_margin),
+    let legs = std::array::from_fn(|i| {
+        let leg = &res.legs[i];
+        LegIk {
+            theta1: at(&leg.theta[0]),
+            theta2: at(&leg.theta[1]),
+            theta3: at(&leg.theta[2]),
+            theta4: at(&leg.theta[3]),
+            theta5: at(&leg.theta[4]),
+            theta6: at(&leg.theta[5]),
+            c: leg.c.lane(l),
+            d: leg.d.lane(l),
+            e: leg.e.lane(l),
+            f: leg.f.lane(l),
+            w: leg.w.lane(l),
+            u1: leg.u1.lane(l),
+            h: leg.h.lane(l),
+            n: normals[i],
+            upper_margin: at(&leg.upper_margin),
+            lower_margin: at(&leg.lower_margin),
+        }
     });
-    let ix = res.indices.each_ref().map(at);
     PoseEvaluation {
         ik: IkSolution { legs },
         g_u_a: Matrix6::from_fn(|i, j| at(&res.g[i][j])),
         det: at(&res.det),
-        indices: LocalIndices {
-            isotropy: ix[0],
-            isotropy_t: ix[1],
-            isotropy_r: ix[2],
-            force_ratio: ix[3],
-            force_ratio_t: ix[4],
-            force_ratio_r: ix[5],
-        },
+        indices: LocalIndices::from_array(res.indices.each_ref().map(at)),
     }
 }
 
@@ -878,13 +871,7 @@ where
         dev,
         poses,
         nominal_length,
-        |res, l| {
-            let mut ev = lane_result(res, l);
-            for (leg, n) in ev.ik.legs.iter_mut().zip(normals) {
-                leg.n = n;
-            }
-            ev
-        },
+        |res, l| lane_result(res, l, &normals),
         |p| dev.evaluate(p, nominal_length),
         sink,
     )
@@ -912,7 +899,6 @@ where
 /// Lane `l` of a group as a [`PoseSummary`].
 fn lane_summary(res: &GroupResult, l: usize) -> PoseSummary {
     let at = |x: &F| x.as_array_ref()[l];
-    let ix = res.indices.each_ref().map(at);
     let legs = &res.legs;
     PoseSummary {
         q_a: [
@@ -925,25 +911,11 @@ fn lane_summary(res: &GroupResult, l: usize) -> PoseSummary {
         ],
         g_u_a: Matrix6::from_fn(|i, j| at(&res.g[i][j])),
         det: at(&res.det),
-        indices: LocalIndices {
-            isotropy: ix[0],
-            isotropy_t: ix[1],
-            isotropy_r: ix[2],
-            force_ratio: ix[3],
-            force_ratio_t: ix[4],
-            force_ratio_r: ix[5],
-        },
+        indices: LocalIndices::from_array(res.indices.each_ref().map(at)),
         margins: legs
             .each_ref()
             .map(|leg| [at(&leg.upper_margin), at(&leg.lower_margin)]),
     }
-}
-
-/// [`evaluate_each`] collected in a `Vec`.
-pub fn evaluate(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<PoseEvaluation>> {
-    let mut out = Vec::with_capacity(poses.len());
-    evaluate_each(dev, poses, nominal_length, |_, r| out.push(r));
-    out
 }
 
 #[cfg(test)]

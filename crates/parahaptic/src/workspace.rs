@@ -285,14 +285,7 @@ impl Device {
             }
         }
         let n = samples.len() as f64;
-        Some(LocalIndices {
-            isotropy: sum[0] / n,
-            isotropy_t: sum[1] / n,
-            isotropy_r: sum[2] / n,
-            force_ratio: sum[3] / n,
-            force_ratio_t: sum[4] / n,
-            force_ratio_r: sum[5] / n,
-        })
+        Some(LocalIndices::from_array(sum.map(|s| s / n)))
     }
 
     /// Sign of det G_u^A at the home pose (+1 when the home pose is unreachable or singular).
