@@ -40,7 +40,7 @@
 //! and for the baseline target (SSE2 on x86-64) — with bit-identical results (a test).
 //!
 //! Speed (one core of the 2-core Xeon VM, `one_thread_1024_poses` bench): 0.43–0.49 µs per pose
-//! for [`summarize_each`] and 0.55–0.61 µs for [`evaluate_each`] on the AVX2 path (0.60 µs for
+//! for [`summarize_each`] and 0.52–0.61 µs for [`evaluate_each`] on the AVX2 path (0.60 µs for
 //! `summarize_each` on the baseline path), against 1.9 µs for [`Device::evaluate`].
 
 use crate::design::{Device, LowerMotor};
