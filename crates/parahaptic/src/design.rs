@@ -13,6 +13,7 @@
 //! | l1+l2  | `l12`  | constant total length of the upper chain                   |
 
 use crate::error::{Error, Result};
+use crate::leg::{variant_axes, KernelConst};
 use nalgebra::Vector3;
 
 /// Design parameters in metres. Construct with [`Design::new`], which validates.
@@ -214,6 +215,8 @@ pub struct Device {
     design: Design,
     lower_motor: LowerMotor,
     pub(crate) legs: [LegGeometry; 3],
+    /// The same geometry and the link lengths as the kernel reads them ([`crate::leg`]).
+    pub(crate) kernel: KernelConst<f64>,
 }
 
 /// Constant geometry of one leg in {B}.
@@ -226,6 +229,10 @@ pub(crate) struct LegGeometry {
     pub b: Vector3<f64>,
     /// Plate contact point in {T}: c_m = R_t r_m.
     pub c_local: Vector3<f64>,
+    /// In-plane partner of r about M2's axis: t (vertical M2) or z (variant), model.md §3.
+    pub other: Vector3<f64>,
+    /// Fixed in-plane axis n of the lower arm plane: z (vertical M2) or t (variant).
+    pub n: Vector3<f64>,
 }
 
 impl Device {
@@ -234,17 +241,21 @@ impl Device {
         design.validate()?;
         let legs = [0, 1, 2].map(|i| {
             let frame = LegFrame::new(i);
+            let (other, n) = variant_axes(lower_motor, frame.t);
             LegGeometry {
                 frame,
                 a: design.r_b1 * frame.r,
                 b: design.r_b2 * frame.r - design.h_b * Vector3::z(),
                 c_local: design.r_t * frame.r,
+                other,
+                n,
             }
         });
         Ok(Device {
             design,
             lower_motor,
             legs,
+            kernel: KernelConst::new(&design, &legs),
         })
     }
 

@@ -8,13 +8,12 @@
 //! form of Pal, Walker and Kahan (Parlett, *The Symmetric Eigenvalue Problem*, §8.15) on its
 //! diagonal and squared sub-diagonal only, with deflation of negligible sub-diagonal entries
 //! (GVL §8.3.5) and the last 2×2 blocks solved in closed form. No eigenvectors are formed.
-//! The QR iteration is preceded by a faster path that finds only the two extremes, by
-//! Laguerre's method on det(T - λI) from outside the spectrum (`newton_extremes`, typically
-//! 3-4 steps per end); QR runs only if that path gives up (multiple extreme eigenvalues, e.g.
-//! at the device's axially symmetric poses, where it costs ~0.1-0.25 µs more than QR alone).
-//! Cost (2.6 GHz Xeon, general device poses): ~0.15-0.19 µs for 3×3 (0.21 by QR alone) and
-//! ~0.40 µs for 6×6 (0.69 by QR alone) against 0.34 and 1.45 µs for nalgebra's
-//! `symmetric_eigenvalues`.
+//! The QR iteration is the off-path route (`f64` only): the common path, written once over the
+//! lane type ([`crate::lane`]) and run at `f64` and in four lanes, finds only the two extremes,
+//! by Laguerre's method on det(T - λI) from outside the spectrum ([`Extremes`], typically 3-4
+//! steps per end); QR runs only where that path gives up (multiple extreme eigenvalues, e.g. at
+//! the device's axially symmetric poses, a start inside the spectrum, no convergence). Costs:
+//! see `benches/results.md`.
 //!
 //! Accuracy: every step is an orthogonal similarity, so the computed eigenvalues are the exact
 //! ones of A + E with ‖E‖₂ = O(ε‖A‖₂), and by Weyl's theorem each is within c·ε·λ_max of the
@@ -26,7 +25,10 @@
 //! characteristic cubic. Non-finite input gives (NaN, NaN); the QR iteration is bounded
 //! (30 steps per eigenvalue) and returns (NaN, NaN) if it ever fails to converge.
 
-use nalgebra::{Matrix3, Matrix6};
+use crate::lane::{sqrt_pos, Lane, Mask};
+#[cfg(test)]
+use nalgebra::Matrix3;
+use nalgebra::Matrix6;
 
 /// Largest number of QR steps per eigenvalue before giving up (never reached in the tests:
 /// with the Wilkinson shift the iteration converges globally, typically in 2-3 steps).
@@ -42,7 +44,7 @@ const SAFE_PRODUCT: f64 = 1e-280;
 
 /// (λ_min, λ_max) of a symmetric positive semi-definite 3×3 matrix (only its lower triangle is
 /// read), absolute error ≤ c·ε·λ_max (module doc).
-#[inline]
+#[cfg(test)]
 pub(crate) fn sym_extremes3(a: &Matrix3<f64>) -> (f64, f64) {
     extremes::<3>(a.data.0)
 }
@@ -67,322 +69,335 @@ pub(crate) fn scale_exponent(amax: f64) -> i32 {
     ((((amax.to_bits() >> 52) & 0x7ff) as i32) - 1023).clamp(-1021, 1021)
 }
 
-/// The scaling, tridiagonalisation and QR iteration of the module doc on an N×N array whose
-/// lower triangle (column-major: `m[j][i]`, i ≥ j) holds the matrix.
+/// The f64 edge of [`Extremes`] on an N×N array whose lower triangle (column-major: `m[j][i]`,
+/// i ≥ j) holds the matrix: the Laguerre iteration, and the QR iteration where it leaves the
+/// common path.
 #[inline]
 fn extremes<const N: usize>(m: [[f64; N]; N]) -> (f64, f64) {
-    // Largest |a_ij| of the lower triangle; a NaN or infinity anywhere fails the finite test.
-    let mut amax = 0.0f64;
-    let mut finite = true;
-    for (j, col) in m.iter().enumerate() {
-        for &x in &col[j..] {
-            finite &= x.is_finite();
-            amax = amax.max(x.abs());
+    let rows: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]));
+    let mut x = Extremes::<f64, N>::new(&rows, true);
+    for _ in 0..MAX_STEPS {
+        x.step();
+        if x.done() || !x.ok {
+            break;
         }
     }
-    if !finite {
-        return (f64::NAN, f64::NAN);
-    }
-    if amax == 0.0 {
-        return (0.0, 0.0);
-    }
-    // Exact power-of-two scaling: amax·2^-k in [1/2, 2) for normal amax (clamped so both 2^-k
-    // and 2^k stay normal; a subnormal amax is then only scaled up to ≥ 2^-53, which is
-    // harmless since all tolerances below are relative to the scaled amax).
-    let k = scale_exponent(amax);
-    let (scale, unscale) = (pow2(-k), pow2(k));
-    let mut a = [[0.0f64; N]; N];
-    for j in 0..N {
-        for i in j..N {
-            let x = m[j][i] * scale;
-            a[j][i] = x;
-            a[i][j] = x;
-        }
-    }
-    let floor = ABS_FLOOR * amax * scale;
-    let (mut d, mut e) = tridiagonalise(&mut a, floor);
-    // Gershgorin bounds of the tridiagonal matrix, then e ← e².
-    let (mut g_lo, mut g_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut frob2 = 0.0;
-    for i in 0..N {
-        let left = if i > 0 { e[i - 1].abs() } else { 0.0 };
-        let right = if i + 1 < N { e[i].abs() } else { 0.0 };
-        g_lo = g_lo.min(d[i] - left - right);
-        g_hi = g_hi.max(d[i] + left + right);
-        frob2 += d[i] * d[i];
-    }
-    for x in e.iter_mut().take(N.saturating_sub(1)) {
-        *x *= *x;
-        frob2 += 2.0 * *x;
-    }
-    // Frobenius norm ≥ λ_max; the factor keeps a rank-one matrix's start outside.
-    let hi0 = g_hi.min(frob2.sqrt()) * (1.0 + 4.0 * f64::EPSILON);
-    if let Some((lo, hi)) = newton_extremes(&d, &e, g_lo, hi0) {
-        return (lo * unscale, hi * unscale);
-    }
-    if !qr_eigenvalues(&mut d, &mut e, floor) {
-        return (f64::NAN, f64::NAN);
-    }
-    let (mut lo, mut hi) = (d[0], d[0]);
-    for &x in &d[1..] {
-        lo = lo.min(x);
-        hi = hi.max(x);
-    }
-    (lo * unscale, hi * unscale)
+    x.resolved()
 }
 
-/// Largest number of Laguerre steps per extreme eigenvalue before falling back to QR (3-4 are
-/// typical; slow convergence is detected and handed to QR after three).
-const MAX_NEWTON_STEPS: usize = 8;
+/// Largest number of Laguerre steps per end. Linear convergence (an extreme eigenvalue within a
+/// small gap of the next) keeps iterating: the convergence test is valid for it too, and 3-4
+/// steps are typical. An iteration still running after this many leaves the common path (QR at
+/// `f64`, the one-pose route in lanes).
+pub const MAX_STEPS: usize = 16;
 
-/// (λ_min, λ_max) of the symmetric tridiagonal matrix with diagonal d and squared sub-diagonal
-/// e2 (e2[N-1] unused) by Laguerre's method on its characteristic polynomial p(x) = det(T - xI)
-/// from outside the spectrum: from an upper bound `hi0` down to λ_max and from a lower bound
-/// (0 for a PSD matrix, else the Gershgorin bound `lo0`) up to λ_min. p, p' and p'' come from
-/// the three-term recurrence of the leading principal minors, whose ratios are the pivots of
-/// the LDLᵀ factorisation of T - xI and whose signs give the Sturm count (Wilkinson, *The
-/// Algebraic Eigenvalue Problem*, ch. 5, Sturm sequences of tridiagonal matrices; Parlett, *The
+/// The extreme eigenvalues of a symmetric PSD matrix (row-major; its lower triangle, `m[i][j]`
+/// with j ≤ i, is read) by the method of the module doc, in any lane type: exact power-of-two
+/// scaling, Householder tridiagonalisation (GVL Algorithm 8.3.1), Gershgorin and Frobenius
+/// bounds, then Laguerre's method on det(T - λI) from outside the spectrum at both ends
+/// ([`Extremes::step`]). p, p' and p'' come from the three-term recurrence of the leading
+/// principal minors, whose ratios are the pivots of the LDLᵀ factorisation of T - xI and whose
+/// signs give the Sturm count (Wilkinson, *The Algebraic Eigenvalue Problem*, ch. 5; Parlett, *The
 /// Symmetric Eigenvalue Problem*, ch. 3). For a polynomial with real roots Laguerre's iterates
 /// from outside the roots converge monotonically to the nearest root, cubically if it is simple
-/// (Wilkinson, ch. 7, Laguerre's method), linearly (ratio ≈ 0.28 for N = 6) if it is double.
-/// The matrix is first split at negligible sub-diagonal entries (blocks of 1 and 2 in closed
-/// form). Converged when a step is ≤ ε·hi0/2 or the steps shrink geometrically to that size; an
-/// iterate that lands beyond the eigenvalue (by rounding only) ends the iteration once the
-/// steps shrink superlinearly, else is bisected back. Returns None, and the caller runs QR, if
-/// a start is inside the spectrum, the steps shrink by less than 1/5 after the first two
-/// (linear convergence to a multiple or tightly clustered extreme eigenvalue, as at the
-/// device's symmetric poses) or the step bound is hit. Measured error: as QR's (module doc),
-/// ≤ 9.5 ε·λ_max on clustered extremes.
-#[inline]
-fn newton_extremes<const N: usize>(
-    d: &[f64; N],
-    e2: &[f64; N],
-    lo0: f64,
-    hi0: f64,
-) -> Option<(f64, f64)> {
-    // Split at sub-diagonal entries |e| ≤ ε·hi0 (a perturbation ≤ ε·hi0 ≤ √N ε λ_max): an
-    // unreduced tridiagonal matrix has simple eigenvalues, and the multiple eigenvalues of
-    // symmetric poses show up as such splits, where Laguerre would converge only linearly.
-    let split2 = (f64::EPSILON * hi0) * (f64::EPSILON * hi0);
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut a = 0;
-    for b in 0..N {
-        if b + 1 == N || e2[b] <= split2 {
-            let (l, h) = if a == b {
-                (d[a], d[a])
-            } else if a + 1 == b {
-                // 2×2 block in closed form, as in the QR iteration.
-                let mean = 0.5 * (d[a] + d[b]);
-                let half = 0.5 * (d[a] - d[b]);
-                let r = (half * half + e2[a]).sqrt();
-                (mean - r, mean + r)
-            } else {
-                block_extremes(&d[a..=b], &e2[a..b], lo0, hi0)?
-            };
-            lo = lo.min(l);
-            hi = hi.max(h);
-            a = b + 1;
-        }
-    }
-    Some((lo, hi))
+/// (Wilkinson, ch. 7), linearly (ratio ≈ 0.28 for N = 6) if it is double.
+///
+/// A lane leaves the common path (`ok` cleared) for a non-finite or zero matrix, a split
+/// tridiagonal matrix (a negligible sub-diagonal entry: multiple extreme eigenvalues, as at the
+/// device's symmetric poses), a start inside the spectrum (not PSD to rounding), or no
+/// convergence in [`MAX_STEPS`] steps; at `f64` [`Extremes::resolved`] then runs the QR iteration.
+pub(crate) struct Extremes<T: Lane, const N: usize> {
+    d: [T; N],
+    e2: [T; N],
+    tol: T,
+    unscale: T,
+    /// Largest |a_ij| before scaling, and the deflation floor of the scaled matrix.
+    amax: T,
+    floor: T,
+    finite: T::Mask,
+    hi: End<T>,
+    lo: End<T>,
+    /// Lanes on the common path.
+    pub ok: T::Mask,
 }
 
-/// [`newton_extremes`] on one unreduced block (d: diagonal, e2: its n - 1 squared sub-diagonal
-/// entries).
-#[inline(always)]
-fn block_extremes(d: &[f64], e2: &[f64], lo0: f64, hi0: f64) -> Option<(f64, f64)> {
-    // p'/p and p''/p at x for p(x) = det(T - xI) by the three-term recurrence of the leading
-    // minors p_k = (d_k - x) p_{k-1} - e2_{k-1} p_{k-2} (the pivots are q_k = p_k/p_{k-1}),
-    // and `ok` if every q_k has the sign `sign`.
+impl<T: Lane, const N: usize> Extremes<T, N> {
+    /// Scaling, tridiagonalisation, bounds and the starts of the iteration.
     #[inline(always)]
-    fn eval(d: &[f64], e2: &[f64], x: f64, sign: f64) -> (f64, f64, bool) {
-        let (mut p0, mut p1) = (1.0, d[0] - x);
-        let (mut dp0, mut dp1) = (0.0, -1.0);
-        let (mut ddp0, mut ddp1) = (0.0, 0.0);
-        let mut ok = p1 * sign > 0.0;
+    #[allow(clippy::needless_range_loop)] // the subscripts of GVL's algorithms, kept for reading
+    pub fn new(m: &[[T; N]; N], ok: T::Mask) -> Self {
+        let mut amax = T::ZERO;
+        let mut finite = T::all_true();
+        for (i, row) in m.iter().enumerate() {
+            for x in &row[..=i] {
+                finite &= x.is_finite();
+                amax = amax.max(x.abs());
+            }
+        }
+        let mut ok = ok & finite & amax.cmp_gt(T::ZERO);
+        // Exact power-of-two scaling per lane: amax·2^-k in [1/2, 2) for a normal amax.
+        let scale = amax.map(|a| pow2(-scale_exponent(a)));
+        let unscale = amax.map(|a| pow2(scale_exponent(a)));
+        let mut a = [[T::ZERO; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                a[i][j] = (if j <= i { m[i][j] } else { m[j][i] }) * scale;
+            }
+        }
+        let floor = T::splat(ABS_FLOOR) * amax * scale;
+        // Householder tridiagonalisation: v (v[k+1] = 1) with (I - β v vᵀ) x = -sign(x0)‖x‖ e₁
+        // (GVL §5.1.2, the sign as in LAPACK's dlarfg, so that |v0| ≥ ‖x‖ and |v_i| ≤ 1); a
+        // column whose part below the sub-diagonal has squared norm ≤ floor² is left as is.
+        let mut d = [T::ZERO; N];
+        let mut e = [T::ZERO; N];
+        for k in 0..N - 2 {
+            d[k] = a[k][k];
+            let x0 = a[k + 1][k];
+            let mut sigma = T::ZERO;
+            for row in a.iter().skip(k + 2) {
+                sigma += row[k] * row[k];
+            }
+            let skip = sigma.cmp_le(floor * floor);
+            let mu = (x0 * x0 + sigma).sqrt();
+            let v0 = T::select(skip, T::ONE, x0 + mu.copysign(x0));
+            let beta = T::select(skip, T::ZERO, T::splat(2.0) * v0 * v0 / (sigma + v0 * v0));
+            let mut v = [T::ZERO; N];
+            v[k + 1] = T::ONE;
+            let inv_v0 = T::ONE / v0;
+            for i in k + 2..N {
+                v[i] = a[i][k] * inv_v0;
+            }
+            e[k] = T::select(skip, x0, mu);
+            // p = β A v, w = p - (β pᵀv / 2) v, A ← A - v wᵀ - w vᵀ on the trailing block.
+            let mut p = [T::ZERO; N];
+            let mut pv = T::ZERO;
+            for i in k + 1..N {
+                let mut s = T::ZERO;
+                for j in k + 1..N {
+                    s += a[i][j] * v[j];
+                }
+                p[i] = beta * s;
+                pv += p[i] * v[i];
+            }
+            let half = T::splat(0.5) * beta * pv;
+            let mut w = [T::ZERO; N];
+            for i in k + 1..N {
+                w[i] = p[i] - half * v[i];
+            }
+            for i in k + 1..N {
+                for j in k + 1..N {
+                    a[i][j] -= v[i] * w[j] + w[i] * v[j];
+                }
+            }
+        }
+        d[N - 2] = a[N - 2][N - 2];
+        e[N - 2] = a[N - 1][N - 2];
+        d[N - 1] = a[N - 1][N - 1];
+        // Gershgorin bounds of the tridiagonal matrix, Frobenius norm, e ← e².
+        let mut g_lo = T::splat(f64::INFINITY);
+        let mut g_hi = T::splat(f64::NEG_INFINITY);
+        let mut frob2 = T::ZERO;
+        for i in 0..N {
+            let left = if i > 0 { e[i - 1].abs() } else { T::ZERO };
+            let right = if i + 1 < N { e[i].abs() } else { T::ZERO };
+            g_lo = g_lo.min(d[i] - left - right);
+            g_hi = g_hi.max(d[i] + left + right);
+            frob2 += d[i] * d[i];
+        }
+        let mut e2 = [T::ZERO; N];
+        for i in 0..N - 1 {
+            e2[i] = e[i] * e[i];
+            frob2 += T::splat(2.0) * e2[i];
+        }
+        // Frobenius norm ≥ λ_max; the factor keeps a rank-one matrix's start outside.
+        let hi0 = g_hi.min(frob2.sqrt()) * T::splat(1.0 + 4.0 * f64::EPSILON);
+        // A sub-diagonal entry |e| ≤ ε·hi0 splits the matrix (multiple extreme eigenvalues,
+        // where Laguerre would converge only linearly): off the common path.
+        let eps_hi = T::splat(f64::EPSILON) * hi0;
+        for x in e2.iter().take(N - 1) {
+            ok &= x.cmp_gt(eps_hi * eps_hi);
+        }
+        Extremes {
+            d,
+            e2,
+            tol: T::splat(0.5) * eps_hi,
+            unscale,
+            amax,
+            floor,
+            finite,
+            hi: End::start(hi0),
+            lo: End::start(g_lo.max(T::ZERO)),
+            ok,
+        }
+    }
+
+    /// One Laguerre step at each end.
+    #[inline(always)]
+    pub fn step(&mut self) {
+        self.hi
+            .advance(&self.d, &self.e2, -1.0, self.tol, &mut self.ok);
+        self.lo
+            .advance(&self.d, &self.e2, 1.0, self.tol, &mut self.ok);
+    }
+
+    /// Lanes where both ends have converged.
+    #[inline(always)]
+    pub fn done(&self) -> T::Mask {
+        self.hi.done & self.lo.done
+    }
+
+    /// Lanes on the common path and converged: [`Extremes::result`] holds their eigenvalues.
+    #[inline(always)]
+    pub fn on_path(&self) -> T::Mask {
+        self.ok & self.done()
+    }
+
+    /// (λ_min, λ_max), unscaled.
+    #[inline(always)]
+    pub fn result(&self) -> (T, T) {
+        (self.lo.x * self.unscale, self.hi.x * self.unscale)
+    }
+}
+
+impl<const N: usize> Extremes<f64, N> {
+    /// (λ_min, λ_max) at `f64`: the Laguerre result on the common path, else (0, 0) for a zero
+    /// matrix, (NaN, NaN) for a non-finite one and the QR iteration for the rest.
+    pub fn resolved(&self) -> (f64, f64) {
+        if self.on_path() {
+            return self.result();
+        }
+        if !self.finite {
+            return (f64::NAN, f64::NAN);
+        }
+        if self.amax == 0.0 {
+            return (0.0, 0.0);
+        }
+        let (mut d, mut e2) = (self.d, self.e2);
+        if !qr_eigenvalues(&mut d, &mut e2, self.floor) {
+            return (f64::NAN, f64::NAN);
+        }
+        let (mut lo, mut hi) = (d[0], d[0]);
+        for &x in &d[1..] {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+        (lo * self.unscale, hi * self.unscale)
+    }
+}
+
+/// Three iterations advanced together (the 6×6 and two 3×3 Gram matrices of the indices):
+/// independent work for the processor to overlap instead of three dependent chains in turn.
+#[inline(always)]
+pub(crate) fn iterate_together<T: Lane>(
+    six: &mut Extremes<T, 6>,
+    t3: &mut Extremes<T, 3>,
+    r3: &mut Extremes<T, 3>,
+) {
+    for _ in 0..MAX_STEPS {
+        six.step();
+        t3.step();
+        r3.step();
+        let ok = six.ok & t3.ok & r3.ok;
+        if ((six.done() & t3.done() & r3.done()) | !ok).all() {
+            break;
+        }
+    }
+}
+
+/// One end of the Laguerre iteration.
+struct End<T: Lane> {
+    x: T,
+    /// The last iterate known to lie outside the spectrum.
+    valid: T,
+    /// The last step's size (NaN before the first).
+    step: T,
+    shrinking: T::Mask,
+    done: T::Mask,
+}
+
+impl<T: Lane> End<T> {
+    #[inline(always)]
+    fn start(x: T) -> End<T> {
+        End {
+            x,
+            valid: x,
+            step: T::splat(f64::NAN),
+            shrinking: !T::all_true(),
+            done: !T::all_true(),
+        }
+    }
+
+    /// One step, `sign` = +1 below the spectrum and -1 above: Laguerre's step
+    /// x - n/(G ± √((n-1)(nH - G²))) (G = p'/p = Σ 1/(x - λ_i), H = G² - p''/p, the sign that
+    /// of G) from outside; an iterate that crossed the eigenvalue (by rounding only: exact
+    /// iterates never do) ends the iteration if the steps were already shrinking superlinearly,
+    /// else is bisected back towards the last valid iterate until that interval is ≤ tol. A
+    /// start inside the spectrum clears the lane in `ok`.
+    #[inline(always)]
+    fn advance<const N: usize>(
+        &mut self,
+        d: &[T; N],
+        e2: &[T; N],
+        sign: f64,
+        tol: T,
+        ok: &mut T::Mask,
+    ) {
+        let active = !self.done & *ok;
+        if active.none() {
+            return;
+        }
+        let x = self.x;
+        // p_k = (d_k - x) p_{k-1} - e2_{k-1} p_{k-2} and its derivatives; every pivot
+        // p_k/p_{k-1} has the sign `sign` outside the spectrum.
+        let (mut p0, mut p1) = (T::ONE, d[0] - x);
+        let (mut dp0, mut dp1) = (T::ZERO, -T::ONE);
+        let (mut ddp0, mut ddp1) = (T::ZERO, T::ZERO);
         let mut sg = sign;
-        for k in 1..d.len() {
+        let mut outside = (p1 * T::splat(sg)).cmp_gt(T::ZERO);
+        for k in 1..N {
             let c = d[k] - x;
             let e = e2[k - 1];
             let p2 = c * p1 - e * p0;
             let dp2 = c * dp1 - p1 - e * dp0;
-            let ddp2 = c * ddp1 - 2.0 * dp1 - e * ddp0;
+            let ddp2 = c * ddp1 - T::splat(2.0) * dp1 - e * ddp0;
             sg *= sign;
-            ok &= p2 * sg > 0.0;
+            outside &= (p2 * T::splat(sg)).cmp_gt(T::ZERO);
             (p0, p1, dp0, dp1, ddp0, ddp1) = (p1, p2, dp1, dp2, ddp1, ddp2);
         }
-        let inv = 1.0 / p1;
-        (dp1 * inv, ddp1 * inv, ok)
+        let inv = T::ONE / p1;
+        let (gg, pp) = (dp1 * inv, ddp1 * inv);
+        let good = outside & (gg * T::splat(sign)).cmp_lt(T::ZERO);
+        let n = T::splat(N as f64);
+        let h = gg * gg - pp;
+        let disc = sqrt_pos((n - T::ONE) * (n * h - gg * gg));
+        let step = n / (gg + disc.copysign(gg));
+        let astep = step.abs();
+        let prev = self.step;
+        let half_prev = T::splat(0.5) * prev;
+        // Converged: the step is ≤ tol, or the steps shrink at least geometrically (ratio
+        // ρ = step/prev ≤ 1/2) and the remaining ≤ step·ρ/(1-ρ) ≤ 2 tol; and, one step sooner,
+        // when they shrink at least quadratically (ρ ≤ 1/2, remaining ≤ step·ρ², Laguerre's
+        // iterates converge cubically to a simple root) to ≤ tol.
+        let geometric = astep.cmp_le(half_prev);
+        let conv = astep.cmp_le(tol)
+            | (geometric & (astep * astep).cmp_le(tol * prev))
+            | (geometric & (astep * astep * astep).cmp_le(tol * prev * prev));
+        let upd = active & good;
+        // A crossing: rounding noise (done), the start itself (off the path), or bisect.
+        let crossed = active & !good;
+        let start = crossed & x.cmp_eq(self.valid);
+        let noise = crossed & !start & self.shrinking;
+        let bisect = crossed & !start & !self.shrinking;
+        let half = T::splat(0.5) * (x - self.valid);
+        let close = half.abs().cmp_le(tol);
+        *ok &= !start;
+        self.done |= (upd & conv) | noise | (bisect & close);
+        let bisected = T::select(close, self.valid, self.valid + half);
+        self.x = T::select(upd, x - step, T::select(bisect, bisected, x));
+        self.valid = T::select(upd, x, self.valid);
+        self.shrinking = (upd & geometric) | (!upd & self.shrinking);
+        self.step = T::select(upd, astep, prev);
     }
-    // Laguerre's step from outside the spectrum (G = p'/p = Σ 1/(x - λ_i), H = G² - p''/p):
-    // x - n/(G ± √((n-1)(nH - G²))), the sign that of G.
-    #[inline(always)]
-    fn laguerre(n: f64, g: f64, pp: f64) -> f64 {
-        let h = g * g - pp;
-        let disc = ((n - 1.0) * (n * h - g * g)).max(0.0).sqrt();
-        n / (g + disc.copysign(g))
-    }
-    // Converged when the step is ≤ tol, or the steps shrink at least geometrically (ratio
-    // ρ ≤ 1/2) and the remaining distance, ≤ step·ρ/(1 - ρ), is ≤ 2·tol.
-    #[inline(always)]
-    fn converged(step: f64, prev: f64, tol: f64) -> bool {
-        step <= tol || (step <= 0.5 * prev && step * step <= tol * prev)
-    }
-    // One end: the iterate x, the last iterate known to lie outside the spectrum, the last
-    // Laguerre step and whether the iteration has converged.
-    struct End {
-        x: f64,
-        valid: f64,
-        step: f64,
-        shrinking: bool,
-        done: bool,
-        count: u32,
-    }
-    impl End {
-        // Still in the first steps from the start, which may shrink slowly.
-        #[inline(always)]
-        fn done_early(&self) -> bool {
-            self.count < 2
-        }
-    }
-    // Steps shrinking by less than this factor after the first two mean linear convergence.
-    const SLOW: f64 = 0.2;
-    // One step at end `e`, `sign` = +1 below the spectrum and -1 above. An iterate that
-    // crossed the eigenvalue (by rounding: exact iterates never do) is accepted if the steps
-    // were already shrinking superlinearly, else replaced by the midpoint between it and the
-    // last valid one, until that interval is below tol. Returns false if the start itself is
-    // inside the spectrum.
-    #[inline(always)]
-    fn advance(end: &mut End, d: &[f64], e2: &[f64], sign: f64, tol: f64) -> Result<(), bool> {
-        let (g, pp, ok) = eval(d, e2, end.x, sign);
-        if ok && g * sign < 0.0 {
-            let step = laguerre(d.len() as f64, g, pp);
-            end.valid = end.x;
-            end.x -= step;
-            let step = step.abs();
-            end.done = converged(step, end.step, tol);
-            if !end.done && step > SLOW * end.step && !end.done_early() {
-                // Linear convergence: a multiple or tightly clustered extreme eigenvalue.
-                return Err(true);
-            }
-            end.shrinking = step <= 0.5 * end.step;
-            end.step = step;
-            end.count += 1;
-        } else if end.x == end.valid {
-            return Err(false);
-        } else if end.shrinking {
-            // Crossed after a step in the superlinear phase: the crossing is rounding noise
-            // around the eigenvalue.
-            end.done = true;
-        } else {
-            let half = 0.5 * (end.x - end.valid);
-            if half.abs() <= tol {
-                end.x = end.valid;
-                end.done = true;
-            } else {
-                end.x = end.valid + half;
-            }
-        }
-        Ok(())
-    }
-    let tol = 0.5 * f64::EPSILON * hi0;
-    let mut hi = End {
-        x: hi0,
-        valid: hi0,
-        step: f64::NAN,
-        shrinking: false,
-        done: false,
-        count: 0,
-    };
-    let mut lo = End {
-        x: lo0.max(0.0),
-        valid: lo0.max(0.0),
-        step: f64::NAN,
-        shrinking: false,
-        done: false,
-        count: 0,
-    };
-    let mut lo_restarted = lo0 >= 0.0;
-    for _ in 0..MAX_NEWTON_STEPS {
-        if !hi.done && advance(&mut hi, d, e2, -1.0, tol).is_err() {
-            return None;
-        }
-        if !lo.done {
-            match advance(&mut lo, d, e2, 1.0, tol) {
-                Ok(()) => {}
-                Err(false) if !lo_restarted => {
-                    // 0 is not below the spectrum (not PSD to rounding): start at Gershgorin.
-                    lo_restarted = true;
-                    lo.x = lo0;
-                    lo.valid = lo0;
-                }
-                Err(_) => return None,
-            }
-        }
-        if hi.done && lo.done {
-            return Some((lo.x, hi.x));
-        }
-    }
-    None
-}
-
-/// Householder tridiagonalisation of a symmetric matrix (GVL Algorithm 8.3.1), in place on the
-/// full array; returns its diagonal d and sub-diagonal e (e[N-1] unused). A column whose part
-/// below the sub-diagonal has squared norm ≤ floor² is left as is (a perturbation ≤ floor).
-#[inline]
-fn tridiagonalise<const N: usize>(a: &mut [[f64; N]; N], floor: f64) -> ([f64; N], [f64; N]) {
-    let mut d = [0.0; N];
-    let mut e = [0.0; N];
-    for k in 0..N.saturating_sub(2) {
-        d[k] = a[k][k];
-        let x0 = a[k][k + 1];
-        let sigma: f64 = a[k][k + 2..].iter().map(|x| x * x).sum();
-        if sigma <= floor * floor {
-            e[k] = x0;
-            continue;
-        }
-        // Householder vector v (v[k+1] = 1) with (I - β v vᵀ) x = -sign(x0)‖x‖ e₁ (GVL §5.1.2
-        // with the sign chosen as in LAPACK's dlarfg, so that |v0| ≥ ‖x‖ and |v_i| ≤ 1).
-        let mu = (x0 * x0 + sigma).sqrt();
-        let v0 = x0 + mu.copysign(x0);
-        let beta = 2.0 * v0 * v0 / (sigma + v0 * v0);
-        let inv_v0 = 1.0 / v0;
-        let mut v = [0.0; N];
-        v[k + 1] = 1.0;
-        for i in k + 2..N {
-            v[i] = a[k][i] * inv_v0;
-        }
-        e[k] = mu;
-        // p = β A v, w = p - (β pᵀv / 2) v, A ← A - v wᵀ - w vᵀ on the trailing block.
-        let mut p = [0.0; N];
-        let mut pv = 0.0;
-        for i in k + 1..N {
-            let mut s = 0.0;
-            for j in k + 1..N {
-                s += a[j][i] * v[j];
-            }
-            p[i] = beta * s;
-            pv += p[i] * v[i];
-        }
-        let half = 0.5 * beta * pv;
-        let mut w = [0.0; N];
-        for i in k + 1..N {
-            w[i] = p[i] - half * v[i];
-        }
-        for j in k + 1..N {
-            for i in k + 1..N {
-                a[j][i] -= v[i] * w[j] + w[i] * v[j];
-            }
-        }
-    }
-    if N >= 2 {
-        d[N - 2] = a[N - 2][N - 2];
-        e[N - 2] = a[N - 2][N - 1];
-    }
-    if N >= 1 {
-        d[N - 1] = a[N - 1][N - 1];
-    }
-    (d, e)
 }
 
 /// Eigenvalues of the symmetric tridiagonal matrix with diagonal d and squared sub-diagonal

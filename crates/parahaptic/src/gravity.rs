@@ -7,7 +7,7 @@
 //! | g | [`GRAVITY`] | 9.81 m/s² along -z of {B} |
 //! | p_k | — | position of mass k in {B}, m |
 //! | U = g Σ m_k z_k | [`Device::potential_energy`] | gravitational potential energy, J |
-//! | ∂p_k/∂u | — | 3×6, from the per-leg joint rates θ̇_upper = [G_θ^c]⁻¹ Ċ (eq 22), θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper (eq 25) |
+//! | ∂p_k/∂u | — | 3×6, from the kernel's per-leg joint rates θ̇_upper = [G_θ^c]⁻¹ Ċ (eq 22), θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper (eq 25), [`crate::jacobian`] |
 //! | T_u^G = -Σ m_k (∂p_k/∂u)ᵀ g | [`Device::gravity_wrench`] | plate wrench that balances gravity, (N, N·m) |
 //! | [G_u^A], T_u^G | [`Device::g_u_a_and_gravity_wrench`] | both in one pass (shared joint-rate maps) |
 //! | T^G = [G_A^u]ᵀ T_u^G | [`Device::gravity_torques`] | motor torques holding the device static (virtual work, eq 34), N·m |
@@ -20,10 +20,13 @@
 //! and D, l3 between B and F, l4 between F and D.
 
 use crate::design::Device;
-use crate::error::{Chain, Error, Result};
+use crate::error::{Error, Result};
 use crate::ik::IkSolution;
+use crate::jacobian::{matrix6, over_u};
+use crate::lane::V3;
+use crate::leg::LegState;
 use crate::pose::Pose;
-use nalgebra::{Matrix3, Matrix3x6, Matrix6, RowVector6, Vector6};
+use nalgebra::{Matrix6, Vector6};
 
 /// Gravitational acceleration, m/s², acting along -z of the base frame {B}.
 pub const GRAVITY: f64 = 9.81;
@@ -128,59 +131,62 @@ impl Device {
     }
 
     /// [G_u^A] (eq 32) and T_u^G in one pass: the per-leg joint-rate maps that give the link
-    /// velocities are the same that give the actuated rows (θ̇1 = row 1 of [G_θ^c]⁻¹[G_u^c],
-    /// θ̇4 = row 1 of [G_{l,θ}^D]⁻¹[G_{u,θ}^D][G_θ^c]⁻¹[G_u^c], eq 22-30), so the servo step pays
-    /// for them once.
+    /// velocities are the kernel's that give the actuated rows (θ̇_upper = [G_θ^c]⁻¹ Ċ,
+    /// θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper, eq 22-30, [`crate::jacobian`]), so the servo
+    /// step pays for them once.
     pub fn g_u_a_and_gravity_wrench(
         &self,
         pose: &Pose,
         ik: &IkSolution,
         mass: &MassModel,
     ) -> Result<(Matrix6<f64>, Vector6<f64>)> {
-        let mut g_u_a = Matrix6::zeros();
+        let states = ik.legs.map(|l| LegState::from_leg_ik(&l));
+        let (g, rates) = self.g_u_a_rows(&pose.p, &states)?;
         // ∂z_plate/∂u = e_z on the translation.
-        let mut dz_du = RowVector6::new(0.0, 0.0, mass.plate, 0.0, 0.0, 0.0);
+        let mut dz_du = [0.0, 0.0, mass.plate, 0.0, 0.0, 0.0];
         let l3 = self.design().l3;
-        for (i, leg) in ik.legs.iter().enumerate() {
-            let serial = |chain| Error::SerialSingular { leg: i + 1, chain };
-            // Ċ = [G_u^c] u̇ (eq 16-17).
-            let j_c: Matrix3x6<f64> = self.g_u_c_leg(pose, ik, i);
-            // eq (22): θ̇_upper = [G_θ^c]⁻¹ Ċ.
-            let g_theta_c_inv: Matrix3<f64> = self
-                .g_theta_c(i, leg)
-                .try_inverse()
-                .ok_or(serial(Chain::Upper))?;
-            let j_up: Matrix3x6<f64> = g_theta_c_inv * j_c;
-            // Ė = ∂E/∂θ1 θ̇1; Ḋ = [G_{u,θ}^D] θ̇_upper (eq 24).
-            let dz_e: RowVector6<f64> = self.de_dtheta1(i, leg.theta1).z * j_up.row(0);
-            let g_upper_d = self.g_upper_d(i, leg);
-            let dz_d: RowVector6<f64> = g_upper_d.row(2) * j_up;
-            let dz_c: RowVector6<f64> = j_c.row(2).into_owned();
-            // eq (25): θ̇_lower = [G_{l,θ}^D]⁻¹ [G_{u,θ}^D] θ̇_upper; F moves with θ4 and θ5.
-            let g_lower_d_inv = self
-                .g_lower_d(i, leg)
-                .try_inverse()
-                .ok_or(serial(Chain::Lower))?;
-            let j_low: Matrix3x6<f64> = g_lower_d_inv * g_upper_d * j_up;
-            // eq (26-32): the actuated rows θ̇1, θ̇4 of leg m.
-            g_u_a.set_row(2 * i, &j_up.row(0));
-            g_u_a.set_row(2 * i + 1, &j_low.row(0));
-            let (h, n, dh) = self.arm_axes(i, leg.theta4);
+        let ez = V3 {
+            x: 0.0,
+            y: 0.0,
+            z: 1.0,
+        };
+        let p = V3::from_vector(&pose.p);
+        for (i, (leg, r)) in ik.legs.iter().zip(&rates).enumerate() {
+            // The z rates over Ċ (rows over u̇ by eq 16-17 at the end): Ė = ∂E/∂θ1 θ̇1,
+            // Ḋ = [G_{u,θ}^D] θ̇_upper (eq 24), and θ̇4, θ̇5 of the lower chain (eq 25).
+            let [q0, q1, q2] = r.q;
+            let u = r.cols.upper_d;
+            let dz_e = q0.scale(r.cols.de.z);
+            let dz_d = q0.scale(u[0].z).add(q1.scale(u[1].z)).add(q2.scale(u[2].z));
+            let row5 = r.lower_inv[1];
+            let theta5_rate = q0
+                .scale(row5.dot(u[0]))
+                .add(q1.scale(row5.dot(u[1])))
+                .add(q2.scale(row5.dot(u[2])));
+            // F - B = l3 (cos θ5 h + sin θ5 n): F moves with θ4 (through h) and θ5.
             let (s5, c5) = leg.theta5.sin_cos();
-            let df_dtheta4_z = l3 * c5 * dh.z;
-            let df_dtheta5_z = l3 * (-s5 * h.z + c5 * n.z);
-            let dz_f: RowVector6<f64> = df_dtheta4_z * j_low.row(0) + df_dtheta5_z * j_low.row(1);
+            let n = self.legs[i].n;
+            let df_dtheta4_z = l3 * c5 * r.cols.dh.z;
+            let df_dtheta5_z = l3 * (-s5 * leg.h.z + c5 * n.z);
+            let dz_f =
+                r.x4.scale(df_dtheta4_z)
+                    .add(theta5_rate.scale(df_dtheta5_z));
             // Midpoints: ∂z_mid = ½ (∂z_end1 + ∂z_end2); A and B are fixed.
-            dz_du += 0.5
-                * (mass.l1 * dz_e
-                    + mass.l2 * (dz_e + dz_c)
-                    + mass.l5 * (dz_e + dz_d)
-                    + mass.l3 * dz_f
-                    + mass.l4 * (dz_f + dz_d));
+            let y = dz_e
+                .scale(mass.l1)
+                .add(dz_e.add(ez).scale(mass.l2))
+                .add(dz_e.add(dz_d).scale(mass.l5))
+                .add(dz_f.scale(mass.l3))
+                .add(dz_f.add(dz_d).scale(mass.l4))
+                .scale(0.5);
+            let row = over_u(y, states[i].c.sub(p));
+            for (a, b) in dz_du.iter_mut().zip(row) {
+                *a += b;
+            }
         }
-        let w = GRAVITY * dz_du.transpose();
-        if w.iter().chain(g_u_a.iter()).all(|x| x.is_finite()) {
-            Ok((g_u_a, w))
+        let w = GRAVITY * Vector6::from(dz_du);
+        if w.iter().all(|x| x.is_finite()) {
+            Ok((matrix6(&g), w))
         } else {
             Err(Error::Singular { det: f64::NAN })
         }

@@ -2,13 +2,14 @@
 //!
 //! | symbol | here | meaning |
 //! |--------|------|---------|
-//! | ᵐC = u_t + [R] ᵐc | `contact_points` | plate contact points in {B} (eq 10-11) |
+//! | ᵐC = u_t + \[R\] ᵐc | `contact_points` | plate contact points in {B} (eq 10-11) |
 //! | q_A | `IkSolution::q_a` | (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³) (eq 26-27) |
 
 use crate::design::Device;
-use crate::error::{Chain, Result};
-use crate::leg::LegIk;
-use crate::pose::Pose;
+use crate::error::Result;
+use crate::lane::V3;
+use crate::leg::{leg_ik, LegIk, LegState};
+use crate::pose::{plate_point, rotation, Pose};
 use nalgebra::Vector3;
 
 /// The inverse-kinematics solution at one pose: every leg reached.
@@ -47,22 +48,45 @@ impl IkSolution {
 pub type Reach = [[bool; 2]; 3];
 
 impl Device {
-    /// eq (10-11): plate contact points ᵐC = u_t + [R] ᵐc in {B}.
+    /// eq (10-11): plate contact points ᵐC = u_t + \[R\] ᵐc in {B}.
     pub fn contact_points(&self, pose: &Pose) -> [Vector3<f64>; 3] {
-        let rot = pose.rotation();
-        [0, 1, 2].map(|i| pose.p + rot * self.legs[i].c_local)
+        let rot = rotation(pose.angles.into());
+        let p = V3::from_vector(&pose.p);
+        self.kernel
+            .legs
+            .map(|g| plate_point(p, &rot, g.c_local).to_vector())
+    }
+
+    /// The kernel's IK of the three legs at a pose ([`crate::leg::leg_ik`] at `f64`), with the
+    /// passive angles if `PASSIVE`.
+    #[inline]
+    pub(crate) fn leg_states<const PASSIVE: bool>(&self, pose: &Pose) -> [LegState<f64>; 3] {
+        let k = &self.kernel;
+        let rot = rotation(pose.angles.into());
+        let p = V3::from_vector(&pose.p);
+        std::array::from_fn(|i| {
+            let g = &k.legs[i];
+            leg_ik::<f64, PASSIVE>(k, g, plate_point(p, &rot, g.c_local))
+        })
     }
 
     /// Closed-form inverse kinematics. The error names the first leg and chain that does not reach
     /// (or the non-finite pose component).
     pub fn ik(&self, pose: &Pose) -> Result<IkSolution> {
         pose.check_finite()?;
-        let c = self.contact_points(pose);
+        self.solution(&self.leg_states::<true>(pose))
+    }
+
+    /// The [`IkSolution`] of the kernel's leg states, or the error naming the first leg and
+    /// chain that does not reach.
+    #[inline]
+    pub(crate) fn solution(&self, s: &[LegState<f64>; 3]) -> Result<IkSolution> {
+        let legs = &self.kernel.legs;
         Ok(IkSolution {
             legs: [
-                self.leg_ik(0, &c[0])?,
-                self.leg_ik(1, &c[1])?,
-                self.leg_ik(2, &c[2])?,
+                s[0].solution(0, &legs[0])?,
+                s[1].solution(1, &legs[1])?,
+                s[2].solution(2, &legs[2])?,
             ],
         })
     }
@@ -72,14 +96,7 @@ impl Device {
         if pose.check_finite().is_err() {
             return [[false; 2]; 3];
         }
-        let c = self.contact_points(pose);
-        [0, 1, 2].map(|i| match self.leg_ik(i, &c[i]) {
-            Ok(_) => [true, true],
-            Err(crate::Error::Unreachable {
-                chain: Chain::Lower,
-                ..
-            }) => [true, false],
-            Err(_) => [false, false],
-        })
+        self.leg_states::<false>(pose)
+            .map(|s| [s.upper_ok, s.upper_ok && s.lower_ok])
     }
 }

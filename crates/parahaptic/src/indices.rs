@@ -3,22 +3,24 @@
 //! | symbol | here | meaning |
 //! |--------|------|---------|
 //! | l_NL | `nominal_length` | nominal length of eq (38), m (default 0.150) |
-//! | [S] | — | diag(1, 1, 1, l_NL, l_NL, l_NL) (eq 38) |
-//! | [*G_A^u] = [S][G_A^u] | — | scaled forward Jacobian (eq 37) |
+//! | \[S\] | — | diag(1, 1, 1, l_NL, l_NL, l_NL) (eq 38) |
+//! | \[*G_A^u\] = \[S\]\[G_A^u\] | — | scaled forward Jacobian (eq 37) |
 //! | σ_i | `isotropy` | σ_min/σ_max of [*G_A^u] (eq 39) |
 //! | σ_F | `force_ratio` | σ_max of [*G_A^u] (eq 41): motor torque per unit wrench, m |
 //! | —_t, —_r | `*_t`, `*_r` | the same on rows 1-3 (translation, m) and 4-6 (rotation, N·m/N·m) of [G_A^u] |
 //!
 //! The singular values are the square roots of the extreme eigenvalues of the Gram matrices
-//! ([G_u^A][S]⁻¹)ᵀ([G_u^A][S]⁻¹) and R Rᵀ (R: 3 rows of [G_A^u]), computed by
-//! [`crate::eigen`] (absolute error ≤ ~16 ε σ_max² per eigenvalue, so σ_min has a relative error
+//! (\[G_u^A\]\[S\]⁻¹)ᵀ(\[G_u^A\]\[S\]⁻¹) and R Rᵀ (R: 3 rows of \[G_A^u\]), computed by
+//! `crate::eigen` (absolute error ≤ ~16 ε σ_max² per eigenvalue, so σ_min has a relative error
 //! of ~ε (σ_max/σ_min)²).
 
 use crate::design::Device;
-use crate::eigen::{sym_extremes3, sym_extremes6};
+use crate::eigen::{iterate_together, sym_extremes6, Extremes};
 use crate::error::Result;
+use crate::ik::IkSolution;
+use crate::lane::{sqrt_pos, Lane};
 use crate::pose::Pose;
-use nalgebra::{Matrix3x6, Matrix6};
+use nalgebra::Matrix6;
 
 /// Default nominal length l_NL of eq (38), m.
 pub const NOMINAL_LENGTH: f64 = 0.150;
@@ -68,50 +70,33 @@ impl LocalIndices {
 }
 
 /// Extreme singular values (σ_min, σ_max) of a 6×6 matrix, from the extreme eigenvalues of its
-/// Gram matrix MᵀM ([`crate::eigen`]: Householder tridiagonalisation and root-free QR, no
-/// singular vectors, absolute error ≤ ~16 ε σ_max² on each eigenvalue). The price of the Gram
-/// matrix is a relative accuracy of ~ε/σ_i² on σ_min, which is ~1e-10 at the default dexterity
-/// threshold σ_i = 1e-3 and resolves isotropies down to ~1e-8. A NaN (non-finite input) gives
-/// σ = NaN, which fails every admissibility test below.
+/// Gram matrix MᵀM (`crate::eigen`, no singular vectors, absolute error ≤ ~16 ε σ_max² on
+/// each eigenvalue). The price of the Gram matrix is a relative accuracy of ~ε/σ_i² on σ_min,
+/// which is ~1e-10 at the default dexterity threshold σ_i = 1e-3 and resolves isotropies down
+/// to ~1e-8. A NaN (non-finite input) gives σ = NaN, which fails every admissibility test.
 #[inline]
 fn sv_extremes6(m: &Matrix6<f64>) -> (f64, f64) {
     let (lo, hi) = sym_extremes6(&m.tr_mul(m));
-    (clamp_sqrt(lo), clamp_sqrt(hi))
+    (sqrt_pos(lo), sqrt_pos(hi))
 }
 
 /// Extreme singular values of a 3×6 matrix from the extreme eigenvalues of M Mᵀ (same method
 /// and accuracy).
-#[inline]
-fn sv_extremes3(m: &Matrix3x6<f64>) -> (f64, f64) {
-    let (lo, hi) = sym_extremes3(&(m * m.transpose()));
-    (clamp_sqrt(lo), clamp_sqrt(hi))
+#[cfg(test)]
+fn sv_extremes3(m: &nalgebra::Matrix3x6<f64>) -> (f64, f64) {
+    let (lo, hi) = crate::eigen::sym_extremes3(&(m * m.transpose()));
+    (sqrt_pos(lo), sqrt_pos(hi))
 }
 
-/// √x with a rounding-negative eigenvalue taken as 0; NaN stays NaN.
-#[inline]
-fn clamp_sqrt(x: f64) -> f64 {
-    if x < 0.0 {
-        0.0
-    } else {
-        x.sqrt()
-    }
-}
-
-/// [G_u^A][S]⁻¹, whose inverse is [*G_A^u].
-#[inline]
-fn scaled_inverse_jacobian(g_u_a: &Matrix6<f64>, nominal_length: f64) -> Matrix6<f64> {
+/// σ_i computed from [G_u^A] without inverting it: the singular values of [*G_A^u] are the
+/// reciprocals of those of \[G_u^A\]\[S\]⁻¹, so the ratio is the same and it is 0 at a parallel
+/// singularity instead of a failed inverse.
+pub fn inverse_isotropy(g_u_a: &Matrix6<f64>, nominal_length: f64) -> f64 {
     let mut m = *g_u_a;
     for j in 3..6 {
         m.column_mut(j).scale_mut(1.0 / nominal_length);
     }
-    m
-}
-
-/// σ_i computed from [G_u^A] without inverting it: the singular values of [*G_A^u] are the
-/// reciprocals of those of [G_u^A][S]⁻¹, so the ratio is the same and it is 0 at a parallel
-/// singularity instead of a failed inverse.
-pub fn inverse_isotropy(g_u_a: &Matrix6<f64>, nominal_length: f64) -> f64 {
-    let (lo, hi) = sv_extremes6(&scaled_inverse_jacobian(g_u_a, nominal_length));
+    let (lo, hi) = sv_extremes6(&m);
     if hi > 0.0 {
         lo / hi
     } else {
@@ -125,44 +110,163 @@ pub fn local_indices(g_u_a: &Matrix6<f64>, nominal_length: f64) -> LocalIndices 
     indices_and_det(g_u_a, nominal_length).0
 }
 
-/// The local indices and det [G_u^A] from one LU factorisation.
+/// The local indices and det [G_u^A].
 pub(crate) fn indices_and_det(g_u_a: &Matrix6<f64>, nominal_length: f64) -> (LocalIndices, f64) {
-    let lu = g_u_a.lu();
-    let det = lu.determinant();
-    let singular = LocalIndices {
-        isotropy: 0.0,
-        isotropy_t: 0.0,
-        isotropy_r: 0.0,
-        force_ratio: f64::INFINITY,
-        force_ratio_t: f64::INFINITY,
-        force_ratio_r: f64::INFINITY,
-    };
-    let (lo, hi) = sv_extremes6(&scaled_inverse_jacobian(g_u_a, nominal_length));
-    if !(lo > 0.0 && hi.is_finite()) {
-        return (singular, det);
+    indices_of_rows(
+        &std::array::from_fn(|i| std::array::from_fn(|j| g_u_a[(i, j)])),
+        nominal_length,
+    )
+}
+
+/// The indices at `f64`: [`grams`] and [`from_extremes`] with the eigenvalue extremes resolved
+/// off the common path by QR (`crate::eigen`); a pose at or near a parallel singularity
+/// (σ_min ≤ 0 by rounding) gets isotropies 0 and infinite force ratios.
+pub(crate) fn indices_of_rows(g: &[[f64; 6]; 6], nominal_length: f64) -> (LocalIndices, f64) {
+    let gr = grams(g, nominal_length);
+    let mut six = Extremes::new(&gr.six, true);
+    let mut t3 = Extremes::new(&gr.t3, true);
+    let mut r3 = Extremes::new(&gr.r3, true);
+    iterate_together(&mut six, &mut t3, &mut r3);
+    let (ix, ok) = from_extremes(six.resolved(), t3.resolved(), r3.resolved());
+    if ok && ix.iter().all(|x| x.is_finite()) {
+        (LocalIndices::from_array(ix), gr.det)
+    } else {
+        let singular = LocalIndices {
+            isotropy: 0.0,
+            isotropy_t: 0.0,
+            isotropy_r: 0.0,
+            force_ratio: f64::INFINITY,
+            force_ratio_t: f64::INFINITY,
+            force_ratio_r: f64::INFINITY,
+        };
+        (singular, gr.det)
     }
-    // eq (33): [G_A^u] from the same factorisation.
-    let g_a_u = match lu.try_inverse() {
-        Some(m) if m.iter().all(|x| x.is_finite()) => m,
-        _ => return (singular, det),
+}
+
+/// det [G_u^A] and the three Gram matrices whose extreme eigenvalues give the indices.
+pub(crate) struct Grams<T> {
+    pub det: T,
+    /// (R[S]⁻¹)ᵀ(R[S]⁻¹) = ([G_u^A][S]⁻¹)ᵀ([G_u^A][S]⁻¹) (eq 38).
+    pub six: [[T; 6]; 6],
+    /// Gram matrices of the translational and rotational rows of [G_A^u] = R⁻¹Qᵀ: the 3×3
+    /// blocks of R⁻¹R⁻ᵀ.
+    pub t3: [[T; 3]; 3],
+    pub r3: [[T; 3]; 3],
+}
+
+/// [`Grams`] from a Householder QR of [G_u^A] (GVL Algorithm 5.2.1, Q not formed):
+/// σ([G_u^A][S]⁻¹) = σ(R[S]⁻¹), and the rows of [G_A^u] = R⁻¹Qᵀ have the Gram matrix R⁻¹R⁻ᵀ.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // the subscripts of GVL's algorithms, kept for reading
+pub(crate) fn grams<T: Lane>(g: &[[T; 6]; 6], nominal_length: f64) -> Grams<T> {
+    let mut a = *g;
+    let mut det = T::ONE;
+    for kk in 0..5 {
+        let x0 = a[kk][kk];
+        let mut sigma = T::ZERO;
+        for row in a.iter().skip(kk + 1) {
+            sigma += row[kk] * row[kk];
+        }
+        let mu = (x0 * x0 + sigma).sqrt();
+        let alpha = mu.copysign(x0);
+        // H = I - β v vᵀ with v_kk = 1 maps the column to -α e_kk; det H = -1.
+        det *= alpha;
+        let v0 = x0 + alpha;
+        let beta = T::splat(2.0) * v0 * v0 / (sigma + v0 * v0);
+        let mut v = [T::ZERO; 6];
+        v[kk] = T::ONE;
+        let inv_v0 = T::ONE / v0;
+        for i in kk + 1..6 {
+            v[i] = a[i][kk] * inv_v0;
+        }
+        for j in kk + 1..6 {
+            let mut s = a[kk][j];
+            for i in kk + 1..6 {
+                s += v[i] * a[i][j];
+            }
+            let s = s * beta;
+            for i in kk..6 {
+                a[i][j] -= s * v[i];
+            }
+        }
+        a[kk][kk] = -alpha;
+    }
+    det *= a[5][5];
+    // R⁻¹ (upper triangular), then the Gram matrices of the rows of [G_A^u].
+    let mut inv_diag = [T::ZERO; 6];
+    for i in 0..6 {
+        inv_diag[i] = T::ONE / a[i][i];
+    }
+    let mut x = [[T::ZERO; 6]; 6];
+    for j in 0..6 {
+        x[j][j] = inv_diag[j];
+        for i in (0..j).rev() {
+            let mut s = T::ZERO;
+            for m in i + 1..=j {
+                s += a[i][m] * x[m][j];
+            }
+            x[i][j] = -(s * inv_diag[i]);
+        }
+    }
+    let gram3 = |o: usize| {
+        let mut t = [[T::ZERO; 3]; 3];
+        for p in 0..3 {
+            for q in 0..=p {
+                let mut s = T::ZERO;
+                for j in o + p..6 {
+                    s += x[o + p][j] * x[o + q][j];
+                }
+                t[p][q] = s;
+                t[q][p] = s;
+            }
+        }
+        t
     };
-    let (t_lo, t_hi) = sv_extremes3(&g_a_u.fixed_rows::<3>(0).into_owned());
-    let (r_lo, r_hi) = sv_extremes3(&g_a_u.fixed_rows::<3>(3).into_owned());
-    let ix = LocalIndices {
-        isotropy: lo / hi,
-        isotropy_t: t_lo / t_hi,
-        isotropy_r: r_lo / r_hi,
-        force_ratio: 1.0 / lo,
-        force_ratio_t: t_hi,
-        force_ratio_r: r_hi,
-    };
-    (ix, det)
+    // (R[S]⁻¹)ᵀ(R[S]⁻¹), [S] = diag(1, 1, 1, l_NL, l_NL, l_NL) (eq 38).
+    let inv_nl = T::splat(1.0 / nominal_length);
+    let mut rs = [[T::ZERO; 6]; 6];
+    for i in 0..6 {
+        for j in i..6 {
+            rs[i][j] = if j >= 3 { a[i][j] * inv_nl } else { a[i][j] };
+        }
+    }
+    let mut six = [[T::ZERO; 6]; 6];
+    for i in 0..6 {
+        for j in 0..=i {
+            let mut s = T::ZERO;
+            for row in rs.iter().take(j + 1) {
+                s += row[i] * row[j];
+            }
+            six[i][j] = s;
+            six[j][i] = s;
+        }
+    }
+    Grams {
+        det,
+        six,
+        t3: gram3(0),
+        r3: gram3(3),
+    }
+}
+
+/// eq (39-41) from the extreme eigenvalues (λ_min, λ_max) of the three [`Grams`], in the order
+/// of [`LocalIndices::to_array`], and the lanes where σ_min > 0 and σ_max is finite (else at or
+/// near a parallel singularity).
+#[inline(always)]
+pub(crate) fn from_extremes<T: Lane>(six: (T, T), t: (T, T), r: (T, T)) -> ([T; 6], T::Mask) {
+    let (lo, hi) = (sqrt_pos(six.0), sqrt_pos(six.1));
+    let ok = lo.cmp_gt(T::ZERO) & hi.is_finite();
+    let (t_lo, t_hi, r_lo, r_hi) = (sqrt_pos(t.0), sqrt_pos(t.1), sqrt_pos(r.0), sqrt_pos(r.1));
+    (
+        [lo / hi, t_lo / t_hi, r_lo / r_hi, T::ONE / lo, t_hi, r_hi],
+        ok,
+    )
 }
 
 /// Everything the analysis needs at one pose, computed once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseEvaluation {
-    pub ik: crate::ik::IkSolution,
+    pub ik: IkSolution,
     /// [G_u^A] (eq 32).
     pub g_u_a: Matrix6<f64>,
     pub det: f64,
@@ -197,12 +301,14 @@ impl From<&PoseEvaluation> for PoseSummary {
 impl Device {
     /// IK, [G_u^A], its determinant and the local indices at a pose.
     pub fn evaluate(&self, pose: &Pose, nominal_length: f64) -> Result<PoseEvaluation> {
-        let ik = self.ik(pose)?;
-        let g_u_a = self.g_u_a(pose, &ik)?;
-        let (indices, det) = indices_and_det(&g_u_a, nominal_length);
+        pose.check_finite()?;
+        let states = self.leg_states::<true>(pose);
+        let ik = self.solution(&states)?;
+        let (g, _) = self.g_u_a_rows(&pose.p, &states)?;
+        let (indices, det) = indices_of_rows(&g, nominal_length);
         Ok(PoseEvaluation {
             ik,
-            g_u_a,
+            g_u_a: crate::jacobian::matrix6(&g),
             det,
             indices,
         })
@@ -220,7 +326,7 @@ mod tests {
 
     #[test]
     fn gram_singular_values_of_3x6_match_svd() {
-        let m = Matrix3x6::from_fn(|i, j| ((i * 5 + j * 2) % 7) as f64 - 2.9);
+        let m = nalgebra::Matrix3x6::from_fn(|i, j| ((i * 5 + j * 2) % 7) as f64 - 2.9);
         let sv = m.singular_values();
         let (lo, hi) = sv_extremes3(&m);
         assert!(

@@ -2,7 +2,7 @@
 //!
 //! | symbol | here | meaning |
 //! |--------|------|---------|
-//! | [ᵐG_u^c] (3×6) | [`Device::g_u_c_leg`] | Ċ_m = [I, -[ᵐr]×] u̇ (eq 16-17) |
+//! | \[ᵐG_u^c\] (3×6) | [`Device::g_u_c_leg`] | Ċ_m = \[I, -\[ᵐr\]×\] u̇ (eq 16-17) |
 //! | [ᵐG_θ^c] (3×3) | [`Device::g_theta_c`] | Ċ_m from the upper-chain rates θ̇1..θ̇3 (eq 21) |
 //! | [ᵐG_{u,θ}^D], [ᵐG_{l,θ}^D] | [`Device::g_upper_d`], [`Device::g_lower_d`] | Ḋ_m from each branch (eq 24) |
 //! | [ᵐG_{u,θ}^A] | row 1 of [ᵐG_{l,θ}^D]⁻¹[ᵐG_{u,θ}^D] | θ̇4 from the upper rates (eq 25) |
@@ -12,20 +12,28 @@
 //!
 //! The block structure of eq (23), (27) and (30) is used leg by leg: with the 9×9 block-diagonal
 //! [ᵘG_c^θ] and the sparse 6×9 [G_{uθ}^A], row θ1 of leg m of [G_u^A] is e₁ᵀ[ᵐG_θ^c]⁻¹[ᵐG_u^c]
-//! and row θ4 is e₁ᵀ[ᵐG_{l,θ}^D]⁻¹[ᵐG_{u,θ}^D][ᵐG_θ^c]⁻¹[ᵐG_u^c], which is the same product
+//! and row θ4 is e₁ᵀ\[ᵐG_{l,θ}^D\]⁻¹\[ᵐG_{u,θ}^D\]\[ᵐG_θ^c\]⁻¹\[ᵐG_u^c\], which is the same product
 //! without multiplying zeros.
+//!
+//! Written once over the lane type ([`crate::lane`]): `leg_rates` (the joint-rate maps of
+//! eq 22 and 25, from the columns of `crate::leg::leg_columns`) and `leg_rows` (eq 26-32)
+//! run at `f64` for [`Device::g_u_a`], the gravity wrench ([`crate::gravity`]) and the servo
+//! runtime, and in four lanes for [`crate::lanes`]. The 3×3 inverses are adjugates over the
+//! determinant (rows (c1×c2, c2×c0, c0×c1)/det of a matrix with columns c0, c1, c2).
 
-use crate::design::{Device, LowerMotor};
+use crate::design::Device;
 use crate::error::{Chain, Error, Result};
 use crate::ik::IkSolution;
+use crate::lane::{Lane, V3};
+use crate::leg::{leg_columns, KernelConst, LegColumns, LegConst, LegState};
 use crate::pose::Pose;
-use nalgebra::{Matrix3, Matrix3x6, Matrix6, RowVector3, RowVector6, Vector3, Vector6};
+use nalgebra::{Matrix3x6, Matrix6, Vector3, Vector6};
 
 /// Settings of the singularity classification (model.md §6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SingularityTolerance {
     /// A chain is serially singular when its reach margin (1 - |cos| of its closing angle)
-    /// falls below this (default 1e-6: the Gram-matrix singular values resolve isotropy down to ~1e-8).
+    /// falls below this (default 1e-9).
     pub serial_margin: f64,
     /// The device is in a parallel singularity when the isotropy of G_u^A (σ_min/σ_max, scaled as
     /// eq 38) falls below this (default 1e-6: the Gram-matrix singular values resolve isotropy down to ~1e-8).
@@ -64,12 +72,86 @@ fn g_u_c_block(rc: &Vector3<f64>) -> Matrix3x6<f64> {
     )
 }
 
-/// Row 0 of the inverse of a 3x3 matrix: e₁ᵀ M⁻¹ (the solution of Mᵀ x = e₁).
+/// The joint-rate maps of one leg over Ċ_m (eq 22, 25), from the columns of eq (21) and (24).
+#[derive(Clone, Copy)]
+pub(crate) struct LegRates<T: Lane> {
+    /// Rows of [ᵐG_θ^c]⁻¹: θ̇_upper = [ᵐG_θ^c]⁻¹ Ċ (eq 22).
+    pub q: [V3<T>; 3],
+    /// Rows of [ᵐG_{l,θ}^D]⁻¹.
+    pub lower_inv: [V3<T>; 3],
+    /// θ̇4 over Ċ: row θ4 of [ᵐG_{l,θ}^D]⁻¹[ᵐG_{u,θ}^D][ᵐG_θ^c]⁻¹ (eq 25 with eq 22).
+    pub x4: V3<T>,
+    /// The columns the maps come from.
+    pub cols: LegColumns<T>,
+    /// [ᵐG_θ^c] is invertible (else the upper chain is serially singular).
+    pub upper_ok: T::Mask,
+    /// [ᵐG_{l,θ}^D] is invertible with a finite θ4 row (else the lower chain is).
+    pub lower_ok: T::Mask,
+}
+
+/// eq (22) and (25) of one leg at its IK state.
+#[inline(always)]
+pub(crate) fn leg_rates<T: Lane>(
+    k: &KernelConst<T>,
+    g: &LegConst<T>,
+    leg: &LegState<T>,
+) -> LegRates<T> {
+    let cols = leg_columns(k, g, leg);
+    // eq (22): [ᵐG_θ^c]⁻¹ by the adjugate.
+    let [t0, t1, t2] = cols.theta_c;
+    let t12 = t1.cross(t2);
+    let det_t = t0.dot(t12);
+    let inv_det_t = T::ONE / det_t;
+    let q = [
+        t12.scale(inv_det_t),
+        t2.cross(t0).scale(inv_det_t),
+        t0.cross(t1).scale(inv_det_t),
+    ];
+    // eq (25): the rows of [ᵐG_{l,θ}^D]⁻¹, then θ̇4 over the upper rates and over Ċ.
+    let [m0, m1, m2] = cols.lower_d;
+    let m12 = m1.cross(m2);
+    let det_l = m0.dot(m12);
+    let inv_det_l = T::ONE / det_l;
+    let lower_inv = [
+        m12.scale(inv_det_l),
+        m2.cross(m0).scale(inv_det_l),
+        m0.cross(m1).scale(inv_det_l),
+    ];
+    let [u0, u1, u2] = cols.upper_d;
+    let row = lower_inv[0];
+    let (a0, a1, a2) = (row.dot(u0), row.dot(u1), row.dot(u2));
+    let x4 = q[0].scale(a0).add(q[1].scale(a1)).add(q[2].scale(a2));
+    LegRates {
+        q,
+        lower_inv,
+        x4,
+        cols,
+        upper_ok: !det_t.cmp_eq(T::ZERO),
+        lower_ok: !det_l.cmp_eq(T::ZERO) & row.is_finite(),
+    }
+}
+
+/// A rate over Ċ_m as a row over u̇ = (v, ω): x·Ċ = x·v + (ᵐr × x)·ω (eq 16-17, ᵐr = C_m - u_t).
+#[inline(always)]
+pub(crate) fn over_u<T: Lane>(x: V3<T>, rc: V3<T>) -> [T; 6] {
+    let y = rc.cross(x);
+    [x.x, x.y, x.z, y.x, y.y, y.z]
+}
+
+/// Rows θ1 and θ4 of one leg in [G_u^A] (eq 26-32), C the leg's contact point and p = u_t.
+#[inline(always)]
+pub(crate) fn leg_rows<T: Lane>(rates: &LegRates<T>, c: V3<T>, p: V3<T>) -> [[T; 6]; 2] {
+    let rc = c.sub(p);
+    [over_u(rates.q[0], rc), over_u(rates.x4, rc)]
+}
+
+/// [G_u^A] row-major, as the kernel forms it.
+pub(crate) type Rows6 = [[f64; 6]; 6];
+
+/// [G_u^A] as a matrix from its rows.
 #[inline]
-fn first_row_of_inverse(m: &Matrix3<f64>) -> Option<RowVector3<f64>> {
-    let inv = m.try_inverse()?;
-    let row = inv.row(0).into_owned();
-    row.iter().all(|x| x.is_finite()).then_some(row)
+pub(crate) fn matrix6(g: &[[f64; 6]; 6]) -> Matrix6<f64> {
+    Matrix6::from_fn(|i, j| g[i][j])
 }
 
 impl Device {
@@ -78,65 +160,39 @@ impl Device {
         g_u_c_block(&(ik.legs[i].c - pose.p))
     }
 
-    /// eq (31-32): [G_u^A] = [G_c^A][G_u^c] along the paper's route (eq 16-30).
+    /// eq (31-32): \[G_u^A\] = \[G_c^A\]\[G_u^c\] along the paper's route (eq 16-30).
     pub fn g_u_a(&self, pose: &Pose, ik: &IkSolution) -> Result<Matrix6<f64>> {
-        let mut g = Matrix6::zeros();
-        for i in 0..3 {
-            let leg = &ik.legs[i];
-            let serial = |chain| Error::SerialSingular { leg: i + 1, chain };
-            let gu_c = self.g_u_c_leg(pose, ik, i);
-            // eq (22): upper-chain rates from Ċ, first row only needed for θ1; all three for D.
-            let g_theta_c_inv = self
-                .g_theta_c(i, leg)
-                .try_inverse()
-                .ok_or(serial(Chain::Upper))?;
-            // eq (25): θ̇4 row of [G_{l,θ}^D]⁻¹ [G_{u,θ}^D].
-            let lower_row =
-                first_row_of_inverse(&self.g_lower_d(i, leg)).ok_or(serial(Chain::Lower))?;
-            let row4: RowVector3<f64> = lower_row * self.g_upper_d(i, leg);
-            // eq (26-30): select the actuated rows, then eq (32).
-            let row_theta1: RowVector6<f64> = g_theta_c_inv.row(0) * gu_c;
-            let row_theta4: RowVector6<f64> = row4 * g_theta_c_inv * gu_c;
-            g.set_row(2 * i, &row_theta1);
-            g.set_row(2 * i + 1, &row_theta4);
-        }
-        if g.iter().all(|x| x.is_finite()) {
-            Ok(g)
-        } else {
-            Err(Error::Singular { det: f64::NAN })
-        }
+        let states = ik.legs.map(|l| LegState::from_leg_ik(&l));
+        Ok(matrix6(&self.g_u_a_rows(&pose.p, &states)?.0))
     }
 
-    /// A second, direct derivation of [G_u^A] from each chain's closure constraint, used to check
-    /// [`Device::g_u_a`]:
-    /// |C - E(θ1)|² = l2² gives θ̇1 = (C - E)·Ċ / ((C - E)·∂E/∂θ1); D = (1 + l5/l2) E - (l5/l2) C,
-    /// and θ4 is the azimuth of D - B about M2's axis.
-    pub fn g_u_a_direct(&self, pose: &Pose, ik: &IkSolution) -> Result<Matrix6<f64>> {
-        let dz = self.design();
-        let k = dz.l5 / dz.l2();
-        let mut g = Matrix6::zeros();
-        for i in 0..3 {
-            let leg = &ik.legs[i];
-            let fr = &self.legs[i].frame;
-            let dc = self.g_u_c_leg(pose, ik, i);
-            let de = self.de_dtheta1(i, leg.theta1);
-            let ce = leg.c - leg.e;
-            let den = ce.dot(&de);
-            let row1: RowVector6<f64> = ce.transpose() * dc / den;
-            let dd: Matrix3x6<f64> = (1.0 + k) * de * row1 - k * dc;
-            let ev = leg.d - self.legs[i].b;
-            let other = match self.lower_motor() {
-                LowerMotor::Vertical => fr.t,
-                LowerMotor::Horizontal => Vector3::z(),
-            };
-            let (er, eo) = (ev.dot(&fr.r), ev.dot(&other));
-            let row4: RowVector6<f64> =
-                (er * other.transpose() * dd - eo * fr.r.transpose() * dd) / (er * er + eo * eo);
-            g.set_row(2 * i, &row1);
-            g.set_row(2 * i + 1, &row4);
+    /// [G_u^A] (row-major) and the legs' rate maps from the kernel's IK states; the error names
+    /// the first serially singular chain, or a non-finite [G_u^A].
+    #[inline]
+    pub(crate) fn g_u_a_rows(
+        &self,
+        p: &Vector3<f64>,
+        states: &[LegState<f64>; 3],
+    ) -> Result<(Rows6, [LegRates<f64>; 3])> {
+        let k = &self.kernel;
+        let p = V3::from_vector(p);
+        let mut g = [[0.0; 6]; 6];
+        let rates: [LegRates<f64>; 3] =
+            std::array::from_fn(|i| leg_rates(k, &k.legs[i], &states[i]));
+        for (i, r) in rates.iter().enumerate() {
+            let serial = |chain| Error::SerialSingular { leg: i + 1, chain };
+            if !r.upper_ok {
+                return Err(serial(Chain::Upper));
+            }
+            if !r.lower_ok {
+                return Err(serial(Chain::Lower));
+            }
+            let rows = leg_rows(r, states[i].c, p);
+            g[2 * i] = rows[0];
+            g[2 * i + 1] = rows[1];
         }
-        if g.iter().all(|x| x.is_finite()) {
-            Ok(g)
+        if g.iter().flatten().all(|x| x.is_finite()) {
+            Ok((g, rates))
         } else {
             Err(Error::Singular { det: f64::NAN })
         }

@@ -1,5 +1,7 @@
 //! One leg (Fig 7, model.md §3): closed-form inverse kinematics of its two chains and the
-//! first-order influence coefficients of eq (21) and (24).
+//! first-order influence coefficients of eq (21) and (24), written once over the lane type
+//! ([`crate::lane`]): `leg_ik` and `leg_columns` run at `f64` for [`Device::leg_ik`] and
+//! in four lanes for [`crate::lanes`].
 //!
 //! | symbol | here | meaning |
 //! |--------|------|---------|
@@ -10,11 +12,17 @@
 //! | B | `b` | θ4 joint centre, R_B2 r - H_B z |
 //! | F | `f` | elbow θ6 between l3 and l4 |
 //! | w | `w` | unit direction of the lever E→C |
-//! | h, n | `h`, `n` | in-plane axes of the lower arm plane (h depends on θ4) |
+//! | r, t | `r`, `t` | radial and tangential unit vectors of the leg |
+//! | other | `LegConst::other` | in-plane partner of r about M2's axis: t (vertical M2) or z (variant) |
+//! | h, n | `h`, `LegConst::n` | in-plane axes of the lower arm plane (h depends on θ4; n is z or t) |
 //! | θ1..θ6 | `theta1`..`theta6` | joint angles, rad |
+//!
+//! The lower-motor variant (model.md §3) is a property of the leg geometry: its axes `other`
+//! and `n` are set once in [`Device::new`] and every formula below reads them.
 
-use crate::design::{Device, LowerMotor};
+use crate::design::{Design, Device, LegGeometry, LowerMotor};
 use crate::error::{Chain, Error, Result};
+use crate::lane::{sqrt_pos, Lane, V3};
 use nalgebra::{Matrix3, Vector3};
 
 /// Joint angles and points of one leg at a pose (SI).
@@ -45,214 +53,402 @@ pub struct LegIk {
 }
 
 /// Wrap an angle into (-π, π].
-#[inline]
-pub(crate) fn wrap(a: f64) -> f64 {
-    use std::f64::consts::PI;
-    if a > PI {
-        a - 2.0 * PI
-    } else if a <= -PI {
-        a + 2.0 * PI
-    } else {
-        a
+#[inline(always)]
+pub(crate) fn wrap<T: Lane>(a: T) -> T {
+    let pi = T::splat(std::f64::consts::PI);
+    let two_pi = T::splat(2.0 * std::f64::consts::PI);
+    let a = T::select(a.cmp_gt(pi), a - two_pi, a);
+    T::select(a.cmp_le(-pi), a + two_pi, a)
+}
+
+/// Constant geometry of one leg in {B} as the kernel reads it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LegConst<T> {
+    pub r: V3<T>,
+    pub t: V3<T>,
+    pub a: V3<T>,
+    pub b: V3<T>,
+    pub c_local: V3<T>,
+    /// In-plane partner of r about M2's axis: t for the vertical M2, z for the variant.
+    pub other: V3<T>,
+    /// Fixed in-plane axis n of the lower arm plane: z for the vertical M2, t for the variant.
+    pub n: V3<T>,
+}
+
+/// The device's constants as the kernel reads them: the legs, the link lengths and the
+/// combinations of them that the IK divides by (computed once in [`Device::new`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct KernelConst<T> {
+    pub legs: [LegConst<T>; 3],
+    pub l1: T,
+    pub l2: T,
+    pub l3: T,
+    pub l4: T,
+    pub l5: T,
+    /// l1² - l2².
+    pub l1_sq_minus_l2_sq: T,
+    /// 1/(2 l1).
+    pub inv_2l1: T,
+    /// 1/l2.
+    pub inv_l2: T,
+    /// l3² + l4².
+    pub l3_sq_plus_l4_sq: T,
+    /// 1/(2 l3 l4).
+    pub inv_2l3l4: T,
+    pub z: V3<T>,
+}
+
+/// The axes (other, n) of the lower-motor variant for a leg of radial r, tangential t (model.md
+/// §3): the only place where the variant is told apart.
+pub(crate) fn variant_axes(lm: LowerMotor, t: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    match lm {
+        LowerMotor::Vertical => (t, Vector3::z()),
+        LowerMotor::Horizontal => (Vector3::z(), t),
     }
 }
 
+impl KernelConst<f64> {
+    pub(crate) fn new(dz: &Design, legs: &[LegGeometry; 3]) -> KernelConst<f64> {
+        let v = V3::from_vector;
+        let legs = legs.map(|g| LegConst {
+            r: v(&g.frame.r),
+            t: v(&g.frame.t),
+            a: v(&g.a),
+            b: v(&g.b),
+            c_local: v(&g.c_local),
+            other: v(&g.other),
+            n: v(&g.n),
+        });
+        let (l1, l2, l3, l4) = (dz.l1, dz.l2(), dz.l3, dz.l4);
+        KernelConst {
+            legs,
+            l1,
+            l2,
+            l3,
+            l4,
+            l5: dz.l5,
+            l1_sq_minus_l2_sq: l1 * l1 - l2 * l2,
+            inv_2l1: 1.0 / (2.0 * l1),
+            inv_l2: 1.0 / l2,
+            l3_sq_plus_l4_sq: l3 * l3 + l4 * l4,
+            inv_2l3l4: 1.0 / (2.0 * l3 * l4),
+            z: v(&Vector3::z()),
+        }
+    }
+}
+
+impl<T: Lane> KernelConst<T> {
+    /// The constants broadcast to every lane.
+    #[inline(always)]
+    pub(crate) fn splat(k: &KernelConst<f64>) -> KernelConst<T> {
+        let s = T::splat;
+        KernelConst {
+            legs: k.legs.map(|g| LegConst {
+                r: V3::splat(&g.r),
+                t: V3::splat(&g.t),
+                a: V3::splat(&g.a),
+                b: V3::splat(&g.b),
+                c_local: V3::splat(&g.c_local),
+                other: V3::splat(&g.other),
+                n: V3::splat(&g.n),
+            }),
+            l1: s(k.l1),
+            l2: s(k.l2),
+            l3: s(k.l3),
+            l4: s(k.l4),
+            l5: s(k.l5),
+            l1_sq_minus_l2_sq: s(k.l1_sq_minus_l2_sq),
+            inv_2l1: s(k.inv_2l1),
+            inv_l2: s(k.inv_l2),
+            l3_sq_plus_l4_sq: s(k.l3_sq_plus_l4_sq),
+            inv_2l3l4: s(k.inv_2l3l4),
+            z: V3::splat(&k.z),
+        }
+    }
+}
+
+/// One leg's IK in lanes (the fields of [`LegIk`]) and which lanes reached.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct LegState<T: Lane> {
+    /// θ1..θ6 (θ2, θ3, θ5, θ6 only when computed with `PASSIVE`).
+    pub theta: [T; 6],
+    pub c: V3<T>,
+    pub d: V3<T>,
+    pub e: V3<T>,
+    pub f: V3<T>,
+    pub w: V3<T>,
+    pub u1: V3<T>,
+    pub h: V3<T>,
+    pub upper_margin: T,
+    pub lower_margin: T,
+    /// The upper chain reaches (margin ≥ 0).
+    pub upper_ok: T::Mask,
+    /// The lower chain reaches.
+    pub lower_ok: T::Mask,
+    /// The lower arm plane is well defined (ρ4 > 0 and the θ5 arm has a direction): a lane
+    /// where it is not takes fallback axes (h = r, F = B + l3 h).
+    pub regular: T::Mask,
+}
+
+impl LegState<f64> {
+    /// The state of a one-pose [`LegIk`] (all tests passed).
+    #[inline]
+    pub(crate) fn from_leg_ik(l: &LegIk) -> LegState<f64> {
+        let v = V3::from_vector;
+        LegState {
+            theta: [l.theta1, l.theta2, l.theta3, l.theta4, l.theta5, l.theta6],
+            c: v(&l.c),
+            d: v(&l.d),
+            e: v(&l.e),
+            f: v(&l.f),
+            w: v(&l.w),
+            u1: v(&l.u1),
+            h: v(&l.h),
+            upper_margin: l.upper_margin,
+            lower_margin: l.lower_margin,
+            upper_ok: true,
+            lower_ok: true,
+            regular: true,
+        }
+    }
+
+    /// The [`LegIk`] of leg index `i`, or the error naming the chain that does not reach.
+    #[inline]
+    pub(crate) fn solution(&self, i: usize, g: &LegConst<f64>) -> Result<LegIk> {
+        let unreachable = |chain, margin: f64| Error::Unreachable {
+            leg: i + 1,
+            chain,
+            margin: if margin.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                margin
+            },
+        };
+        if !self.upper_ok {
+            return Err(unreachable(Chain::Upper, self.upper_margin));
+        }
+        if !self.lower_ok {
+            return Err(unreachable(Chain::Lower, self.lower_margin));
+        }
+        let t = self.theta;
+        Ok(LegIk {
+            theta1: t[0],
+            theta2: t[1],
+            theta3: t[2],
+            theta4: t[3],
+            theta5: t[4],
+            theta6: t[5],
+            c: self.c.to_vector(),
+            d: self.d.to_vector(),
+            e: self.e.to_vector(),
+            f: self.f.to_vector(),
+            w: self.w.to_vector(),
+            u1: self.u1.to_vector(),
+            h: self.h.to_vector(),
+            n: g.n.to_vector(),
+            upper_margin: self.upper_margin,
+            lower_margin: self.lower_margin,
+        })
+    }
+}
+
+/// Inverse kinematics of one leg for the plate contact point `c` in {B} (model.md §4). The
+/// passive angles θ2, θ3, θ5, θ6 (four inverse-trigonometric calls) only if `PASSIVE`:
+/// [G_u^A] needs none of them. Each angle costs one inverse trigonometric call; the unit
+/// vectors that the Jacobian needs are formed algebraically from the same quantities.
+#[inline(always)]
+pub(crate) fn leg_ik<T: Lane, const PASSIVE: bool>(
+    k: &KernelConst<T>,
+    g: &LegConst<T>,
+    c: V3<T>,
+) -> LegState<T> {
+    let one = T::ONE;
+    let (l1, l3, l4, l5) = (k.l1, k.l3, k.l4, k.l5);
+    let z = k.z;
+    // Upper chain: |C - E(θ1)| = l2, i.e. d_r cos θ1 + d_z sin θ1 = K.
+    let dv = c.sub(g.a);
+    let (d_r, d_z) = (dv.dot(g.r), dv.z);
+    let kk = (dv.dot(dv) + k.l1_sq_minus_l2_sq) * k.inv_2l1;
+    let rho2 = d_r * d_r + d_z * d_z;
+    let ratio = kk / rho2.sqrt();
+    let upper_margin = one - ratio.abs();
+    let upper_ok = upper_margin.cmp_ge(T::ZERO);
+    // Outward elbow: θ1 = atan2(d_z, d_r) - acos(K/ρ), the smaller elevation.
+    let sb = sqrt_pos(one - ratio * ratio);
+    let rho = rho2.sqrt();
+    let inv_rho = T::ONE / rho;
+    let c1 = (d_r * ratio + d_z * sb) * inv_rho;
+    let s1 = (d_z * ratio - d_r * sb) * inv_rho;
+    let theta1 = s1.atan2(c1);
+    let u1 = g.r.scale(c1).add(z.scale(s1));
+    let e = g.a.add(u1.scale(l1));
+    let w = c.sub(e).scale(k.inv_l2);
+    let (w_r, w_t) = (w.dot(g.r), w.dot(g.t));
+    let (theta2, theta3) = if PASSIVE {
+        (wrap(w.z.atan2(w_r) - theta1), w_t.atan2(w_r.hypot(w.z)))
+    } else {
+        (T::ZERO, T::ZERO)
+    };
+    let d = e.sub(w.scale(l5));
+    // Lower chain: θ4 is the azimuth of e = D - B about M2's axis; then planar two-link.
+    let ev = d.sub(g.b);
+    let (e_r, e_o) = (ev.dot(g.r), ev.dot(g.other));
+    let theta4 = e_o.atan2(e_r);
+    let rho4 = e_r.hypot(e_o);
+    let plane_ok = rho4.cmp_gt(T::ZERO);
+    let h = V3::select(
+        plane_ok,
+        g.r.scale(e_r).add(g.other.scale(e_o)).scale(T::ONE / rho4),
+        g.r,
+    );
+    let (pa, pb) = (rho4, ev.dot(g.n));
+    let c6 = (pa * pa + pb * pb - k.l3_sq_plus_l4_sq) * k.inv_2l3l4;
+    let lower_margin = one - c6.abs();
+    let lower_ok = lower_margin.cmp_ge(T::ZERO);
+    // Elbow down: θ6 in (0, π); θ5 = atan2(pb, pa) - atan2(l4 sin θ6, l3 + l4 cos θ6).
+    let (x6, y6) = (l3 + l4 * c6, l4 * sqrt_pos(one - c6 * c6));
+    let (cx, sx) = (pa * x6 + pb * y6, pb * x6 - pa * y6);
+    let (theta5, theta6) = if PASSIVE {
+        (sx.atan2(cx), c6.acos())
+    } else {
+        (T::ZERO, T::ZERO)
+    };
+    let norm5 = cx.hypot(sx);
+    let arm_ok = norm5.cmp_gt(T::ZERO);
+    let f = g.b.add(V3::select(
+        arm_ok,
+        h.scale(cx).add(g.n.scale(sx)).scale(l3 / norm5),
+        h.scale(l3),
+    ));
+    LegState {
+        theta: [theta1, theta2, theta3, theta4, theta5, theta6],
+        c,
+        d,
+        e,
+        f,
+        w,
+        u1,
+        h,
+        upper_margin,
+        lower_margin,
+        upper_ok,
+        lower_ok,
+        regular: plane_ok & arm_ok,
+    }
+}
+
+/// The columns of the three influence matrices of one leg (eq 21, 24).
+#[derive(Clone, Copy)]
+pub(crate) struct LegColumns<T> {
+    /// [ᵐG_θ^c]: ∂C/∂θ1, ∂C/∂θ2, ∂C/∂θ3 (eq 21).
+    pub theta_c: [V3<T>; 3],
+    /// [ᵐG_{u,θ}^D]: ∂D/∂θ1, ∂D/∂θ2, ∂D/∂θ3 with D = E - l5 w (eq 24, upper branch).
+    pub upper_d: [V3<T>; 3],
+    /// [ᵐG_{l,θ}^D]: ∂D/∂θ4, ∂D/∂θ5, ∂D/∂θ6 (eq 24, lower branch).
+    pub lower_d: [V3<T>; 3],
+    /// ∂E/∂θ1 = l1 (-u1_z r + (u1·r) z).
+    pub de: V3<T>,
+    /// ∂h/∂θ4, the 90° turn of h about M2's axis.
+    pub dh: V3<T>,
+}
+
+/// eq (21) and (24) of one leg at its IK state. With w = cos θ3 (cos φ r + sin φ z) + sin θ3 t
+/// (φ = θ1 + θ2): ∂w/∂φ = -w_z r + w_r z, ∂w/∂θ3 = -w_t (w_r r + w_z z)/cos θ3 + cos θ3 t, and
+/// ∂E/∂θ1 = l1 (-u1_z r + (u1·r) z). Each lower-branch column is a 90° turn of a lever arm:
+/// about M2's axis for θ4, in the arm plane for θ5 and θ6.
+#[inline(always)]
+pub(crate) fn leg_columns<T: Lane>(
+    k: &KernelConst<T>,
+    g: &LegConst<T>,
+    leg: &LegState<T>,
+) -> LegColumns<T> {
+    let (l1, l2, l5) = (k.l1, k.l2, k.l5);
+    let z = k.z;
+    let w = leg.w;
+    let (w_r, w_t, w_z) = (w.dot(g.r), w.dot(g.t), w.z);
+    let c3 = w_r.hypot(w_z);
+    let dphi = g.r.scale(-w_z).add(z.scale(w_r));
+    let d3 =
+        g.r.scale(w_r)
+            .add(z.scale(w_z))
+            .scale(-(w_t / c3))
+            .add(g.t.scale(c3));
+    let de = g.r.scale(-leg.u1.z).add(z.scale(leg.u1.dot(g.r))).scale(l1);
+    let other = g.other;
+    let (h, n) = (leg.h, g.n);
+    let dh = g.r.scale(-h.dot(other)).add(other.scale(h.dot(g.r)));
+    let in_plane = |v: V3<T>| h.scale(-v.dot(n)).add(n.scale(v.dot(h)));
+    let db = leg.d.sub(g.b);
+    LegColumns {
+        theta_c: [de.add(dphi.scale(l2)), dphi.scale(l2), d3.scale(l2)],
+        upper_d: [de.sub(dphi.scale(l5)), dphi.scale(-l5), d3.scale(-l5)],
+        lower_d: [
+            dh.scale(db.dot(h)),
+            in_plane(db),
+            in_plane(leg.d.sub(leg.f)),
+        ],
+        de,
+        dh,
+    }
+}
+
+/// A 3×3 matrix from three column vectors.
+fn columns(c: &[V3<f64>; 3]) -> Matrix3<f64> {
+    Matrix3::from_columns(&c.map(|v| v.to_vector()))
+}
+
 impl Device {
-    /// Lower arm plane axes (h, n) for a given θ4 (model.md §3): vertical M2 has
-    /// h = cos θ4 r + sin θ4 t, n = z; the Gosselin-type variant has h = cos θ4 r + sin θ4 z, n = t.
+    /// Lower arm plane axes (h, n, ∂h/∂θ4) for a given θ4 (model.md §3):
+    /// h = cos θ4 r + sin θ4 other with other = t (vertical M2, n = z) or z (variant, n = t).
     #[inline]
     pub(crate) fn arm_axes(
         &self,
         i: usize,
         theta4: f64,
     ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-        let fr = &self.legs[i].frame;
+        let g = &self.legs[i];
         let (s, c) = theta4.sin_cos();
-        match self.lower_motor() {
-            LowerMotor::Vertical => {
-                let h = c * fr.r + s * fr.t;
-                let dh = -s * fr.r + c * fr.t;
-                (h, Vector3::z(), dh)
-            }
-            LowerMotor::Horizontal => {
-                let h = c * fr.r + s * Vector3::z();
-                let dh = -s * fr.r + c * Vector3::z();
-                (h, fr.t, dh)
-            }
-        }
+        let h = c * g.frame.r + s * g.other;
+        let dh = -s * g.frame.r + c * g.other;
+        (h, g.n, dh)
     }
 
     /// Inverse kinematics of leg index `i` (0..3) for the plate contact point `c` in {B}
-    /// (model.md §4). Errors name the leg (1-based) and the chain that cannot reach.
-    ///
-    /// Each angle costs one inverse trigonometric call; the unit vectors that the Jacobian needs
-    /// are formed algebraically from the same quantities instead of from sines and cosines.
+    /// (model.md §4, `leg_ik` at `f64`). Errors name the leg (1-based) and the chain that
+    /// cannot reach.
     pub fn leg_ik(&self, i: usize, c: &Vector3<f64>) -> Result<LegIk> {
-        let dz = self.design();
-        let g = &self.legs[i];
-        let (r, t, z) = (g.frame.r, g.frame.t, Vector3::z());
-        let (l1, l2, l3, l4, l5) = (dz.l1, dz.l2(), dz.l3, dz.l4, dz.l5);
-        // Upper chain: |C - E(θ1)| = l2, i.e. d_r cos θ1 + d_z sin θ1 = K.
-        let dv = c - g.a;
-        let (d_r, d_z) = (dv.dot(&r), dv.z);
-        let k = (dv.norm_squared() + l1 * l1 - l2 * l2) / (2.0 * l1);
-        let rho2 = d_r * d_r + d_z * d_z;
-        let ratio = k / rho2.sqrt();
-        let upper_margin = 1.0 - ratio.abs();
-        if !(upper_margin >= 0.0) {
-            return Err(Error::Unreachable {
-                leg: i + 1,
-                chain: Chain::Upper,
-                margin: if upper_margin.is_nan() {
-                    f64::NEG_INFINITY
-                } else {
-                    upper_margin
-                },
-            });
-        }
-        // Outward elbow: θ1 = atan2(d_z, d_r) - acos(K/ρ), the smaller elevation.
-        let sb = (1.0 - ratio * ratio).max(0.0).sqrt();
-        let rho = rho2.sqrt();
-        let (c1, s1) = (
-            (d_r * ratio + d_z * sb) / rho,
-            (d_z * ratio - d_r * sb) / rho,
-        );
-        let theta1 = s1.atan2(c1);
-        let u1 = c1 * r + s1 * z;
-        let e = g.a + l1 * u1;
-        let w = (c - e) / l2;
-        let (w_r, w_t) = (w.dot(&r), w.dot(&t));
-        let theta3 = w_t.atan2(w_r.hypot(w.z));
-        let theta2 = wrap(w.z.atan2(w_r) - theta1);
-        let d = e - l5 * w;
-        // Lower chain: θ4 is the azimuth of e = D - B about M2's axis; then planar two-link.
-        let ev = d - g.b;
-        let other = self.arm_other(i);
-        let (e_r, e_o) = (ev.dot(&r), ev.dot(&other));
-        let theta4 = e_o.atan2(e_r);
-        let rho4 = e_r.hypot(e_o);
-        let h = if rho4 > 0.0 {
-            (e_r * r + e_o * other) / rho4
-        } else {
-            r
-        };
-        let n = self.arm_normal(i);
-        let (pa, pb) = (rho4, ev.dot(&n));
-        let c6 = (pa * pa + pb * pb - l3 * l3 - l4 * l4) / (2.0 * l3 * l4);
-        let lower_margin = 1.0 - c6.abs();
-        if !(lower_margin >= 0.0) {
-            return Err(Error::Unreachable {
-                leg: i + 1,
-                chain: Chain::Lower,
-                margin: if lower_margin.is_nan() {
-                    f64::NEG_INFINITY
-                } else {
-                    lower_margin
-                },
-            });
-        }
-        // Elbow down: θ6 in (0, π); θ5 = atan2(pb, pa) - atan2(l4 sin θ6, l3 + l4 cos θ6).
-        let theta6 = c6.acos();
-        let (x6, y6) = (l3 + l4 * c6, l4 * (1.0 - c6 * c6).max(0.0).sqrt());
-        let (cx, sx) = (pa * x6 + pb * y6, pb * x6 - pa * y6);
-        let theta5 = sx.atan2(cx);
-        let norm5 = cx.hypot(sx);
-        let f = if norm5 > 0.0 {
-            g.b + (l3 / norm5) * (cx * h + sx * n)
-        } else {
-            g.b + l3 * h
-        };
-        Ok(LegIk {
-            theta1,
-            theta2,
-            theta3,
-            theta4,
-            theta5,
-            theta6,
-            c: *c,
-            d,
-            e,
-            f,
-            w,
-            u1,
-            h,
-            n,
-            upper_margin,
-            lower_margin,
-        })
-    }
-
-    /// The in-plane partner of r in the plane normal to M2's axis: t for the vertical M2,
-    /// z for the Gosselin-type variant (θ4 = atan2(e·other, e·r)).
-    #[inline]
-    pub(crate) fn arm_other(&self, i: usize) -> Vector3<f64> {
-        match self.lower_motor() {
-            LowerMotor::Vertical => self.legs[i].frame.t,
-            LowerMotor::Horizontal => Vector3::z(),
-        }
+        let g = &self.kernel.legs[i];
+        leg_ik::<f64, true>(&self.kernel, g, V3::from_vector(c)).solution(i, g)
     }
 
     /// The fixed in-plane axis n of the lower arm plane: z (vertical M2) or t (variant).
     #[inline]
     pub(crate) fn arm_normal(&self, i: usize) -> Vector3<f64> {
-        match self.lower_motor() {
-            LowerMotor::Vertical => Vector3::z(),
-            LowerMotor::Horizontal => self.legs[i].frame.t,
-        }
-    }
-
-    /// Partial derivatives of the lever direction w with respect to φ = θ1 + θ2 and θ3, from w:
-    /// with w = cos θ3 (cos φ r + sin φ z) + sin θ3 t,
-    /// ∂w/∂φ = -w_z r + w_r z and ∂w/∂θ3 = -w_t (w_r r + w_z z)/cos θ3 + cos θ3 t.
-    #[inline]
-    fn dw(&self, i: usize, leg: &LegIk) -> (Vector3<f64>, Vector3<f64>) {
-        let fr = &self.legs[i].frame;
-        let (w_r, w_t, w_z) = (leg.w.dot(&fr.r), leg.w.dot(&fr.t), leg.w.z);
-        let c3 = w_r.hypot(w_z);
-        let dphi = -w_z * fr.r + w_r * Vector3::z();
-        let d3 = -(w_t / c3) * (w_r * fr.r + w_z * Vector3::z()) + c3 * fr.t;
-        (dphi, d3)
-    }
-
-    /// ∂E/∂θ1 from the l1 direction u1 = cos θ1 r + sin θ1 z.
-    #[inline]
-    fn de_du1(&self, i: usize, u1: &Vector3<f64>) -> Vector3<f64> {
-        let r = self.legs[i].frame.r;
-        self.design().l1 * (-u1.z * r + u1.dot(&r) * Vector3::z())
-    }
-
-    /// ∂E/∂θ1 = l1 (-sin θ1 r + cos θ1 z).
-    #[inline]
-    pub(crate) fn de_dtheta1(&self, i: usize, theta1: f64) -> Vector3<f64> {
-        let (s1, c1) = theta1.sin_cos();
-        self.design().l1 * (-s1 * self.legs[i].frame.r + c1 * Vector3::z())
+        self.legs[i].n
     }
 
     /// eq (21): [ᵐG_θ^c], columns ∂C/∂θ1, ∂C/∂θ2, ∂C/∂θ3 of the upper chain.
     pub fn g_theta_c(&self, i: usize, leg: &LegIk) -> Matrix3<f64> {
-        let l2 = self.design().l2();
-        let (dphi, d3) = self.dw(i, leg);
-        let c2 = l2 * dphi;
-        Matrix3::from_columns(&[self.de_du1(i, &leg.u1) + c2, c2, l2 * d3])
+        columns(&self.leg_columns(i, leg).theta_c)
     }
 
     /// eq (24), upper branch: columns ∂D/∂θ1, ∂D/∂θ2, ∂D/∂θ3 with D = E - l5 w.
     pub fn g_upper_d(&self, i: usize, leg: &LegIk) -> Matrix3<f64> {
-        let l5 = self.design().l5;
-        let (dphi, d3) = self.dw(i, leg);
-        let c2 = -l5 * dphi;
-        Matrix3::from_columns(&[self.de_du1(i, &leg.u1) + c2, c2, -l5 * d3])
+        columns(&self.leg_columns(i, leg).upper_d)
     }
 
     /// eq (24), lower branch: columns ∂D/∂θ4, ∂D/∂θ5, ∂D/∂θ6 of the lower arms. Each column is a
     /// 90° turn of a lever arm: about M2's axis for θ4, in the arm plane for θ5 and θ6.
     pub fn g_lower_d(&self, i: usize, leg: &LegIk) -> Matrix3<f64> {
-        let r = self.legs[i].frame.r;
-        let other = self.arm_other(i);
-        let (h, n) = (leg.h, leg.n);
-        let dh = -h.dot(&other) * r + h.dot(&r) * other;
-        let in_plane = |v: Vector3<f64>| -v.dot(&n) * h + v.dot(&h) * n;
-        let db = leg.d - self.legs[i].b;
-        Matrix3::from_columns(&[db.dot(&h) * dh, in_plane(db), in_plane(leg.d - leg.f)])
+        columns(&self.leg_columns(i, leg).lower_d)
+    }
+
+    /// `leg_columns` of leg index `i` at `f64`.
+    fn leg_columns(&self, i: usize, leg: &LegIk) -> LegColumns<f64> {
+        leg_columns(
+            &self.kernel,
+            &self.kernel.legs[i],
+            &LegState::from_leg_ik(leg),
+        )
     }
 }

@@ -37,6 +37,7 @@ pub mod gravity;
 pub mod ik;
 pub mod indices;
 pub mod jacobian;
+pub mod lane;
 pub mod lanes;
 pub mod leg;
 pub mod mechanism;

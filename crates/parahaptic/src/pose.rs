@@ -7,6 +7,7 @@
 //! | [R_b^t]      | `rotation()`| rotation of {T} in {B}                             |
 
 use crate::error::{Error, Result};
+use crate::lane::{Lane, V3};
 use nalgebra::{Matrix3, Vector3};
 
 /// A plate pose in SI units.
@@ -66,22 +67,10 @@ impl Pose {
         Ok(())
     }
 
-    /// eq (2): R = Rot(x, θx) Rot(y, θy) Rot(z, θz).
+    /// eq (2): R = Rot(x, θx) Rot(y, θy) Rot(z, θz) (`rotation` at `f64`).
     pub fn rotation(&self) -> Matrix3<f64> {
-        let (sx, cx) = self.angles.x.sin_cos();
-        let (sy, cy) = self.angles.y.sin_cos();
-        let (sz, cz) = self.angles.z.sin_cos();
-        Matrix3::new(
-            cy * cz,
-            -cy * sz,
-            sy,
-            sx * sy * cz + cx * sz,
-            -sx * sy * sz + cx * cz,
-            -sx * cy,
-            -cx * sy * cz + sx * sz,
-            cx * sy * sz + sx * cz,
-            cx * cy,
-        )
+        let r = rotation([self.angles.x, self.angles.y, self.angles.z]);
+        Matrix3::from_fn(|i, j| r[i][j])
     }
 
     /// Inverse of eq (2): the angles (θx, θy, θz) of a rotation matrix, θy in [-π/2, π/2].
@@ -104,6 +93,31 @@ impl Pose {
             angles: Pose::angles_of(&r),
         }
     }
+}
+
+/// eq (2): R = Rot(x, θx) Rot(y, θy) Rot(z, θz) of the angles (θx, θy, θz), row-major.
+#[inline(always)]
+pub(crate) fn rotation<T: Lane>(angles: [T; 3]) -> [[T; 3]; 3] {
+    let (sx, cx) = angles[0].sin_cos();
+    let (sy, cy) = angles[1].sin_cos();
+    let (sz, cz) = angles[2].sin_cos();
+    [
+        [cy * cz, -cy * sz, sy],
+        [sx * sy * cz + cx * sz, -sx * sy * sz + cx * cz, -sx * cy],
+        [-cx * sy * cz + sx * sz, cx * sy * sz + sx * cz, cx * cy],
+    ]
+}
+
+/// eq (10-11): ᵐC = u_t + [R] ᵐc, the plate point `c_local` of {T} in {B}.
+#[inline(always)]
+pub(crate) fn plate_point<T: Lane>(p: V3<T>, rot: &[[T; 3]; 3], c_local: V3<T>) -> V3<T> {
+    let cl = c_local;
+    V3 {
+        x: rot[0][0] * cl.x + rot[0][1] * cl.y + rot[0][2] * cl.z,
+        y: rot[1][0] * cl.x + rot[1][1] * cl.y + rot[1][2] * cl.z,
+        z: rot[2][0] * cl.x + rot[2][1] * cl.y + rot[2][2] * cl.z,
+    }
+    .add(p)
 }
 
 impl From<[f64; 6]> for Pose {

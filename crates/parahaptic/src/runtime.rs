@@ -7,7 +7,7 @@
 //! | θ5^m | `theta5` | the three θ5 sensor readings, rad |
 //! | u = (p, R) | [`Pose`] | plate pose; increments u̇ = (v, ω) as eq (18) |
 //! | r(u) = q_A^ik(u) - q_A | — | closure residual of the motor-only FK, each entry wrapped to (-π, π], rad |
-//! | Δu = -[G_u^A]⁻¹ r | — | Newton step (eq 32); p += v, R ← exp([ω]×) R |
+//! | Δu = -\[G_u^A\]⁻¹ r | — | Newton step (eq 32); p += v, R ← exp(\[ω\]×) R |
 //! | T_u | `wrench` | wanted plate wrench (force N, moment N·m about the plate centre, {B}) |
 //! | T_u^G | [`Device::gravity_wrench`] | plate wrench that balances gravity |
 //! | T_A = [G_A^u]ᵀ (s T_u + T_u^G) | `torques` | motor torques (eq 33-34), N·m |
@@ -231,7 +231,7 @@ impl Device {
 pub enum IsotropyEstimate {
     /// σ_min/σ_max from a singular value decomposition of [*G_A^u] (exact, slower).
     Exact,
-    /// 1/(‖M‖_F ‖M⁻¹‖_F) with M = [G_u^A][S]⁻¹: a bound with σ_i/6 ≤ estimate ≤ σ_i, so it never
+    /// 1/(‖M‖_F ‖M⁻¹‖_F) with M = \[G_u^A\]\[S\]⁻¹: a bound with σ_i/6 ≤ estimate ≤ σ_i, so it never
     /// overstates the distance from a singularity; costs a few dozen flops given [G_A^u].
     #[default]
     Frobenius,

@@ -82,7 +82,7 @@ fn paper_route_equals_direct_derivation() {
         for p in common::random_reachable_poses(&dev, 2000, 4, 1.0) {
             let ik = dev.ik(&p).unwrap();
             let a = dev.g_u_a(&p, &ik).unwrap();
-            let b = dev.g_u_a_direct(&p, &ik).unwrap();
+            let b = common::g_u_a_direct(&dev, &p, &ik).unwrap();
             assert_relative_eq!(a, b, epsilon = 1e-9 * a.abs().max().max(1.0));
         }
     }

@@ -77,6 +77,12 @@ impl F4 {
         self.map(f64::sqrt)
     }
 
+    /// self·a + b lanewise, rounded once (an FMA instruction on the AVX2 + FMA path).
+    #[inline(always)]
+    pub fn mul_add(self, a: F4, b: F4) -> F4 {
+        F4(std::array::from_fn(|i| self.0[i].mul_add(a.0[i], b.0[i])))
+    }
+
     #[inline(always)]
     pub fn abs(self) -> F4 {
         self.map(f64::abs)
