@@ -75,14 +75,15 @@ pub(crate) fn scale_exponent(amax: f64) -> i32 {
 #[inline]
 fn extremes<const N: usize>(m: [[f64; N]; N]) -> (f64, f64) {
     let rows: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]));
-    let mut x = Extremes::<f64, N>::new(&rows, true);
+    let mut ok = true;
+    let mut x = Extremes::<f64, N>::new(&rows, &mut ok);
     for _ in 0..MAX_STEPS {
-        x.step();
-        if x.done() || !x.ok {
+        x.step(&mut ok);
+        if x.done() || !ok {
             break;
         }
     }
-    x.resolved()
+    x.resolved(&rows, ok)
 }
 
 /// Largest number of Laguerre steps per end. Linear convergence (an extreme eigenvalue within a
@@ -111,21 +112,15 @@ pub(crate) struct Extremes<T: Lane, const N: usize> {
     e2: [T; N],
     tol: T,
     unscale: T,
-    /// Largest |a_ij| before scaling, and the deflation floor of the scaled matrix.
-    amax: T,
-    floor: T,
-    finite: T::Mask,
     hi: End<T>,
     lo: End<T>,
-    /// Lanes on the common path.
-    pub ok: T::Mask,
 }
 
 impl<T: Lane, const N: usize> Extremes<T, N> {
     /// Scaling, tridiagonalisation, bounds and the starts of the iteration.
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // the subscripts of GVL's algorithms, kept for reading
-    pub fn new(m: &[[T; N]; N], ok: T::Mask) -> Self {
+    pub fn new(m: &[[T; N]; N], ok: &mut T::Mask) -> Self {
         let mut amax = T::ZERO;
         let mut finite = T::all_true();
         for (i, row) in m.iter().enumerate() {
@@ -134,7 +129,7 @@ impl<T: Lane, const N: usize> Extremes<T, N> {
                 amax = amax.max(x.abs());
             }
         }
-        let mut ok = ok & finite & amax.cmp_gt(T::ZERO);
+        *ok &= finite & amax.cmp_gt(T::ZERO);
         // Exact power-of-two scaling per lane: amax·2^-k in [1/2, 2) for a normal amax.
         let scale = amax.map(|a| pow2(-scale_exponent(a)));
         let unscale = amax.map(|a| pow2(scale_exponent(a)));
@@ -215,41 +210,29 @@ impl<T: Lane, const N: usize> Extremes<T, N> {
         // where Laguerre would converge only linearly): off the common path.
         let eps_hi = T::splat(f64::EPSILON) * hi0;
         for x in e2.iter().take(N - 1) {
-            ok &= x.cmp_gt(eps_hi * eps_hi);
+            *ok &= x.cmp_gt(eps_hi * eps_hi);
         }
         Extremes {
             d,
             e2,
             tol: T::splat(0.5) * eps_hi,
             unscale,
-            amax,
-            floor,
-            finite,
             hi: End::start(hi0),
             lo: End::start(g_lo.max(T::ZERO)),
-            ok,
         }
     }
 
     /// One Laguerre step at each end.
     #[inline(always)]
-    pub fn step(&mut self) {
-        self.hi
-            .advance(&self.d, &self.e2, -1.0, self.tol, &mut self.ok);
-        self.lo
-            .advance(&self.d, &self.e2, 1.0, self.tol, &mut self.ok);
+    pub fn step(&mut self, ok: &mut T::Mask) {
+        self.hi.advance(&self.d, &self.e2, -1.0, self.tol, ok);
+        self.lo.advance(&self.d, &self.e2, 1.0, self.tol, ok);
     }
 
     /// Lanes where both ends have converged.
     #[inline(always)]
     pub fn done(&self) -> T::Mask {
         self.hi.done & self.lo.done
-    }
-
-    /// Lanes on the common path and converged: [`Extremes::result`] holds their eigenvalues.
-    #[inline(always)]
-    pub fn on_path(&self) -> T::Mask {
-        self.ok & self.done()
     }
 
     /// (λ_min, λ_max), unscaled.
@@ -260,20 +243,28 @@ impl<T: Lane, const N: usize> Extremes<T, N> {
 }
 
 impl<const N: usize> Extremes<f64, N> {
-    /// (λ_min, λ_max) at `f64`: the Laguerre result on the common path, else (0, 0) for a zero
-    /// matrix, (NaN, NaN) for a non-finite one and the QR iteration for the rest.
-    pub fn resolved(&self) -> (f64, f64) {
-        if self.on_path() {
+    /// (λ_min, λ_max) at `f64` of the matrix `m` this was built from: the Laguerre result on
+    /// the common path, else (0, 0) for a zero matrix, (NaN, NaN) for a non-finite one and the
+    /// QR iteration on the tridiagonal matrix for the rest.
+    pub fn resolved(&self, m: &[[f64; N]; N], on_path: bool) -> (f64, f64) {
+        if on_path && self.done() {
             return self.result();
         }
-        if !self.finite {
-            return (f64::NAN, f64::NAN);
+        let mut amax = 0.0f64;
+        for (i, row) in m.iter().enumerate() {
+            for x in &row[..=i] {
+                if !x.is_finite() {
+                    return (f64::NAN, f64::NAN);
+                }
+                amax = amax.max(x.abs());
+            }
         }
-        if self.amax == 0.0 {
+        if amax == 0.0 {
             return (0.0, 0.0);
         }
+        let floor = ABS_FLOOR * amax * pow2(-scale_exponent(amax));
         let (mut d, mut e2) = (self.d, self.e2);
-        if !qr_eigenvalues(&mut d, &mut e2, self.floor) {
+        if !qr_eigenvalues(&mut d, &mut e2, floor) {
             return (f64::NAN, f64::NAN);
         }
         let (mut lo, mut hi) = (d[0], d[0]);
@@ -287,18 +278,19 @@ impl<const N: usize> Extremes<f64, N> {
 
 /// Three iterations advanced together (the 6×6 and two 3×3 Gram matrices of the indices):
 /// independent work for the processor to overlap instead of three dependent chains in turn.
+/// A lane that leaves the common path in any of them is cleared in `ok` and stops in all.
 #[inline(always)]
 pub(crate) fn iterate_together<T: Lane>(
     six: &mut Extremes<T, 6>,
     t3: &mut Extremes<T, 3>,
     r3: &mut Extremes<T, 3>,
+    ok: &mut T::Mask,
 ) {
     for _ in 0..MAX_STEPS {
-        six.step();
-        t3.step();
-        r3.step();
-        let ok = six.ok & t3.ok & r3.ok;
-        if ((six.done() & t3.done() & r3.done()) | !ok).all() {
+        six.step(ok);
+        t3.step(ok);
+        r3.step(ok);
+        if ((six.done() & t3.done() & r3.done()) | !*ok).all() {
             break;
         }
     }

@@ -15,7 +15,7 @@
 //! of ~ε (σ_max/σ_min)²).
 
 use crate::design::Device;
-use crate::eigen::{iterate_together, sym_extremes6, Extremes};
+use crate::eigen::{sym_extremes6, Extremes, MAX_STEPS};
 use crate::error::Result;
 use crate::ik::IkSolution;
 use crate::lane::{sqrt_pos, Lane};
@@ -123,11 +123,25 @@ pub(crate) fn indices_and_det(g_u_a: &Matrix6<f64>, nominal_length: f64) -> (Loc
 /// (σ_min ≤ 0 by rounding) gets isotropies 0 and infinite force ratios.
 pub(crate) fn indices_of_rows(g: &[[f64; 6]; 6], nominal_length: f64) -> (LocalIndices, f64) {
     let gr = grams(g, nominal_length);
-    let mut six = Extremes::new(&gr.six, true);
-    let mut t3 = Extremes::new(&gr.t3, true);
-    let mut r3 = Extremes::new(&gr.r3, true);
-    iterate_together(&mut six, &mut t3, &mut r3);
-    let (ix, ok) = from_extremes(six.resolved(), t3.resolved(), r3.resolved());
+    // Three separate paths at f64: a matrix that leaves the common path takes QR alone.
+    let (mut ok6, mut ok_t, mut ok_r) = (true, true, true);
+    let mut six = Extremes::new(&gr.six, &mut ok6);
+    let mut t3 = Extremes::new(&gr.t3, &mut ok_t);
+    let mut r3 = Extremes::new(&gr.r3, &mut ok_r);
+    for _ in 0..MAX_STEPS {
+        six.step(&mut ok6);
+        t3.step(&mut ok_t);
+        r3.step(&mut ok_r);
+        let done = (six.done() || !ok6) && (t3.done() || !ok_t) && (r3.done() || !ok_r);
+        if done {
+            break;
+        }
+    }
+    let (ix, ok) = from_extremes(
+        six.resolved(&gr.six, ok6),
+        t3.resolved(&gr.t3, ok_t),
+        r3.resolved(&gr.r3, ok_r),
+    );
     if ok && ix.iter().all(|x| x.is_finite()) {
         (LocalIndices::from_array(ix), gr.det)
     } else {

@@ -346,14 +346,6 @@ impl<T: Lane> V3<T> {
         }
     }
     #[inline(always)]
-    pub fn select(m: T::Mask, t: V3<T>, f: V3<T>) -> V3<T> {
-        V3 {
-            x: T::select(m, t.x, f.x),
-            y: T::select(m, t.y, f.y),
-            z: T::select(m, t.z, f.z),
-        }
-    }
-    #[inline(always)]
     pub fn is_finite(self) -> T::Mask {
         self.x.is_finite() & self.y.is_finite() & self.z.is_finite()
     }

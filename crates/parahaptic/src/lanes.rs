@@ -90,7 +90,6 @@ fn group<const PASSIVE: bool>(
         let leg = leg_ik::<F, PASSIVE>(k, lc, plate_point(p, &rot, lc.c_local));
         ok &= leg.upper_ok & leg.lower_ok & leg.regular;
         let rates = leg_rates(k, lc, &leg);
-        ok &= rates.upper_ok & rates.lower_ok;
         let rows = leg_rows(&rates, leg.c, p);
         g[2 * i] = rows[0];
         g[2 * i + 1] = rows[1];
@@ -102,11 +101,11 @@ fn group<const PASSIVE: bool>(
         }
     }
     let gr = grams(&g, nominal_length);
-    let mut six = Extremes::new(&gr.six, ok);
-    let mut t3 = Extremes::new(&gr.t3, ok);
-    let mut r3 = Extremes::new(&gr.r3, ok);
-    iterate_together(&mut six, &mut t3, &mut r3);
-    ok &= six.on_path() & t3.on_path() & r3.on_path();
+    let mut six = Extremes::new(&gr.six, &mut ok);
+    let mut t3 = Extremes::new(&gr.t3, &mut ok);
+    let mut r3 = Extremes::new(&gr.r3, &mut ok);
+    iterate_together(&mut six, &mut t3, &mut r3, &mut ok);
+    ok &= six.done() & t3.done() & r3.done();
     let (indices, admissible) = from_extremes(six.result(), t3.result(), r3.result());
     ok &= admissible;
     GroupResult {

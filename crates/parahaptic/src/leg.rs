@@ -296,11 +296,15 @@ pub(crate) fn leg_ik<T: Lane, const PASSIVE: bool>(
     let theta4 = e_o.atan2(e_r);
     let rho4 = e_r.hypot(e_o);
     let plane_ok = rho4.cmp_gt(T::ZERO);
-    let h = V3::select(
-        plane_ok,
-        g.r.scale(e_r).add(g.other.scale(e_o)).scale(T::ONE / rho4),
-        g.r,
+    // A lane with ρ4 = 0 (e_r = e_o = 0) takes h = r.
+    let (e_rh, rho4h) = (
+        T::select(plane_ok, e_r, T::ONE),
+        T::select(plane_ok, rho4, T::ONE),
     );
+    let h =
+        g.r.scale(e_rh)
+            .add(g.other.scale(e_o))
+            .scale(T::ONE / rho4h);
     let (pa, pb) = (rho4, ev.dot(g.n));
     let c6 = (pa * pa + pb * pb - k.l3_sq_plus_l4_sq) * k.inv_2l3l4;
     let lower_margin = one - c6.abs();
@@ -315,11 +319,12 @@ pub(crate) fn leg_ik<T: Lane, const PASSIVE: bool>(
     };
     let norm5 = cx.hypot(sx);
     let arm_ok = norm5.cmp_gt(T::ZERO);
-    let f = g.b.add(V3::select(
-        arm_ok,
-        h.scale(cx).add(g.n.scale(sx)).scale(l3 / norm5),
-        h.scale(l3),
-    ));
+    // A lane with cx = sx = 0 takes F = B + l3 h.
+    let (cxf, norm5f) = (
+        T::select(arm_ok, cx, T::ONE),
+        T::select(arm_ok, norm5, T::ONE),
+    );
+    let f = g.b.add(h.scale(cxf).add(g.n.scale(sx)).scale(l3 / norm5f));
     LegState {
         theta: [theta1, theta2, theta3, theta4, theta5, theta6],
         c,
