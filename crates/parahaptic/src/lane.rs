@@ -69,7 +69,9 @@ pub trait Lane:
     fn copysign(self, sign: Self) -> Self;
     /// self·a + b, rounded once.
     fn mul_add(self, a: Self, b: Self) -> Self;
-    /// √(self² + o²): `f64::hypot` for `f64` (no overflow), the plain formula in lanes.
+    /// √(self² + o²) by the plain formula, the same in every lane type (the kernel's lengths and
+    /// unit-vector components are far from overflow and underflow, where `f64::hypot` would
+    /// differ).
     fn hypot(self, o: Self) -> Self;
     /// atan2(self, x).
     fn atan2(self, x: Self) -> Self;
@@ -137,7 +139,7 @@ impl Lane for f64 {
     }
     #[inline(always)]
     fn hypot(self, o: f64) -> f64 {
-        f64::hypot(self, o)
+        (self * self + o * o).sqrt()
     }
     #[inline(always)]
     fn atan2(self, x: f64) -> f64 {

@@ -18,8 +18,8 @@
 //! poses), a start inside the spectrum, no convergence in [`MAX_STEPS`] steps — is recomputed
 //! by the kernel at `f64` ([`Device::evaluate`]), so every error and edge case is the one-pose
 //! API's. The lanes differ from it only by rounding (wide's polynomial atan2/acos/sin_cos,
-//! ≤ ~2 ulp, against the C library's, and the plain √(x² + y²) against `hypot`): the tests bound
-//! the differences on random and special poses (`tests/lanes.rs`).
+//! ≤ ~2 ulp, against the C library's): the tests bound the differences on random and special
+//! poses (`tests/lanes.rs`).
 //!
 //! Instruction set: the lane type [`F`] is a plain `[f64; 4]` ([`crate::lane::F4`]) so that the
 //! whole loop can be compiled twice — for AVX2 + FMA, chosen at run time when the processor has
