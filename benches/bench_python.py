@@ -1,18 +1,28 @@
-"""Python benchmark: batch IK + Jacobian + indices on 200 000 poses, parahaptic (Rust, all cores)
+"""Python benchmark: every batch call of the device API on the same 200 000 poses, in one run,
 against the vectorised NumPy implementation of the same model (benches/numpy_model.py).
 
-Same poses, one timed run each, after one untimed warm-up run of each at full size; prints
-both times and the ratio. The warm-up matters: the first use of the ~80 MB of output pages in a
-fresh process costs the OS's page faults (0.07-0.46 s seen on a 2-core VM), which is neither
-implementation's work; the cold first call of parahaptic is printed too.
-Run with ``make bench`` or ``.venv/bin/python benches/bench_python.py [N]``.
+Timed, each on the same poses: ``ik``, ``jacobian``, ``fk`` (θ5 from the IK of those poses),
+``statics``, ``torques``, ``gravity_torques`` and ``evaluate`` (IK + G_u^A + indices); the NumPy
+baseline of ``evaluate``'s work (IK + Jacobian + indices); and the dexterous workspace of
+Table 2 at the defaults. Each figure is the best of ``--repeat`` timed runs after one untimed
+warm-up run at full size: the first use of the ~80 MB of output pages in a fresh process costs
+the OS's page faults (0.07-0.46 s seen on a 2-core VM), which is neither implementation's work;
+the cold first call of ``evaluate`` is printed too.
+
+Run with ``make bench`` (writes ``benches/results.md``, with the criterion figures) or
+``.venv/bin/python benches/bench_python.py [--n N] [--out FILE] [--criterion DIR]``.
 """
 
 from __future__ import annotations
 
+import argparse
+import datetime
+import json
 import os
+import platform
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -20,8 +30,12 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import parahaptic as ph  # noqa: E402
+from parahaptic import runtime  # noqa: E402
 
 import numpy_model as npm  # noqa: E402
+
+#: The lumped masses of the gravity-torque bench, kg (any non-zero model does).
+MASSES = ph.MassModel(plate=0.2, l1=0.05, l2=0.08, l3=0.06, l4=0.03, l5=0.04)
 
 
 def poses_in_box(n: int, seed: int = 0) -> np.ndarray:
@@ -31,35 +45,134 @@ def poses_in_box(n: int, seed: int = 0) -> np.ndarray:
     return rng.uniform(lo, hi, size=(n, 6))
 
 
-def main(n: int = 200_000) -> None:
+def best_of(f: Callable[[], object], repeat: int) -> float:
+    """Seconds of the fastest of ``repeat`` timed runs of ``f`` after one untimed one."""
+    f()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def machine_line() -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}"
+
+
+def criterion_rows(root: Path) -> list[tuple[str, float]]:
+    """(bench id, mean seconds) of every criterion bench under ``root`` (its latest run)."""
+    rows = []
+    for est in sorted(root.glob("**/new/estimates.json")):
+        bench = est.parent.parent.relative_to(root).as_posix()
+        rows.append((bench, json.loads(est.read_text())["mean"]["point_estimate"] * 1e-9))
+    return rows
+
+
+def fmt_time(s: float) -> str:
+    if s >= 1e-3:
+        return f"{s * 1e3:.2f} ms"
+    if s >= 1e-6:
+        return f"{s * 1e6:.2f} µs"
+    return f"{s * 1e9:.1f} ns"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=200_000, help="poses (default 200 000)")
+    ap.add_argument("--repeat", type=int, default=3, help="timed runs per call (best kept)")
+    ap.add_argument("--out", type=Path, help="write the figures as Markdown to this file")
+    ap.add_argument("--criterion", type=Path, help="criterion's output dir (target/criterion)")
+    ap.add_argument("--label", default="", help="a note for the results file's header")
+    args = ap.parse_args()
+    n, repeat = args.n, args.repeat
+
     dev = ph.Device(ph.Design.paper())
     nd = npm.NpDesign()
     poses = poses_in_box(n)
+    rng = np.random.default_rng(1)
+    torques_in = rng.normal(size=(n, 6))
+    wrenches = rng.normal(size=(n, 6))
+
     t0 = time.perf_counter()
     dev.evaluate(poses)
     t_cold = time.perf_counter() - t0
-    npm.indices(npm.jacobian(nd, poses))
+    ik = dev.ik(poses)
+    q, t5 = ik.q_a, ik.theta5
 
-    t0 = time.perf_counter()
+    calls: dict[str, Callable[[], object]] = {
+        "ik": lambda: dev.ik(poses),
+        "jacobian": lambda: dev.jacobian(poses),
+        "fk": lambda: dev.fk(q, t5),
+        "statics": lambda: dev.statics(poses, torques_in),
+        "torques": lambda: dev.torques(poses, wrenches),
+        "gravity_torques": lambda: runtime.gravity_torques(dev, poses, MASSES),
+        "evaluate": lambda: dev.evaluate(poses),
+    }
+    times = {name: best_of(f, repeat) for name, f in calls.items()}
+    t_np = best_of(lambda: npm.indices(npm.jacobian(nd, poses)), max(1, repeat - 1))
+    t_ws = best_of(lambda: ph.dexterous_workspace(dev), max(repeat, 5))
+
     ev = dev.evaluate(poses)
-    t_rust = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    G = npm.jacobian(nd, poses)
-    ix = npm.indices(G)
-    t_np = time.perf_counter() - t0
-
+    ix = npm.indices(npm.jacobian(nd, poses))
     ok = np.isfinite(ev.indices.isotropy)
     assert np.allclose(ev.indices.isotropy[ok], ix.isotropy[ok], rtol=1e-6)
     # The cores the Rust batch runs on: rayon's pool, RAYON_NUM_THREADS if set.
     cores = int(os.environ.get("RAYON_NUM_THREADS") or 0) or os.cpu_count() or 1
-    print(f"poses: {n} ({ok.mean():.1%} reachable), cores: {cores}")
-    print(f"parahaptic (Rust) IK + G_u^A + indices: {t_rust * 1e3:9.1f} ms "
-          f"({t_rust / n * 1e9 * cores:.0f} ns per pose per core)")
-    print(f"  (cold first call in this process: {t_cold * 1e3:.1f} ms)")
-    print(f"NumPy baseline    IK + G_u^A + indices: {t_np * 1e3:9.1f} ms")
-    print(f"ratio NumPy / parahaptic: {t_np / t_rust:.1f}x")
+    t_ev = times["evaluate"]
+
+    lines = [
+        f"poses: {n} ({ok.mean():.1%} reachable), cores: {cores}, best of {repeat} runs",
+        "",
+        "| call (200 000 poses unless stated) | time | ns per pose per core | / evaluate |",
+        "|---|---:|---:|---:|",
+    ]
+    for name, t in times.items():
+        lines.append(
+            f"| `Device.{name}` | {t * 1e3:.1f} ms | {t / n * 1e9 * cores:.0f} | {t / t_ev:.2f} |"
+        )
+    lines += [
+        f"| NumPy baseline (IK + G_u^A + indices) | {t_np * 1e3:.1f} ms | "
+        f"{t_np / n * 1e9:.0f} (1 core) | {t_np / t_ev:.2f} |",
+        f"| `dexterous_workspace` of Table 2 at the defaults | {t_ws * 1e3:.1f} ms | | |",
+        "",
+        f"ratio NumPy / `evaluate`: **{t_np / t_ev:.1f}×**; "
+        f"cold first `evaluate` in this process: {t_cold * 1e3:.1f} ms",
+    ]
+    print("\n".join(lines))
+    if args.out is None:
+        return
+    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    doc = [
+        "# Benchmark results",
+        "",
+        "Written by `make bench` (benches/bench_python.py), overwritten on each run.",
+        "",
+        f"- date: {now}",
+        f"- machine: {machine_line()}",
+        f"- parahaptic {ph.__version__}, Python {platform.python_version()}, "
+        f"NumPy {np.__version__}" + (f"; {args.label}" if args.label else ""),
+        "",
+        "## Python (benches/bench_python.py)",
+        "",
+        *lines,
+    ]
+    if args.criterion is not None and args.criterion.is_dir():
+        rows = criterion_rows(args.criterion)
+        if rows:
+            doc += ["", "## Rust (criterion, mean)", "", "| bench | mean |", "|---|---:|"]
+            doc += [f"| `{b}` | {fmt_time(t)} |" for b, t in rows]
+    args.out.write_text("\n".join(doc) + "\n")
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 200_000)
+    main()

@@ -1,19 +1,229 @@
 //! Batch evaluation over all cores (rayon, behind the default `rayon` feature).
 //!
-//! Each function maps a slice of inputs to a `Vec` of per-item results in input order. Work is
-//! split in chunks of at least [`MIN_CHUNK`] items so that tiny batches stay on one thread.
+//! Every call of the device API has a batch form here, and the bindings (Python, C) only convert
+//! and call these. The `*_into` functions write pose k's results into row k of caller-owned
+//! output slices (a numpy array's buffer, a reused `Vec`): no allocation per pose, and NaN (or
+//! `false`) in the rows of poses that could not be evaluated. The others return a `Vec` of
+//! per-item results in input order.
+//!
+//! | call | per pose | path |
+//! |------|----------|------|
+//! | [`ik_into`] | q_A, passive angles, chain reach (§II.2) | one-pose IK ([`Device::ik`], [`Device::reach`] on failure) |
+//! | [`g_u_a_into`] | [G_u^A] (eq 32) | SIMD lanes ([`lanes::summarize_each`]) |
+//! | [`fk_into`] | pose, residual (eq 3-7) | one-pose FK with the θ5 sensors ([`Device::fk`]) |
+//! | [`fk_motors_into`] | pose, convergence (Newton on eq 32) | [`Device::fk_motors`] |
+//! | [`statics_into`] | T_u = [G_u^A]ᵀ T_A (eq 34) | SIMD lanes, then [`Device::statics`] |
+//! | [`torques_into`] | T_A = [G_A^u]ᵀ T_u (eq 33-34) | SIMD lanes, then [`Device::torques`] |
+//! | [`gravity_torques_into`] | T^G (model.md §9) | IK, [`Device::g_u_a_and_gravity_wrench`], [`Device::torques`] |
+//! | [`singularities_into`] | serial and parallel singularities (model.md §6) | SIMD lanes ([`PoseSummary`]: margins, det, σ_i) |
+//! | [`evaluate_into`] | q_A, [G_u^A], det, indices (eq 37-41) | SIMD lanes |
+//! | [`indices_into`] | local indices (eq 37-41) | SIMD lanes |
+//!
+//! Work is split in chunks of at least [`MIN_CHUNK`] poses (a multiple of the lane width) so
+//! that tiny batches stay on one thread.
+//!
+//! # Panics
+//! The `*_into` functions panic if an output slice does not have one row per input (a caller's
+//! bug, not an input error).
 
 use crate::design::Device;
 use crate::error::Result;
 use crate::fk::FkSolution;
+use crate::gravity::MassModel;
 use crate::ik::{IkSolution, Reach};
-use crate::indices::{LocalIndices, PoseEvaluation, PoseSummary};
+use crate::indices::{LocalIndices, PoseEvaluation, PoseSummary, NOMINAL_LENGTH};
+use crate::jacobian::SingularityTolerance;
 use crate::lanes;
 use crate::pose::Pose;
-use nalgebra::Matrix6;
+use crate::runtime::MotorFkSettings;
+use nalgebra::{Matrix6, Vector6};
 
-/// Smallest number of items handed to one rayon task.
+/// Smallest number of items handed to one rayon task (a multiple of [`lanes::LANES`]).
 pub const MIN_CHUNK: usize = 256;
+
+/// A 6×6 matrix as rows: `m[i][j]` is row i, column j (numpy's (6, 6) C order).
+pub type Rows6 = [[f64; 6]; 6];
+
+/// Output rows that can be split in two at a row, for the parallel fill: a mutable slice with
+/// one item per pose, or a struct or tuple of such slices of equal length.
+pub trait OutRows: Send + Sized {
+    /// Number of rows.
+    fn rows(&self) -> usize;
+    /// Rows `..mid` and `mid..`.
+    fn split_rows(self, mid: usize) -> (Self, Self);
+}
+
+impl<T: Send> OutRows for &mut [T] {
+    fn rows(&self) -> usize {
+        self.len()
+    }
+    fn split_rows(self, mid: usize) -> (Self, Self) {
+        self.split_at_mut(mid)
+    }
+}
+
+impl<A: OutRows, B: OutRows> OutRows for (A, B) {
+    fn rows(&self) -> usize {
+        self.0.rows()
+    }
+    fn split_rows(self, mid: usize) -> (Self, Self) {
+        let (a0, a1) = self.0.split_rows(mid);
+        let (b0, b1) = self.1.split_rows(mid);
+        ((a0, b0), (a1, b1))
+    }
+}
+
+/// [`OutRows`] for a struct whose fields are all `&mut [T]` of one row per pose.
+macro_rules! out_rows {
+    ($name:ident { $first:ident $(, $field:ident)* }) => {
+        impl OutRows for $name<'_> {
+            fn rows(&self) -> usize {
+                self.$first.len()
+            }
+            fn split_rows(self, mid: usize) -> (Self, Self) {
+                let ($first, rest) = self.$first.split_at_mut(mid);
+                let mut a = $name { $first, $($field: &mut [],)* };
+                let mut b = $name { $first: rest, $($field: &mut [],)* };
+                $(
+                    let (x, y) = self.$field.split_at_mut(mid);
+                    a.$field = x;
+                    b.$field = y;
+                )*
+                (a, b)
+            }
+        }
+        impl $name<'_> {
+            /// Panics unless every field has `n` rows.
+            fn check(&self, n: usize) {
+                assert_eq!(self.$first.len(), n, concat!(stringify!($first), ": one row per input"));
+                $(assert_eq!(self.$field.len(), n, concat!(stringify!($field), ": one row per input"));)*
+            }
+        }
+    };
+}
+
+/// Rows of [`ik_into`].
+pub struct IkOut<'a> {
+    /// q_A (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³), rad; NaN if unreachable.
+    pub q_a: &'a mut [[f64; 6]],
+    /// θ2, θ3, θ5, θ6 of each leg, rad; NaN if unreachable.
+    pub passive: &'a mut [[[f64; 4]; 3]],
+    /// Per leg: [upper chain, lower chain] reaches.
+    pub reach: &'a mut [Reach],
+}
+out_rows!(IkOut {
+    q_a,
+    passive,
+    reach
+});
+
+/// Rows of [`fk_into`].
+pub struct FkOut<'a> {
+    /// (x, y, z, θx, θy, θz); NaN where no assembly.
+    pub pose: &'a mut [[f64; 6]],
+    /// RMS plate side-length error, m; NaN where no assembly.
+    pub residual: &'a mut [f64],
+    /// The legs assemble.
+    pub valid: &'a mut [bool],
+}
+out_rows!(FkOut {
+    pose,
+    residual,
+    valid
+});
+
+/// Rows of [`fk_motors_into`].
+pub struct MotorFkOut<'a> {
+    /// Last iterate (the solution where converged).
+    pub pose: &'a mut [[f64; 6]],
+    pub converged: &'a mut [bool],
+    /// Newton updates applied.
+    pub iterations: &'a mut [u32],
+    /// max |q_A^ik(pose) - q_A|, rad (inf: guess unreachable).
+    pub residual: &'a mut [f64],
+}
+out_rows!(MotorFkOut {
+    pose,
+    converged,
+    iterations,
+    residual
+});
+
+/// Rows of [`evaluate_into`]; NaN where the pose is not evaluated.
+pub struct EvaluationOut<'a> {
+    /// q_A, rad.
+    pub q_a: &'a mut [[f64; 6]],
+    /// [G_u^A] (eq 32), rows.
+    pub g_u_a: &'a mut [Rows6],
+    /// det [G_u^A].
+    pub det: &'a mut [f64],
+    /// Local indices in [`LocalIndices::to_array`] order.
+    pub indices: &'a mut [[f64; 6]],
+}
+out_rows!(EvaluationOut {
+    q_a,
+    g_u_a,
+    det,
+    indices
+});
+
+/// Rows of [`singularities_into`]; NaN margins and det and `false` flags where unreachable.
+pub struct SingularitiesOut<'a> {
+    /// `[leg][0]` upper, `[leg][1]` lower chain at a serial singularity.
+    pub serial: &'a mut [[[bool; 2]; 3]],
+    /// Reach margins behind `serial`.
+    pub margin: &'a mut [[[f64; 2]; 3]],
+    /// det [G_u^A] (NaN where [G_u^A] is unbounded).
+    pub det: &'a mut [f64],
+    /// Parallel singularity.
+    pub parallel: &'a mut [bool],
+}
+out_rows!(SingularitiesOut {
+    serial,
+    margin,
+    det,
+    parallel
+});
+
+/// Rows of six values and whether each was computed ([`torques_into`], [`gravity_torques_into`]).
+pub struct ValuesOut<'a> {
+    /// The values; NaN where not computed.
+    pub values: &'a mut [[f64; 6]],
+    pub ok: &'a mut [bool],
+}
+out_rows!(ValuesOut { values, ok });
+
+/// Run `fill(start, rows)` over the rows of `out` (row k of `out` is input `start + k`), in
+/// parallel chunks of at least [`MIN_CHUNK`] rows when the `rayon` feature is on.
+pub fn fill_rows<O, F>(out: O, fill: F)
+where
+    O: OutRows,
+    F: Fn(usize, O) + Sync,
+{
+    fill_rows_at(0, out, &fill)
+}
+
+fn fill_rows_at<O, F>(start: usize, out: O, fill: &F)
+where
+    O: OutRows,
+    F: Fn(usize, O) + Sync,
+{
+    let n = out.rows();
+    #[cfg(feature = "rayon")]
+    if n >= 2 * MIN_CHUNK {
+        // Split on a chunk boundary, so that lane groups stay whole.
+        let mid = (n / 2 / MIN_CHUNK) * MIN_CHUNK;
+        let (a, b) = out.split_rows(mid);
+        rayon::join(
+            || fill_rows_at(start, a, fill),
+            || fill_rows_at(start + mid, b, fill),
+        );
+        return;
+    }
+    if n > 0 {
+        fill(start, out)
+    }
+}
 
 /// Map `f` over `items`, in parallel when the `rayon` feature is on.
 pub fn map<T, U, F>(items: &[T], f: F) -> Vec<U>
@@ -22,106 +232,7 @@ where
     U: Send,
     F: Fn(&T) -> U + Sync + Send,
 {
-    #[cfg(feature = "rayon")]
-    {
-        use rayon::prelude::*;
-        items.par_iter().with_min_len(MIN_CHUNK).map(f).collect()
-    }
-    #[cfg(not(feature = "rayon"))]
-    {
-        items.iter().map(f).collect()
-    }
-}
-
-/// Inverse kinematics and per-chain reachability of every pose.
-pub fn ik(dev: &Device, poses: &[Pose]) -> Vec<(Result<IkSolution>, Reach)> {
-    map(poses, |p| match dev.ik(p) {
-        Ok(s) => (Ok(s), [[true; 2]; 3]),
-        Err(e) => (Err(e), dev.reach(p)),
-    })
-}
-
-/// [G_u^A] of every pose.
-pub fn g_u_a(dev: &Device, poses: &[Pose]) -> Vec<Result<Matrix6<f64>>> {
-    map(poses, |p| dev.ik(p).and_then(|s| dev.g_u_a(p, &s)))
-}
-
-/// Local indices of every pose (four poses per SIMD lane group, [`crate::lanes`]).
-pub fn indices(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<LocalIndices>> {
-    let mut out = vec![Ok(LocalIndices::default()); poses.len()];
-    summarize_into(dev, poses, nominal_length, &mut out, 1, |r, slot| {
-        slot[0] = r.map(|e| e.indices)
-    });
-    out
-}
-
-/// IK, [G_u^A] and indices of every pose in one pass (four poses per SIMD lane group,
-/// [`crate::lanes`]; the same results as [`Device::evaluate`] to rounding).
-pub fn evaluate(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<PoseEvaluation>> {
-    // Every slot is overwritten; the placeholder only sizes the Vec once.
-    let mut out = vec![Err(crate::Error::Singular { det: f64::NAN }); poses.len()];
-    in_chunks(poses, &mut out, 1, |p, o| {
-        lanes::evaluate_each(dev, p, nominal_length, |k, r| o[k] = r);
-    });
-    out
-}
-
-/// Summarise every pose ([`PoseSummary`]: q_A, [G_u^A], det, indices; four poses per SIMD lane
-/// group) in parallel and let `f(result, slot)` fill pose k's `width` consecutive items
-/// `out[k·width..(k+1)·width]` (a row of a table, or one item): for callers that keep only
-/// part of each.
-///
-/// # Panics
-/// If `out.len() != poses.len() * width` (a caller's bug, not an input error).
-pub fn summarize_into<T, F>(
-    dev: &Device,
-    poses: &[Pose],
-    nominal_length: f64,
-    out: &mut [T],
-    width: usize,
-    f: F,
-) where
-    T: Send,
-    F: Fn(Result<PoseSummary>, &mut [T]) + Sync,
-{
-    in_chunks(poses, out, width, |p, o| {
-        lanes::summarize_each(dev, p, nominal_length, |k, r| {
-            f(r, &mut o[k * width..(k + 1) * width])
-        });
-    });
-}
-
-/// Run `fill(poses chunk, its output slots)` over chunks of [`MIN_CHUNK`] poses and their
-/// `width`-item output slots, in parallel when the `rayon` feature is on.
-fn in_chunks<T, F>(poses: &[Pose], out: &mut [T], width: usize, fill: F)
-where
-    T: Send,
-    F: Fn(&[Pose], &mut [T]) + Sync,
-{
-    assert_eq!(
-        out.len(),
-        poses.len() * width,
-        "width output slots per pose"
-    );
-    if width == 0 || poses.is_empty() {
-        return;
-    }
-    #[cfg(feature = "rayon")]
-    {
-        use rayon::prelude::*;
-        out.par_chunks_mut(MIN_CHUNK * width)
-            .zip(poses.par_chunks(MIN_CHUNK))
-            .for_each(|(o, p)| fill(p, o));
-    }
-    #[cfg(not(feature = "rayon"))]
-    {
-        fill(poses, out);
-    }
-}
-
-/// Forward kinematics with sensors of every (q_A, θ5) pair.
-pub fn fk(dev: &Device, inputs: &[([f64; 6], [f64; 3])]) -> Vec<Result<FkSolution>> {
-    map(inputs, |(q, t5)| dev.fk(q, t5))
+    map_chunked(items, MIN_CHUNK, f)
 }
 
 /// Like [`map`], with a caller-chosen minimum chunk (for items that are each expensive).
@@ -145,4 +256,331 @@ where
         let _ = min_len;
         items.iter().map(f).collect()
     }
+}
+
+fn row_major(m: &Matrix6<f64>) -> Rows6 {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
+}
+
+/// Inverse kinematics of every pose (§II.2, model.md §4): q_A and the passive angles, and which
+/// chains reach (all `true` where the IK succeeds, [`Device::reach`] where it fails).
+pub fn ik_into(dev: &Device, poses: &[Pose], out: IkOut<'_>) {
+    out.check(poses.len());
+    fill_rows(out, |start, o| {
+        for (k, p) in poses[start..start + o.q_a.len()].iter().enumerate() {
+            match dev.ik(p) {
+                Ok(s) => {
+                    o.q_a[k] = s.q_a();
+                    o.passive[k] = s.passive();
+                    o.reach[k] = [[true; 2]; 3];
+                }
+                Err(_) => {
+                    o.q_a[k] = [f64::NAN; 6];
+                    o.passive[k] = [[f64::NAN; 4]; 3];
+                    o.reach[k] = dev.reach(p);
+                }
+            }
+        }
+    });
+}
+
+/// [`PoseSummary`] of every pose in `poses[start..start + n]`, four at a time, to `sink(k, r)`
+/// with k counted from `start`.
+fn summaries(
+    dev: &Device,
+    poses: &[Pose],
+    start: usize,
+    n: usize,
+    nominal_length: f64,
+    sink: impl FnMut(usize, Result<PoseSummary>),
+) {
+    lanes::summarize_each(dev, &poses[start..start + n], nominal_length, sink);
+}
+
+/// [G_u^A] (eq 32) of every pose, as rows; NaN where unreachable or serially singular.
+pub fn g_u_a_into(dev: &Device, poses: &[Pose], out: &mut [Rows6]) {
+    assert_eq!(out.len(), poses.len(), "g_u_a: one row per input");
+    fill_rows(out, |start, o: &mut [Rows6]| {
+        // The nominal length only scales the indices, which are not kept.
+        summaries(dev, poses, start, o.len(), NOMINAL_LENGTH, |k, r| {
+            o[k] = r.map_or([[f64::NAN; 6]; 6], |s| row_major(&s.g_u_a))
+        });
+    });
+}
+
+/// eq (34): the plate wrench T_u = [G_u^A]ᵀ T_A balanced by motor torques `torques[k]` at
+/// `poses[k]`; NaN where unreachable or serially singular.
+pub fn statics_into(dev: &Device, poses: &[Pose], torques: &[[f64; 6]], out: &mut [[f64; 6]]) {
+    assert_eq!(
+        torques.len(),
+        poses.len(),
+        "statics: one torque row per pose"
+    );
+    assert_eq!(out.len(), poses.len(), "statics: one row per input");
+    fill_rows(out, |start, o: &mut [[f64; 6]]| {
+        summaries(dev, poses, start, o.len(), NOMINAL_LENGTH, |k, r| {
+            o[k] = r.map_or([f64::NAN; 6], |s| {
+                let t = Vector6::from(torques[start + k]);
+                Device::statics(&s.g_u_a, &t).into()
+            })
+        });
+    });
+}
+
+/// Inverse statics (eq 33-34): the motor torques T_A = [G_A^u]ᵀ T_u that make the plate exert
+/// `wrenches[k]` at `poses[k]`; NaN and `ok = false` where unreachable or singular.
+pub fn torques_into(dev: &Device, poses: &[Pose], wrenches: &[[f64; 6]], out: ValuesOut<'_>) {
+    assert_eq!(
+        wrenches.len(),
+        poses.len(),
+        "torques: one wrench row per pose"
+    );
+    out.check(poses.len());
+    fill_rows(out, |start, o| {
+        summaries(dev, poses, start, o.ok.len(), NOMINAL_LENGTH, |k, r| {
+            let t = r.and_then(|s| Device::torques(&s.g_u_a, &wrenches[start + k].into()));
+            o.ok[k] = t.is_ok();
+            o.values[k] = t.map_or([f64::NAN; 6], Into::into);
+        });
+    });
+}
+
+/// Gravity torques T^G (model.md §9) of the mass model at every pose: IK, then [G_u^A] and the
+/// gravity wrench in one pass ([`Device::g_u_a_and_gravity_wrench`]) and T^G = [G_A^u]ᵀ T_u^G.
+/// NaN and `ok = false` where unreachable or singular.
+pub fn gravity_torques_into(dev: &Device, poses: &[Pose], mass: &MassModel, out: ValuesOut<'_>) {
+    out.check(poses.len());
+    fill_rows(out, |start, o| {
+        for (k, p) in poses[start..start + o.ok.len()].iter().enumerate() {
+            let t = dev.ik(p).and_then(|ik| {
+                let (g, w) = dev.g_u_a_and_gravity_wrench(p, &ik, mass)?;
+                Device::torques(&g, &w)
+            });
+            o.ok[k] = t.is_ok();
+            o.values[k] = t.map_or([f64::NAN; 6], Into::into);
+        }
+    });
+}
+
+/// Serial and parallel singularities (model.md §6) of every pose, as [`Device::singularities`]:
+/// a chain is serially singular when its reach margin is below `tol.serial_margin`, the device
+/// in a parallel singularity when σ_i of [G_u^A] (eq 38 scaling, `nominal_length`) is below
+/// `tol.parallel_isotropy`. Poses whose [G_u^A] fails (a chain exactly at its reach boundary)
+/// go through the one-pose call; unreachable poses get NaN and `false`.
+pub fn singularities_into(
+    dev: &Device,
+    poses: &[Pose],
+    tol: &SingularityTolerance,
+    nominal_length: f64,
+    out: SingularitiesOut<'_>,
+) {
+    out.check(poses.len());
+    fill_rows(out, |start, o| {
+        summaries(dev, poses, start, o.det.len(), nominal_length, |k, r| {
+            let s = match r {
+                Ok(s) => Some(crate::Singularities {
+                    serial: s.margins.map(|m| m.map(|x| x < tol.serial_margin)),
+                    margin: s.margins,
+                    det: s.det,
+                    parallel: s.indices.isotropy < tol.parallel_isotropy,
+                }),
+                Err(_) => {
+                    let p = &poses[start + k];
+                    dev.ik(p)
+                        .ok()
+                        .map(|ik| dev.singularities(p, &ik, tol, nominal_length))
+                }
+            };
+            match s {
+                Some(s) => {
+                    o.serial[k] = s.serial;
+                    o.margin[k] = s.margin;
+                    o.det[k] = s.det;
+                    o.parallel[k] = s.parallel;
+                }
+                None => {
+                    o.serial[k] = [[false; 2]; 3];
+                    o.margin[k] = [[f64::NAN; 2]; 3];
+                    o.det[k] = f64::NAN;
+                    o.parallel[k] = false;
+                }
+            }
+        });
+    });
+}
+
+/// IK, [G_u^A], det and the local indices of every pose in one pass (four poses per SIMD lane
+/// group; the same results as [`Device::evaluate`] to rounding). NaN rows where unreachable or
+/// serially singular.
+pub fn evaluate_into(dev: &Device, poses: &[Pose], nominal_length: f64, out: EvaluationOut<'_>) {
+    out.check(poses.len());
+    fill_rows(out, |start, o| {
+        summaries(
+            dev,
+            poses,
+            start,
+            o.det.len(),
+            nominal_length,
+            |k, r| match r {
+                Ok(s) => {
+                    o.q_a[k] = s.q_a;
+                    o.g_u_a[k] = row_major(&s.g_u_a);
+                    o.det[k] = s.det;
+                    o.indices[k] = s.indices.to_array();
+                }
+                Err(_) => {
+                    o.q_a[k] = [f64::NAN; 6];
+                    o.g_u_a[k] = [[f64::NAN; 6]; 6];
+                    o.det[k] = f64::NAN;
+                    o.indices[k] = [f64::NAN; 6];
+                }
+            },
+        );
+    });
+}
+
+/// Local indices (eq 37-41, [`LocalIndices::to_array`] order) of every pose; NaN rows where
+/// unreachable or serially singular.
+pub fn indices_into(dev: &Device, poses: &[Pose], nominal_length: f64, out: &mut [[f64; 6]]) {
+    assert_eq!(out.len(), poses.len(), "indices: one row per input");
+    fill_rows(out, |start, o: &mut [[f64; 6]]| {
+        summaries(dev, poses, start, o.len(), nominal_length, |k, r| {
+            o[k] = r.map_or([f64::NAN; 6], |s| s.indices.to_array())
+        });
+    });
+}
+
+/// Forward kinematics with the θ5 sensors (eq 3-7) of every (q_A, θ5) pair.
+pub fn fk_into(dev: &Device, q_a: &[[f64; 6]], theta5: &[[f64; 3]], out: FkOut<'_>) {
+    assert_eq!(theta5.len(), q_a.len(), "fk: one theta5 row per q_a row");
+    out.check(q_a.len());
+    fill_rows(out, |start, o| {
+        for k in 0..o.valid.len() {
+            match dev.fk(&q_a[start + k], &theta5[start + k]) {
+                Ok(s) => {
+                    o.pose[k] = s.pose.to_array();
+                    o.residual[k] = s.residual;
+                    o.valid[k] = true;
+                }
+                Err(_) => {
+                    o.pose[k] = [f64::NAN; 6];
+                    o.residual[k] = f64::NAN;
+                    o.valid[k] = false;
+                }
+            }
+        }
+    });
+}
+
+/// Motor-only forward kinematics ([`Device::fk_motors`]) of every q_A, warm-started from
+/// `guess[k]`, or from `guess[0]` for every row when `guess` has one row.
+///
+/// # Panics
+/// Unless `guess` has one row or as many as `q_a`.
+pub fn fk_motors_into(
+    dev: &Device,
+    q_a: &[[f64; 6]],
+    guess: &[Pose],
+    settings: &MotorFkSettings,
+    out: MotorFkOut<'_>,
+) {
+    assert!(
+        guess.len() == q_a.len() || guess.len() == 1,
+        "fk_motors: one guess, or one per q_a row"
+    );
+    out.check(q_a.len());
+    fill_rows(out, |start, o| {
+        for k in 0..o.converged.len() {
+            let g = &guess[if guess.len() == 1 { 0 } else { start + k }];
+            let m = dev.fk_motors(&q_a[start + k], g, settings);
+            o.pose[k] = m.pose.to_array();
+            o.converged[k] = m.converged;
+            o.iterations[k] = m.iterations;
+            o.residual[k] = m.residual;
+        }
+    });
+}
+
+/// Inverse kinematics and per-chain reachability of every pose.
+pub fn ik(dev: &Device, poses: &[Pose]) -> Vec<(Result<IkSolution>, Reach)> {
+    map(poses, |p| match dev.ik(p) {
+        Ok(s) => (Ok(s), [[true; 2]; 3]),
+        Err(e) => (Err(e), dev.reach(p)),
+    })
+}
+
+/// [G_u^A] of every pose (four poses per SIMD lane group).
+pub fn g_u_a(dev: &Device, poses: &[Pose]) -> Vec<Result<Matrix6<f64>>> {
+    let mut out = vec![Ok(Matrix6::zeros()); poses.len()];
+    summarize_into(dev, poses, NOMINAL_LENGTH, &mut out, 1, |r, slot| {
+        slot[0] = r.map(|s| s.g_u_a)
+    });
+    out
+}
+
+/// Local indices of every pose (four poses per SIMD lane group, [`crate::lanes`]).
+pub fn indices(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<LocalIndices>> {
+    let mut out = vec![Ok(LocalIndices::default()); poses.len()];
+    summarize_into(dev, poses, nominal_length, &mut out, 1, |r, slot| {
+        slot[0] = r.map(|e| e.indices)
+    });
+    out
+}
+
+/// IK, [G_u^A] and indices of every pose in one pass (four poses per SIMD lane group,
+/// [`crate::lanes`]; the same results as [`Device::evaluate`] to rounding).
+pub fn evaluate(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<PoseEvaluation>> {
+    // Every slot is overwritten; the placeholder only sizes the Vec once.
+    let mut out = vec![Err(crate::Error::Singular { det: f64::NAN }); poses.len()];
+    fill_rows(
+        out.as_mut_slice(),
+        |start, o: &mut [Result<PoseEvaluation>]| {
+            lanes::evaluate_each(
+                dev,
+                &poses[start..start + o.len()],
+                nominal_length,
+                |k, r| o[k] = r,
+            );
+        },
+    );
+    out
+}
+
+/// Summarise every pose ([`PoseSummary`]: q_A, [G_u^A], det, indices; four poses per SIMD lane
+/// group) in parallel and let `f(result, slot)` fill pose k's `width` consecutive items
+/// `out[k·width..(k+1)·width]` (a row of a table, or one item): for callers that keep only
+/// part of each.
+///
+/// # Panics
+/// If `out.len() != poses.len() * width` (a caller's bug, not an input error).
+pub fn summarize_into<T, F>(
+    dev: &Device,
+    poses: &[Pose],
+    nominal_length: f64,
+    out: &mut [T],
+    width: usize,
+    f: F,
+) where
+    T: Send,
+    F: Fn(Result<PoseSummary>, &mut [T]) + Sync,
+{
+    assert_eq!(
+        out.len(),
+        poses.len() * width,
+        "width output slots per pose"
+    );
+    if width == 0 {
+        return;
+    }
+    let mut rows: Vec<&mut [T]> = out.chunks_exact_mut(width).collect();
+    fill_rows(rows.as_mut_slice(), |start, o: &mut [&mut [T]]| {
+        summaries(dev, poses, start, o.len(), nominal_length, |k, r| {
+            f(r, o[k])
+        });
+    });
+}
+
+/// Forward kinematics with sensors of every (q_A, θ5) pair.
+pub fn fk(dev: &Device, inputs: &[([f64; 6], [f64; 3])]) -> Vec<Result<FkSolution>> {
+    map(inputs, |(q, t5)| dev.fk(q, t5))
 }
