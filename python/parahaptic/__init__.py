@@ -25,14 +25,19 @@ from .device import (
     FkResult,
     IkResult,
     Indices,
+    MassModel,
+    MotorFkSettings,
     Singularities,
+    SingularityTolerance,
 )
+from .runtime import ServoSettings
 from .sizing import (
     ActuatorSizing,
     ActuatorTorques,
-    MassModel,
+    SizingSettings,
     actuator_torques,
     size_actuators,
+    size_actuators_at,
 )
 from .workspace import (
     BoxTooSmallWarning,
@@ -42,9 +47,11 @@ from .workspace import (
     OrientationBox,
     OrientationLimit,
     design_indices,
+    dexterous_at,
     dexterous_workspace,
     index_map,
     largest_orientation_box,
+    workspace_settings,
 )
 
 HOME = (0.0, 0.0, 0.150, 0.0, 0.0, 0.0)
@@ -63,15 +70,22 @@ __all__ = [
     "Extent",
     "OrientationBox",
     "design_indices",
+    "dexterous_at",
     "dexterous_workspace",
+    "workspace_settings",
     "index_map",
     "largest_orientation_box",
     "OrientationLimit",
     "ActuatorSizing",
     "ActuatorTorques",
     "MassModel",
+    "MotorFkSettings",
+    "ServoSettings",
+    "SingularityTolerance",
+    "SizingSettings",
     "actuator_torques",
     "size_actuators",
+    "size_actuators_at",
     "DesignFileError",
     "load_design",
     "save_design",

@@ -90,6 +90,7 @@ class WorkspaceSettings:
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["box"] = [list(r) for r in self.box]
+        d["orientations"] = self.orientations.to_dict()
         return d
 
     @classmethod

@@ -10,26 +10,31 @@ References: model.md §1-7; the paper's eq (1)-(41).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
 
+
 LowerMotor = Literal["vertical", "horizontal"]
 
-#: Default nominal length l_NL of eq (38), metres.
-NOMINAL_LENGTH = 0.15
+#: Default nominal length l_NL of eq (38), metres (``parahaptic::NOMINAL_LENGTH``).
+NOMINAL_LENGTH: float = _core.NOMINAL_LENGTH
 
-INDEX_NAMES = (
-    "isotropy",
-    "isotropy_t",
-    "isotropy_r",
-    "force_ratio",
-    "force_ratio_t",
-    "force_ratio_r",
-)
+#: Names of the local indices (eq 37-41), in the order of the core's index columns.
+INDEX_NAMES: tuple[str, ...] = _core.INDEX_NAMES
+
+#: The singularity classification's tolerances (model.md §6), frozen, defaults from the core.
+SingularityTolerance = _core.SingularityTolerance
+_TOLERANCE = SingularityTolerance()
+
+#: The Newton-Raphson settings of the motor-only FK, frozen, defaults from the core.
+MotorFkSettings = _core.MotorFkSettings
+
+#: Lumped masses in kg (model.md §9), frozen, defaults (all zero) from the core.
+MassModel = _core.MassModel
 
 
 def as_rows(x: ArrayLike, width: int, name: str) -> tuple[NDArray[np.float64], bool]:
@@ -50,6 +55,16 @@ def as_rows(x: ArrayLike, width: int, name: str) -> tuple[NDArray[np.float64], b
 
 def _squeeze(single: bool, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
     return tuple(a[0] if single else a for a in arrays)
+
+
+def as_mass(mass: _core.MassModel | ArrayLike) -> _core.MassModel:
+    """A :class:`MassModel`, or ``(plate, l1, l2, l3, l4, l5)`` kg as one."""
+    if isinstance(mass, _core.MassModel):
+        return mass
+    arr = np.asarray(mass, dtype=np.float64).reshape(-1)
+    if arr.shape != (6,):
+        raise ValueError(f"mass must be (plate, l1, l2, l3, l4, l5) kg, got shape {arr.shape}")
+    return _core.MassModel(*(float(v) for v in arr))
 
 
 @dataclass(frozen=True)
@@ -107,7 +122,8 @@ class Indices:
 
     @classmethod
     def from_columns(cls, table: np.ndarray) -> Indices:
-        return cls(*(table[..., k] for k in range(6)))
+        """From (..., 6) columns in :data:`INDEX_NAMES` order."""
+        return cls(**{name: table[..., k] for k, name in enumerate(INDEX_NAMES)})
 
 
 @dataclass(frozen=True)
@@ -134,6 +150,30 @@ class Singularities:
     margin: np.ndarray
     det: np.ndarray
     parallel: np.ndarray
+
+
+@dataclass(frozen=True)
+class MotorFk:
+    """Forward kinematics from the six motor angles alone (Newton-Raphson on the closure
+    equations, Jacobian G_u^A of eq 32).
+
+    ===========  ========  ==========================================================
+    field        shape     meaning
+    ===========  ========  ==========================================================
+    pose         (N, 6)    last iterate (the solution where ``converged``)
+    converged    (N,)      max |q_A^ik(pose) - q_A| <= tolerance
+    iterations   (N,)      Newton updates applied
+    residual     (N,)      max |q_A^ik(pose) - q_A|, rad (inf: guess unreachable)
+    ===========  ========  ==========================================================
+
+    A single input of shape (6,) gives fields without the batch axis.
+    """
+
+    pose: NDArray[np.float64]
+    converged: NDArray[np.bool_] | bool
+    iterations: NDArray[np.uint32] | int
+    residual: NDArray[np.float64] | float
+
 
 
 class Device:
@@ -181,10 +221,10 @@ class Device:
     def __hash__(self) -> int:
         return hash((tuple(self.design.to_dict().values()), self.lower_motor))
 
-    def __getstate__(self) -> dict:
+    def __getstate__(self) -> dict[str, object]:
         return {"design": self.design, "lower_motor": self.lower_motor}
 
-    def __setstate__(self, state: dict) -> None:
+    def __setstate__(self, state: dict[str, Any]) -> None:
         self._inner = _core.Device(state["design"], state["lower_motor"])
 
     def ik(self, poses: ArrayLike) -> IkResult:
@@ -213,28 +253,21 @@ class Device:
     def evaluate(self, poses: ArrayLike, nominal_length: float = NOMINAL_LENGTH) -> Evaluation:
         """IK, G_u^A, its determinant and the local indices in one pass."""
         arr, single = as_rows(poses, 6, "poses")
-        table = self._inner.evaluate(arr, float(nominal_length))  # (N, 49), see _core.pyi
-        q, g, det, ix = _squeeze(
-            single,
-            table[:, :6],
-            table[:, 6:42].reshape(-1, 6, 6),
-            table[:, 42],
-            table[:, 43:],
-        )
+        q, g, det, ix = _squeeze(single, *self._inner.evaluate(arr, float(nominal_length)))
         return Evaluation(q, g, det, Indices.from_columns(ix))
 
     def singularities(
         self,
         poses: ArrayLike,
-        serial_margin: float = 1e-9,
-        parallel_isotropy: float = 1e-6,
+        serial_margin: float = _TOLERANCE.serial_margin,
+        parallel_isotropy: float = _TOLERANCE.parallel_isotropy,
         nominal_length: float = NOMINAL_LENGTH,
     ) -> Singularities:
-        """Serial (per leg and chain) and parallel singularities (model.md §6)."""
+        """Serial (per leg and chain) and parallel singularities (model.md §6), with the
+        tolerances of :class:`SingularityTolerance`."""
         arr, single = as_rows(poses, 6, "poses")
-        out = self._inner.singularities(
-            arr, float(serial_margin), float(parallel_isotropy), float(nominal_length)
-        )
+        tol = SingularityTolerance(float(serial_margin), float(parallel_isotropy))
+        out = self._inner.singularities(arr, tol, float(nominal_length))
         return Singularities(*_squeeze(single, *out))
 
     def statics(self, poses: ArrayLike, torques: ArrayLike) -> np.ndarray:
@@ -248,19 +281,45 @@ class Device:
         in {B} (model.md §3); NaN where the pose is unreachable. Links: A–E (l1), E–C (l2),
         E–D (l5), B–F (l3), F–D (l4); the plate is the triangle of the C points."""
         arr, single = as_rows(poses, 6, "poses")
-        pts, _ = _core.leg_points(self._inner, arr)
+        pts, _ = self._inner.leg_points(arr)
         return _squeeze(single, pts)[0]
 
-    def fk_motors(self, q_a: ArrayLike, guess: ArrayLike | None = None):
-        """Forward kinematics from the six motor angles alone (Newton-Raphson on the closure
-        equations, warm-started from ``guess``); see :func:`parahaptic.runtime.fk_motors`."""
-        from . import runtime
-
-        return runtime.fk_motors(self, q_a, guess)
+    def fk_motors(
+        self,
+        q_a: ArrayLike,
+        guess: ArrayLike | None = None,
+        settings: _core.MotorFkSettings | None = None,
+    ) -> MotorFk:
+        """Forward kinematics from the six motor angles ``q_a`` (N, 6) or (6,) alone
+        (Newton-Raphson on the closure equations, Jacobian G_u^A of eq 32), warm-started from
+        ``guess`` (same shape, or one pose for all; default: the home pose), with ``settings``
+        (default :class:`MotorFkSettings`). The closure equations have up to 16 solutions: the
+        one connected to the guess is found, and ``converged`` says whether one was."""
+        q, single = as_rows(q_a, 6, "q_a")
+        g = None if guess is None else as_rows(guess, 6, "guess")[0]
+        pose, conv, iters, res = _squeeze(single, *self._inner.fk_motors(q, g, settings))
+        if single:
+            return MotorFk(pose, bool(conv), int(iters), float(res))
+        return MotorFk(pose, conv, iters, res)
 
     def torques(self, poses: ArrayLike, wrenches: ArrayLike) -> np.ndarray:
-        """Motor torques T_A = G_A^uᵀ T_u (N, 6) that make the plate exert the wrenches (eq 34);
-        see :func:`parahaptic.runtime.torques`."""
-        from . import runtime
+        """Motor torques T_A = G_A^uᵀ T_u (N, 6) that make the plate exert the wrenches (N, 6)
+        (eq 33-34); one pose or one wrench is repeated for the other's rows. NaN rows where the
+        pose is unreachable or singular."""
+        p, single = as_rows(poses, 6, "poses")
+        w, single_w = as_rows(wrenches, 6, "wrenches")
+        if p.shape[0] != w.shape[0]:
+            if w.shape[0] == 1:
+                w = np.repeat(w, p.shape[0], axis=0)
+            elif p.shape[0] == 1:
+                p = np.repeat(p, w.shape[0], axis=0)
+        t, _ok = self._inner.torques(p, w)
+        return t[0] if (single and single_w) else t
 
-        return runtime.torques(self, poses, wrenches)
+    def gravity_torques(self, poses: ArrayLike, mass: _core.MassModel | ArrayLike) -> np.ndarray:
+        """Motor torques T^G (N, 6) that hold the device static against gravity (model.md §9,
+        by virtual work) at poses (N, 6) or (6,), for a :class:`MassModel` or
+        ``(plate, l1, l2, l3, l4, l5)`` kg. NaN rows where unreachable or singular."""
+        p, single = as_rows(poses, 6, "poses")
+        t, _ok = self._inner.gravity_torques(p, as_mass(mass))
+        return t[0] if single else t

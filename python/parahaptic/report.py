@@ -439,6 +439,8 @@ def _jsonable(x: Any) -> Any:
         return bool(x)
     if hasattr(x, "__dataclass_fields__"):
         return _jsonable(asdict(x))
+    if hasattr(x, "to_dict"):  # the core's frozen settings classes
+        return _jsonable(x.to_dict())
     return x
 
 

@@ -12,60 +12,52 @@ References: model.md §5-6, §9; the paper's eq (3)-(7), (32)-(34).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .device import _squeeze, as_rows
+from .device import MassModel, MotorFk, MotorFkSettings, as_mass, as_rows
 
 if TYPE_CHECKING:
     from .device import Device
-    from .sizing import MassModel
 
 __all__ = [
     "MotorFk",
+    "MotorFkSettings",
+    "ServoSettings",
     "ServoStep",
     "ServoLoop",
     "fk_motors",
     "torques",
     "gravity_torques",
+    "STATUS_NAMES",
     "FLAG_WRENCH_LIMITED",
     "FLAG_TORQUE_LIMITED",
     "FLAG_NEAR_SINGULAR",
     "FLAG_COLD_START",
 ]
 
-#: Bits of :attr:`ServoStep.flags` (the same values as ``PH_FLAG_*`` in the C header).
-FLAG_WRENCH_LIMITED = 1
-FLAG_TORQUE_LIMITED = 2
-FLAG_NEAR_SINGULAR = 4
-FLAG_COLD_START = 8
+#: Bits of :attr:`ServoStep.flags` (``parahaptic::StepFlags``; ``PH_FLAG_*`` in the C header).
+FLAG_WRENCH_LIMITED: int = _core.FLAG_WRENCH_LIMITED
+FLAG_TORQUE_LIMITED: int = _core.FLAG_TORQUE_LIMITED
+FLAG_NEAR_SINGULAR: int = _core.FLAG_NEAR_SINGULAR
+FLAG_COLD_START: int = _core.FLAG_COLD_START
 
+#: The status names, indexed by the status codes of :meth:`ServoLoop.run`.
+STATUS_NAMES: tuple[str, ...] = _core.STATUS_NAMES
 
-@dataclass(frozen=True)
-class MotorFk:
-    """Forward kinematics from the six motor angles alone (Newton-Raphson on the closure
-    equations, Jacobian G_u^A of eq 32).
+#: Settings of the servo step (``parahaptic::ServoSettings``), frozen, defaults from the core.
+ServoSettings = _core.ServoSettings
 
-    ===========  ========  ==========================================================
-    field        shape     meaning
-    ===========  ========  ==========================================================
-    pose         (N, 6)    last iterate (the solution where ``converged``)
-    converged    (N,)      max |q_A^ik(pose) - q_A| <= tolerance
-    iterations   (N,)      Newton updates applied
-    residual     (N,)      max |q_A^ik(pose) - q_A|, rad (inf: guess unreachable)
-    ===========  ========  ==========================================================
-
-    A single input of shape (6,) gives fields without the batch axis.
-    """
-
-    pose: NDArray[np.float64]
-    converged: NDArray[np.bool_] | bool
-    iterations: NDArray[np.uint32] | int
-    residual: NDArray[np.float64] | float
+#: One servo step's outputs (``parahaptic::StepOutput``): ``status`` is ``"ok"`` or a fault
+#: (``"non_finite_input"``, ``"sensor_inconsistent"``, ``"motor_fk_not_converged"``,
+#: ``"singular"``), on a fault ``torques`` are zero; ``ok``; ``flags`` (``FLAG_*`` bits);
+#: ``torques``, ``gravity_torques``, ``wrench``, ``pose`` (6,); ``isotropy``, ``wrench_scale``,
+#: ``torque_scale``, ``fit_residual``, ``disagreement_position``, ``disagreement_angle``,
+#: ``fk_iterations``.
+ServoStep = _core.ServoStep
 
 
 def fk_motors(
@@ -75,48 +67,29 @@ def fk_motors(
     *,
     max_iterations: int | None = None,
     tolerance: float | None = None,
+    settings: MotorFkSettings | None = None,
 ) -> MotorFk:
     """Pose from the motor angles ``q_a`` (N, 6) or (6,), warm-started from ``guess`` (same
-    shape; default: the home pose). The closure equations have up to 16 solutions: the one
-    connected to the guess is found, and ``converged`` says whether one was.
+    shape, or one pose for all; default: the home pose). The closure equations have up to 16
+    solutions: the one connected to the guess is found, and ``converged`` says whether one was.
+    ``settings`` (:class:`MotorFkSettings`, defaults from the core) with ``max_iterations`` and
+    ``tolerance`` overriding its fields when given. Same as :meth:`Device.fk_motors`.
     """
-    q, single = as_rows(q_a, 6, "q_a")
-    g = None
-    if guess is not None:
-        g, _ = as_rows(guess, 6, "guess")
-        if g.shape[0] == 1 and q.shape[0] > 1:
-            g = np.repeat(g, q.shape[0], axis=0)
-    out = _core.fk_motors(device._inner, q, g, max_iterations, tolerance)
-    pose, conv, iters, res = _squeeze(single, *out)
-    if single:
-        return MotorFk(pose, bool(conv), int(iters), float(res))
-    return MotorFk(pose, conv, iters, res)
+    st = settings or MotorFkSettings()
+    changes: dict[str, float | int] = {}
+    if max_iterations is not None:
+        changes["max_iterations"] = max_iterations
+    if tolerance is not None:
+        changes["tolerance"] = tolerance
+    return device.fk_motors(q_a, guess, st.replace(**changes) if changes else st)
 
 
 def torques(device: Device, poses: ArrayLike, wrenches: ArrayLike) -> NDArray[np.float64]:
     """Motor torques T_A = (G_A^u)ᵀ T_u (eq 34) of wrenches (N, 6) at poses (N, 6) → (N, 6)
-    (or (6,) for single inputs). Rows where the pose is unreachable or singular are NaN.
+    (or (6,) for single inputs; one pose or one wrench is repeated for the other's rows). Rows
+    where the pose is unreachable or singular are NaN. Same as :meth:`Device.torques`.
     """
-    p, single = as_rows(poses, 6, "poses")
-    w, single_w = as_rows(wrenches, 6, "wrenches")
-    if p.shape[0] != w.shape[0]:
-        if w.shape[0] == 1:
-            w = np.repeat(w, p.shape[0], axis=0)
-        elif p.shape[0] == 1:
-            p = np.repeat(p, w.shape[0], axis=0)
-    t, _ok = _core.torques(device._inner, p, w)
-    return t[0] if (single and single_w) else t
-
-
-def _mass_array(mass: MassModel | ArrayLike | None) -> NDArray[np.float64] | None:
-    if mass is None:
-        return None
-    as_tuple = getattr(mass, "as_tuple", None)
-    values = as_tuple() if callable(as_tuple) else mass
-    arr = np.asarray(values, dtype=np.float64).reshape(-1)
-    if arr.shape != (6,):
-        raise ValueError(f"mass must be (plate, l1, l2, l3, l4, l5) kg, got shape {arr.shape}")
-    return arr
+    return device.torques(poses, wrenches)
 
 
 def gravity_torques(
@@ -124,40 +97,9 @@ def gravity_torques(
 ) -> NDArray[np.float64]:
     """Motor torques T^G that hold the device static against gravity (model.md §9, by virtual
     work) at poses (N, 6) or (6,), for a :class:`parahaptic.MassModel` or
-    ``(plate, l1, l2, l3, l4, l5)`` kg. NaN rows where unreachable or singular."""
-    p, single = as_rows(poses, 6, "poses")
-    m = _mass_array(mass)
-    assert m is not None
-    t, _ok = _core.gravity_torques(device._inner, p, m)
-    return t[0] if single else t
-
-
-@dataclass(frozen=True)
-class ServoStep:
-    """One servo step's outputs (``parahaptic::StepOutput``).
-
-    ``status`` is ``"ok"`` or a fault (``"non_finite_input"``, ``"sensor_inconsistent"``,
-    ``"motor_fk_not_converged"``, ``"singular"``); on a fault ``torques`` are zero. ``torques``
-    are always finite and within the limits. ``flags`` holds ``FLAG_*`` bits.
-    """
-
-    status: str
-    flags: int
-    torques: NDArray[np.float64]
-    gravity_torques: NDArray[np.float64]
-    wrench: NDArray[np.float64]
-    pose: NDArray[np.float64]
-    isotropy: float
-    wrench_scale: float
-    torque_scale: float
-    fit_residual: float
-    disagreement_position: float
-    disagreement_angle: float
-    fk_iterations: int
-
-    @property
-    def ok(self) -> bool:
-        return self.status == "ok"
+    ``(plate, l1, l2, l3, l4, l5)`` kg. NaN rows where unreachable or singular. Same as
+    :meth:`Device.gravity_torques`."""
+    return device.gravity_torques(poses, mass)
 
 
 class ServoLoop:
@@ -165,10 +107,11 @@ class ServoLoop:
     previous pose, cross-checked against the θ5 sensors), torques for the wanted wrench plus
     gravity compensation, and the safety limits.
 
-    Parameters mirror ``parahaptic::ServoSettings`` (defaults there): ``mass`` a
-    :class:`parahaptic.MassModel` or ``(plate, l1, l2, l3, l4, l5)`` kg; ``torque_limits`` (6,)
-    N·m; ``max_force`` N; ``max_moment`` N·m; ``isotropy_stop`` / ``isotropy_full`` the
-    singularity scaling band; ``use_theta5`` whether the θ5 sensors are fitted.
+    ``mass`` a :class:`parahaptic.MassModel` or ``(plate, l1, l2, l3, l4, l5)`` kg (default:
+    none); ``settings`` a :class:`ServoSettings` (default: the core's). The keywords override
+    the settings' fields of the same names: ``torque_limits`` (6,) N·m; ``max_force`` N;
+    ``max_moment`` N·m; ``isotropy_stop`` / ``isotropy_full`` the singularity scaling band;
+    ``use_theta5`` whether the θ5 sensors are fitted; and the others of :class:`ServoSettings`.
     """
 
     def __init__(
@@ -176,50 +119,62 @@ class ServoLoop:
         device: Device,
         mass: MassModel | ArrayLike | None = None,
         *,
-        use_theta5: bool = True,
+        settings: ServoSettings | None = None,
+        use_theta5: bool | None = None,
         torque_limits: ArrayLike | None = None,
-        max_force: float = 20.0,
-        max_moment: float = 1.0,
+        max_force: float | None = None,
+        max_moment: float | None = None,
         isotropy_stop: float | None = None,
         isotropy_full: float | None = None,
-        isotropy_exact: bool = False,
-        gravity_compensation: bool = True,
+        isotropy_exact: bool | None = None,
+        gravity_compensation: bool | None = None,
         max_fit_residual: float | None = None,
         max_disagreement_position: float | None = None,
         max_disagreement_angle: float | None = None,
     ) -> None:
-        limits = None
+        changes: dict[str, object] = {
+            "use_theta5": use_theta5,
+            "max_force": max_force,
+            "max_moment": max_moment,
+            "isotropy_stop": isotropy_stop,
+            "isotropy_full": isotropy_full,
+            "isotropy_exact": isotropy_exact,
+            "gravity_compensation": gravity_compensation,
+            "max_fit_residual": max_fit_residual,
+            "max_disagreement_position": max_disagreement_position,
+            "max_disagreement_angle": max_disagreement_angle,
+        }
         if torque_limits is not None:
-            limits = np.ascontiguousarray(torque_limits, dtype=np.float64).reshape(-1)
-        self._inner = _core.ServoLoop(
-            device._inner,
-            _mass_array(mass),
-            use_theta5=use_theta5,
-            torque_limits=limits,
-            max_force=float(max_force),
-            max_moment=float(max_moment),
-            isotropy_stop=isotropy_stop,
-            isotropy_full=isotropy_full,
-            isotropy_exact=isotropy_exact,
-            gravity_compensation=gravity_compensation,
-            max_fit_residual=max_fit_residual,
-            max_disagreement_position=max_disagreement_position,
-            max_disagreement_angle=max_disagreement_angle,
+            limits = np.asarray(torque_limits, dtype=np.float64).reshape(-1)
+            if limits.shape != (6,):
+                raise ValueError(f"torque_limits must have 6 values, got {limits.size}")
+            changes["torque_limits"] = tuple(float(v) for v in limits)
+        st = (settings or ServoSettings()).replace(
+            **{k: v for k, v in changes.items() if v is not None}
         )
+        m = MassModel() if mass is None else as_mass(mass)
+        self._inner = _core.ServoLoop(device._inner, m, st)
+
+    @property
+    def settings(self) -> _core.ServoSettings:
+        return self._inner.settings
+
+    @property
+    def mass(self) -> _core.MassModel:
+        return self._inner.mass
 
     @property
     def torque_limits(self) -> NDArray[np.float64]:
         return np.asarray(self._inner.torque_limits)
 
-    def step(self, q_a: ArrayLike, theta5: ArrayLike, wrench: ArrayLike) -> ServoStep:
+    def step(self, q_a: ArrayLike, theta5: ArrayLike, wrench: ArrayLike) -> _core.ServoStep:
         """One step from encoders ``q_a`` (6,), θ5 readings ``theta5`` (3,) and the wanted plate
         wrench ``wrench`` (6,)."""
-        d = self._inner.step(
+        return self._inner.step(
             np.ascontiguousarray(q_a, dtype=np.float64).reshape(-1),
             np.ascontiguousarray(theta5, dtype=np.float64).reshape(-1),
             np.ascontiguousarray(wrench, dtype=np.float64).reshape(-1),
         )
-        return ServoStep(**d)
 
     def run(
         self, q_a: ArrayLike, theta5: ArrayLike, wrenches: ArrayLike
@@ -230,8 +185,7 @@ class ServoLoop:
         t5, _ = as_rows(theta5, 3, "theta5")
         w, _ = as_rows(wrenches, 6, "wrenches")
         t, p, codes, flags = self._inner.run(q, t5, w)
-        names = _core.ServoLoop.status_names()
-        return t, p, [names[int(c)] for c in codes], flags
+        return t, p, [STATUS_NAMES[int(c)] for c in codes], flags
 
     def reset(self) -> None:
         """Forget the warm start (the next step starts from the sensor FK, or home)."""

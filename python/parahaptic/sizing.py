@@ -24,13 +24,11 @@ References: the paper's eq (48)-(51) and Table 4; model.md §9. Rust: ``parahapt
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
-
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from .device import Device, as_rows
+from .device import Device, MassModel, as_rows
 from .workspace import DexterousWorkspace
 
 CASES = ("force", "moment", "both")
@@ -38,28 +36,24 @@ CASES = ("force", "moment", "both")
 #: Table 4 of the paper, N·m: case -> (upper motor T_A1, lower motor T_A2).
 PAPER_TABLE_4 = {"force": (2.88, 12.03), "moment": (3.79, 6.79), "both": (4.53, 13.82)}
 
+#: The sizing's payload (F N, M N·m), mass model and orientations (``parahaptic::SizingSettings``),
+#: frozen, defaults from the core (Table 3's payload, no mass).
+SizingSettings = _core.SizingSettings
+_DEFAULT = SizingSettings()
 
-@dataclass(frozen=True)
-class MassModel:
-    """Lumped masses in kg (model.md §9): ``plate`` (plate and handle, at the plate centre) and
-    each link at its middle, the same on every leg. All zero means no gravity load."""
-
-    plate: float = 0.0
-    l1: float = 0.0
-    l2: float = 0.0
-    l3: float = 0.0
-    l4: float = 0.0
-    l5: float = 0.0
-
-    def as_tuple(self) -> tuple[float, float, float, float, float, float]:
-        return (
-            float(self.plate),
-            float(self.l1),
-            float(self.l2),
-            float(self.l3),
-            float(self.l4),
-            float(self.l5),
-        )
+__all__ = [
+    "CASES",
+    "PAPER_TABLE_4",
+    "ActuatorSizing",
+    "ActuatorTorques",
+    "CaseSizing",
+    "MassModel",
+    "MotorSizing",
+    "SizingSettings",
+    "actuator_torques",
+    "size_actuators",
+    "size_actuators_at",
+]
 
 
 @dataclass(frozen=True)
@@ -115,36 +109,65 @@ class ActuatorTorques:
     gravity: np.ndarray
 
 
-def _check_limits(force: float, moment: float) -> None:
-    for name, v, unit in (("force", force, "N"), ("moment", moment, "N·m")):
-        if not (np.isfinite(v) and v >= 0):
-            raise ValueError(f"{name} must be a finite value >= 0 {unit}, got {v}")
-
-
 def actuator_torques(
     device: Device,
     poses: ArrayLike,
-    force: float = 20.0,
-    moment: float = 1.0,
+    force: float = _DEFAULT.force,
+    moment: float = _DEFAULT.moment,
     masses: MassModel | None = None,
 ) -> ActuatorTorques:
     """eq (50)-(51) at every pose (N, 6) of a batch, for the three payload cases."""
-    _check_limits(force, moment)
+    settings = SizingSettings(float(force), float(moment), masses or MassModel())
     arr, single = as_rows(poses, 6, "poses")
-    m = (masses or MassModel()).as_tuple()
-    req, ext, grav = _core.actuator_torques(device._inner, arr, float(force), float(moment), m)
+    req, ext, grav = _core.actuator_torques(device._inner, arr, settings)
     if single:
         req, ext, grav = req[0], ext[0], grav[0]
     return ActuatorTorques(req, ext, grav)
 
 
+def size_actuators_at(
+    device: Device,
+    positions: ArrayLike,
+    orientations: ArrayLike,
+    settings: SizingSettings | None = None,
+) -> ActuatorSizing:
+    """The largest T^M (eq 51) of the upper and lower motors over every pose (position (K, 3) m,
+    orientation (M, 3) rad), for the payload cases of ``settings`` (default
+    :class:`SizingSettings`; its ``over`` is recorded, the orientations are these).
+    Raises ``ValueError`` when no pose is reachable and non-singular.
+    """
+    settings = settings or SizingSettings()
+    pos, _ = as_rows(positions, 3, "positions")
+    ori, _ = as_rows(orientations, 3, "orientations")
+    raw = _core.size_actuators_at(device._inner, pos, ori, settings)
+    cases = {
+        payload: CaseSizing(
+            payload=payload,
+            upper=MotorSizing(upper[0], tuple(upper[1]), upper[2]),
+            lower=MotorSizing(lower[0], tuple(lower[1]), lower[2]),
+        )
+        for payload, upper, lower in raw.cases
+    }
+    return ActuatorSizing(
+        force=cases["force"],
+        moment=cases["moment"],
+        both=cases["both"],
+        poses=raw.poses,
+        skipped=raw.skipped,
+        over=settings.over,
+        force_limit=settings.force,
+        moment_limit=settings.moment,
+        masses=settings.mass,
+    )
+
+
 def size_actuators(
     device: Device,
     workspace: DexterousWorkspace,
-    force: float = 20.0,
-    moment: float = 1.0,
+    force: float = _DEFAULT.force,
+    moment: float = _DEFAULT.moment,
     masses: MassModel | None = None,
-    over: Literal["nominal", "all"] = "nominal",
+    over: str = _DEFAULT.over,
 ) -> ActuatorSizing:
     """Table 4 for ``device``: the largest T^M (eq 51) of the upper and lower motors over the
     dexterous ``workspace``, for the payloads force only (``force`` N), moment only (``moment``
@@ -154,39 +177,8 @@ def size_actuators(
     orientation sample of the workspace's box. ``masses`` gives T^G (default: none).
     Raises ``ValueError`` for an empty workspace or a bad option (naming it).
     """
-    _check_limits(force, moment)
-    if over == "nominal":
-        orientations = np.zeros((1, 3))
-    elif over == "all":
-        orientations = workspace.orientations.samples()
-    else:
-        raise ValueError(f"over must be 'nominal' or 'all', got {over!r}")
+    settings = SizingSettings(float(force), float(moment), masses or MassModel(), over)
     if len(workspace.points) == 0:
         raise ValueError("the dexterous workspace is empty: nothing to size over")
-    masses = masses or MassModel()
-    raw = _core.size_actuators(
-        device._inner,
-        np.ascontiguousarray(workspace.points, dtype=float),
-        np.ascontiguousarray(orientations, dtype=float),
-        float(force),
-        float(moment),
-        masses.as_tuple(),
-    )
-    cases = {}
-    for c in raw["cases"]:
-        cases[c["payload"]] = CaseSizing(
-            payload=c["payload"],
-            upper=MotorSizing(float(c["upper"]), tuple(c["upper_pose"]), int(c["upper_leg"])),
-            lower=MotorSizing(float(c["lower"]), tuple(c["lower_pose"]), int(c["lower_leg"])),
-        )
-    return ActuatorSizing(
-        force=cases["force"],
-        moment=cases["moment"],
-        both=cases["both"],
-        poses=int(raw["poses"]),
-        skipped=int(raw["skipped"]),
-        over=over,
-        force_limit=float(force),
-        moment_limit=float(moment),
-        masses=masses,
-    )
+    orientations = np.zeros((1, 3)) if over == "nominal" else workspace.orientations.samples()
+    return size_actuators_at(device, workspace.points, orientations, settings)

@@ -11,8 +11,8 @@ References: model.md §7; the paper's eq (35), (36), (40), (42).
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from math import radians
 from typing import Literal
 
 import numpy as np
@@ -21,26 +21,21 @@ from . import _core
 from .device import INDEX_NAMES, NOMINAL_LENGTH, Device, Indices
 
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
-DEFAULT_BOX: Box = ((-0.2, 0.2), (-0.2, 0.2), (0.0, 0.32))
 WorkspaceCriterion = Literal["paper", "strict"]
 
+#: The orientation box of eq (36): |θx|, |θy| ≤ ``tilt`` and |θz| ≤ ``twist`` (rad), sampled on
+#: an ``n_tilt × n_tilt × n_twist`` grid, corners included (1 means the 0 angle only); frozen,
+#: defaults from the core (the paper's ±45°, ±45°, ±90°, 3 × 3 × 5).
+OrientationBox = _core.OrientationBox
 
-@dataclass(frozen=True)
-class OrientationBox:
-    """The orientation box of eq (36): |θx|, |θy| ≤ ``tilt`` and |θz| ≤ ``twist`` (rad), sampled
-    on an ``n_tilt × n_tilt × n_twist`` grid, corners included (1 means the 0 angle only)."""
+#: How the dexterous workspace is evaluated (``parahaptic::WorkspaceSettings``, model.md §7):
+#: ``step``, ``box_min``, ``box_max`` (m), ``orientations``, ``min_isotropy``, ``criterion``,
+#: ``nominal_length``, ``serial_margin``; frozen, defaults from the core.
+WorkspaceSettings = _core.WorkspaceSettings
+_DEFAULT = WorkspaceSettings()
 
-    tilt: float = radians(45.0)
-    twist: float = radians(90.0)
-    n_tilt: int = 3
-    n_twist: int = 5
-
-    def as_tuple(self) -> tuple[float, float, int, int]:
-        return (float(self.tilt), float(self.twist), int(self.n_tilt), int(self.n_twist))
-
-    def samples(self) -> np.ndarray:
-        """The samples (θx, θy, θz), shape (n_tilt² · n_twist, 3), rad."""
-        return _core.orientation_samples(self.as_tuple())
+#: The default position box ((xmin, xmax), (ymin, ymax), (zmin, zmax)), m.
+DEFAULT_BOX: Box = _DEFAULT.box
 
 
 class BoxTooSmallWarning(UserWarning):
@@ -97,66 +92,70 @@ class DexterousWorkspace:
         object.__setattr__(self, "extent", ext)
 
 
-def _settings_args(
-    step: float,
-    box: Box,
-    orientations: OrientationBox,
-    min_isotropy: float,
-    criterion: str,
-    nominal_length: float,
-    serial_margin: float,
-) -> tuple:
+def workspace_settings(
+    step: float = _DEFAULT.step,
+    box: Box = DEFAULT_BOX,
+    orientations: OrientationBox | None = None,
+    min_isotropy: float = _DEFAULT.min_isotropy,
+    criterion: str = _DEFAULT.criterion,
+    nominal_length: float = NOMINAL_LENGTH,
+    serial_margin: float = _DEFAULT.serial_margin,
+) -> _core.WorkspaceSettings:
+    """A :class:`WorkspaceSettings` from the keyword arguments of :func:`dexterous_workspace`
+    (``box`` as ((xmin, xmax), (ymin, ymax), (zmin, zmax)) m). Raises ``ValueError`` naming a
+    bad value."""
     b = np.asarray(box, dtype=float)
     if b.shape != (3, 2):
         raise ValueError(f"box must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) in m, got {box}")
     if criterion not in ("paper", "strict"):
         raise ValueError(f"criterion must be 'paper' or 'strict', got {criterion!r}")
-    return (
-        float(step),
-        tuple(b[:, 0]),
-        tuple(b[:, 1]),
-        orientations.as_tuple(),
-        float(min_isotropy),
-        criterion,
-        float(nominal_length),
-        float(serial_margin),
+    return WorkspaceSettings(
+        step=float(step),
+        box_min=(float(b[0, 0]), float(b[1, 0]), float(b[2, 0])),
+        box_max=(float(b[0, 1]), float(b[1, 1]), float(b[2, 1])),
+        orientations=orientations or OrientationBox(),
+        min_isotropy=float(min_isotropy),
+        criterion=criterion,
+        nominal_length=float(nominal_length),
+        serial_margin=float(serial_margin),
     )
 
 
 def dexterous_workspace(
     device: Device,
-    step: float = 0.01,
+    step: float = _DEFAULT.step,
     box: Box = DEFAULT_BOX,
     orientations: OrientationBox | None = None,
-    min_isotropy: float = 1e-3,
-    criterion: WorkspaceCriterion = "paper",
+    min_isotropy: float = _DEFAULT.min_isotropy,
+    criterion: str = _DEFAULT.criterion,
     nominal_length: float = NOMINAL_LENGTH,
-    serial_margin: float = 1e-9,
+    serial_margin: float = _DEFAULT.serial_margin,
+    *,
+    settings: WorkspaceSettings | None = None,
 ) -> DexterousWorkspace:
-    """The dexterous workspace of ``device`` and its global indices (model.md §7).
+    """The dexterous workspace of ``device`` and its global indices (model.md §7), with the
+    given ``settings`` or those of the keyword arguments (:func:`workspace_settings`).
 
     Warns with :class:`BoxTooSmallWarning` when the workspace touches the box.
     """
-    orientations = orientations or OrientationBox()
-    args = _settings_args(
-        step, box, orientations, min_isotropy, criterion, nominal_length, serial_margin
-    )
-    try:
-        raw = _core.dexterous_workspace(device._inner, *args)
-    except ValueError as e:  # invalid settings: name the value as the core did
-        raise ValueError(str(e)) from None
+    if settings is None:
+        settings = workspace_settings(
+            step, box, orientations, min_isotropy, criterion, nominal_length, serial_margin
+        )
+    raw = _core.dexterous_workspace(device._inner, settings)
+    g = raw.global_indices
     ws = DexterousWorkspace(
-        points=raw["points"],
-        nodes=raw["nodes"],
-        local=Indices.from_columns(raw["local"]),
-        volume=float(raw["volume"]),
-        global_indices=Indices(*(float(v) for v in raw["global"])),
-        grid_shape=tuple(raw["grid_shape"]),
-        touches_box=bool(raw["touches_box"]),
-        step=float(step),
-        box=tuple(tuple(map(float, r)) for r in box),
-        orientations=orientations,
-        criterion=criterion,
+        points=raw.points,
+        nodes=raw.nodes,
+        local=Indices.from_columns(raw.local),
+        volume=raw.volume,
+        global_indices=Indices(**{name: float(g[k]) for k, name in enumerate(INDEX_NAMES)}),
+        grid_shape=raw.grid_shape,
+        touches_box=raw.touches_box,
+        step=settings.step,
+        box=settings.box,
+        orientations=settings.orientations,
+        criterion=settings.criterion,
     )
     if ws.touches_box:
         warnings.warn(
@@ -182,24 +181,28 @@ class DesignIndicesBatch:
 def design_indices(
     designs: np.ndarray,
     lower_motor: str = "vertical",
-    step: float = 0.01,
+    step: float = _DEFAULT.step,
     box: Box = DEFAULT_BOX,
     orientations: OrientationBox | None = None,
-    min_isotropy: float = 1e-3,
-    criterion: WorkspaceCriterion = "paper",
+    min_isotropy: float = _DEFAULT.min_isotropy,
+    criterion: str = _DEFAULT.criterion,
     nominal_length: float = NOMINAL_LENGTH,
-    serial_margin: float = 1e-9,
+    serial_margin: float = _DEFAULT.serial_margin,
+    *,
+    settings: WorkspaceSettings | None = None,
 ) -> DesignIndicesBatch:
     """Evaluate many designs at once in Rust. ``designs`` is (M, 9) in Design constructor order
-    (l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12), metres; invalid rows are reported, not raised."""
+    (l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12), metres; invalid rows are reported, not raised.
+    ``settings`` (or the keyword arguments, :func:`workspace_settings`) as for
+    :func:`dexterous_workspace`."""
     arr = np.ascontiguousarray(np.atleast_2d(np.asarray(designs, dtype=float)))
     if arr.ndim != 2 or arr.shape[1] != 9:
         raise ValueError(f"designs must have shape (M, 9), got {np.shape(designs)}")
-    orientations = orientations or OrientationBox()
-    args = _settings_args(
-        step, box, orientations, min_isotropy, criterion, nominal_length, serial_margin
-    )
-    values, errors = _core.design_indices(arr, lower_motor, *args)
+    if settings is None:
+        settings = workspace_settings(
+            step, box, orientations, min_isotropy, criterion, nominal_length, serial_margin
+        )
+    values, errors = _core.design_indices(arr, lower_motor, settings)
     return DesignIndicesBatch(values[:, 0], values[:, 1], values[:, 2], values[:, 3], errors)
 
 
@@ -251,6 +254,26 @@ class OrientationLimit:
     tolerance: float
 
 
+def dexterous_at(
+    device: Device,
+    position: tuple[float, float, float],
+    settings: WorkspaceSettings | None = None,
+) -> Indices | None:
+    """The local indices at ``position`` (m) averaged over the orientation samples of
+    ``settings.orientations``, or None when a sample fails ``settings.criterion`` (model.md §7):
+    one node of :func:`dexterous_workspace`. Its ``box``, ``step`` are not used.
+
+    References: model.md §7; the paper's eq (36). Rust: ``Device::dexterous_at``.
+    """
+    pos = tuple(float(c) for c in position)
+    if len(pos) != 3:
+        raise ValueError(f"position must be (x, y, z) in m, got {position}")
+    ix = _core.dexterous_at(device._inner, (pos[0], pos[1], pos[2]), settings or _DEFAULT)
+    if ix is None:
+        return None
+    return Indices(**{name: float(ix[k]) for k, name in enumerate(INDEX_NAMES)})
+
+
 def _dexterous_at(
     device: Device,
     position: tuple[float, float, float],
@@ -259,22 +282,16 @@ def _dexterous_at(
     min_isotropy: float,
     nominal_length: float,
 ) -> bool:
-    box = tuple((float(c), float(c)) for c in position)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", BoxTooSmallWarning)
-        ws = dexterous_workspace(
-            device,
-            step=0.01,
-            box=box,  # type: ignore[arg-type]
-            orientations=orientations,
-            min_isotropy=min_isotropy,
-            criterion=criterion,  # type: ignore[arg-type]
-            nominal_length=nominal_length,
-        )
-    return len(ws.points) == 1
+    settings = _DEFAULT.replace(
+        orientations=orientations,
+        criterion=criterion,
+        min_isotropy=float(min_isotropy),
+        nominal_length=float(nominal_length),
+    )
+    return dexterous_at(device, position, settings) is not None
 
 
-def _bisect(ok, tolerance: float) -> float:
+def _bisect(ok: Callable[[float], bool], tolerance: float) -> float:
     """Largest s in [0, 1] with ok(s), assuming ok is monotone (ok(0) is checked by the caller)."""
     if ok(1.0):
         return 1.0
@@ -289,8 +306,8 @@ def largest_orientation_box(
     device: Device,
     position: tuple[float, float, float] = (0.0, 0.0, 0.15),
     base: OrientationBox | None = None,
-    criterion: WorkspaceCriterion = "strict",
-    min_isotropy: float = 1e-3,
+    criterion: str = "strict",
+    min_isotropy: float = _DEFAULT.min_isotropy,
     nominal_length: float = NOMINAL_LENGTH,
     tolerance: float = 1e-3,
 ) -> OrientationLimit:
@@ -309,9 +326,10 @@ def largest_orientation_box(
     pos = tuple(float(c) for c in position)
     if len(pos) != 3:
         raise ValueError(f"position must be (x, y, z) in m, got {position}")
+    pos3 = (pos[0], pos[1], pos[2])
 
     def at(box: OrientationBox) -> bool:
-        return _dexterous_at(device, pos, box, criterion, min_isotropy, nominal_length)  # type: ignore[arg-type]
+        return _dexterous_at(device, pos3, box, criterion, min_isotropy, nominal_length)
 
     def full(s: float) -> OrientationBox:
         return OrientationBox(s * base.tilt, s * base.twist, base.n_tilt, base.n_twist)
@@ -319,14 +337,14 @@ def largest_orientation_box(
     nominal = at(OrientationBox(0.0, 0.0, 1, 1))
     if not nominal:
         zero = full(0.0)
-        return OrientationLimit(pos, criterion, base, 0.0, zero, 0.0, 0.0, False, tolerance)
+        return OrientationLimit(pos3, criterion, base, 0.0, zero, 0.0, 0.0, False, tolerance)
     s = _bisect(lambda s: at(full(s)), tolerance)
     s_tilt = _bisect(lambda s: at(OrientationBox(s * base.tilt, 0.0, base.n_tilt, 1)), tolerance)
     s_twist = _bisect(
         lambda s: at(OrientationBox(0.0, s * base.twist, 1, base.n_twist)), tolerance
     )
     return OrientationLimit(
-        position=pos,
+        position=pos3,
         criterion=criterion,
         base=base,
         scale=s,

@@ -1,24 +1,35 @@
 //! PyO3 bindings of the parahaptic core: thin wrappers only.
 //!
 //! Each binding borrows numpy arrays, converts them to core types while holding the GIL, runs the
-//! core's batch function with the GIL released, and converts the results back. Core errors map to
-//! Python exceptions in one place ([`CoreError`]); shape problems raise `ValueError`. The public,
-//! documented API is the Python package `parahaptic`; this module (`parahaptic._core`) is private.
+//! core's batch function (`parahaptic::batch`, which writes every pose's results into the output
+//! rows in parallel) with the GIL released, and hands the output buffers to numpy without a
+//! copy. Core errors map to Python exceptions in one place ([`CoreError`]); shape problems raise
+//! `ValueError`. Settings are the frozen classes of [`settings`], with the core's defaults. The
+//! public, documented API is the Python package `parahaptic`; this module (`parahaptic._core`)
+//! is private.
+//!
+//! | module | what |
+//! |--------|------|
+//! | this | errors, conversions, `Design`, `Device` (every per-pose batch call) |
+//! | [`settings`] | `OrientationBox`, `WorkspaceSettings`, `MassModel`, `SizingSettings`, `SingularityTolerance`, `MotorFkSettings`, `ServoSettings` |
+//! | [`workspace`] | the dexterous workspace, `dexterous_at`, `design_indices` |
+//! | [`sizing`] | eq (50-51) and the actuator sizing |
+//! | [`runtime`] | the servo loop, its status names and flag bits |
 
 mod runtime;
+mod settings;
+mod sizing;
+mod workspace;
 
 use numpy::ndarray::{Array1, Array2, Array3, Array4};
-use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2,
-};
-use parahaptic::{
-    batch, Design, Device, Error, LowerMotor, MassModel, OrientationBox, Pose,
-    SingularityTolerance, SizingSettings, WorkspaceSettings,
-};
+use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray2};
+use parahaptic::batch::{self, EvaluationOut, FkOut, IkOut, MotorFkOut, SingularitiesOut};
+use parahaptic::{Design, Device, Error, LowerMotor, Pose, NOMINAL_LENGTH};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use settings::{PyMassModel, PyMotorFkSettings, PySingularityTolerance};
 
 create_exception!(
     parahaptic,
@@ -93,20 +104,22 @@ pub fn poses(arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Pose>> {
         .collect())
 }
 
-fn array2<const K: usize>(data: Vec<[f64; K]>) -> Array2<f64> {
+/// (N, K) from N rows of K (moved, not copied).
+pub fn array2<T: Element, const K: usize>(data: Vec<[T; K]>) -> Array2<T> {
     let n = data.len();
     Array2::from_shape_vec((n, K), data.into_flattened()).expect("length n*K by construction")
 }
 
-/// (N, A, B) from rows of A·B values in row-major order.
-fn array3<T, const K: usize>(data: Vec<[T; K]>, a: usize, b: usize) -> Array3<T> {
+/// (N, A, B) from N blocks of A rows of B (moved, not copied).
+pub fn array3<T: Element, const A: usize, const B: usize>(data: Vec<[[T; B]; A]>) -> Array3<T> {
     let n = data.len();
-    Array3::from_shape_vec((n, a, b), data.into_flattened()).expect("K = a*b by construction")
+    Array3::from_shape_vec((n, A, B), data.into_flattened().into_flattened())
+        .expect("length n*A*B by construction")
 }
 
-/// A 6×6 matrix in row-major order.
-fn row_major(m: &nalgebra::Matrix6<f64>) -> [f64; 36] {
-    std::array::from_fn(|k| m[(k / 6, k % 6)])
+/// Output rows of one value per pose, to be filled by a batch call.
+fn rows_of<T: Clone>(n: usize, init: T) -> Vec<T> {
+    vec![init; n]
 }
 
 /// Design parameters in metres (Table 1); validated on construction.
@@ -238,6 +251,20 @@ fn lower_motor_name(lm: LowerMotor) -> &'static str {
     }
 }
 
+fn check_nominal_length(l: f64) -> PyResult<()> {
+    if l.is_finite() && l > 0.0 {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "nominal_length must be a finite length > 0 m, got {l}"
+        )))
+    }
+}
+
+type Arr1<'py, T> = Bound<'py, PyArray1<T>>;
+type Arr2<'py, T> = Bound<'py, PyArray2<T>>;
+type Arr3<'py, T> = Bound<'py, PyArray3<T>>;
+
 #[pymethods]
 impl PyDevice {
     #[new]
@@ -274,41 +301,35 @@ impl PyDevice {
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray3<f64>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray3<bool>>,
+        Arr2<'py, f64>,
+        Arr3<'py, f64>,
+        Arr1<'py, bool>,
+        Arr3<'py, bool>,
     )> {
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let out = py.allow_threads(|| {
-            batch::map(&ps, |p| match dev.ik(p) {
-                Ok(sol) => {
-                    let passive: [f64; 12] = std::array::from_fn(|k| sol.passive()[k / 4][k % 4]);
-                    (sol.q_a(), passive, [true; 6])
-                }
-                Err(_) => {
-                    let r = dev.reach(p);
-                    let reach: [bool; 6] = std::array::from_fn(|k| r[k / 2][k % 2]);
-                    ([f64::NAN; 6], [f64::NAN; 12], reach)
-                }
-            })
+        let n = ps.len();
+        let (mut q, mut passive, mut reach) = (
+            rows_of(n, [0.0; 6]),
+            rows_of(n, [[0.0; 4]; 3]),
+            rows_of(n, [[false; 2]; 3]),
+        );
+        py.allow_threads(|| {
+            let out = IkOut {
+                q_a: &mut q,
+                passive: &mut passive,
+                reach: &mut reach,
+            };
+            batch::ik_into(&self.inner, &ps, out)
         });
-        let n = out.len();
-        let mut q = Vec::with_capacity(n);
-        let mut passive = Vec::with_capacity(n);
-        let mut reach = Vec::with_capacity(n);
-        for (qa, pa, r) in out {
-            q.push(qa);
-            passive.push(pa);
-            reach.push(r);
-        }
-        let ok: Vec<bool> = reach.iter().map(|r| r.iter().all(|&b| b)).collect();
+        let ok: Vec<bool> = reach
+            .iter()
+            .map(|r| r.iter().flatten().all(|&b| b))
+            .collect();
         Ok((
             array2(q).into_pyarray(py),
-            array3(passive, 3, 4).into_pyarray(py),
+            array3(passive).into_pyarray(py),
             Array1::from_vec(ok).into_pyarray(py),
-            array3(reach, 3, 2).into_pyarray(py),
+            array3(reach).into_pyarray(py),
         ))
     }
 
@@ -319,38 +340,74 @@ impl PyDevice {
         py: Python<'py>,
         q_a: PyReadonlyArray2<'py, f64>,
         theta5: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<bool>>,
-    )> {
+    ) -> PyResult<(Arr2<'py, f64>, Arr1<'py, f64>, Arr1<'py, bool>)> {
         let q = rows::<6>(&q_a, "q_a")?;
         let t5 = rows::<3>(&theta5, "theta5")?;
         same_rows(("q_a", q.len()), ("theta5", t5.len()))?;
-        let inputs: Vec<([f64; 6], [f64; 3])> = q.into_iter().zip(t5).collect();
-        let dev = self.inner;
-        let out = py.allow_threads(|| batch::fk(&dev, &inputs));
-        let mut pose = Vec::with_capacity(out.len());
-        let mut residual = Vec::with_capacity(out.len());
-        let mut valid = Vec::with_capacity(out.len());
-        for r in out {
-            match r {
-                Ok(s) => {
-                    pose.push(s.pose.to_array());
-                    residual.push(s.residual);
-                    valid.push(true);
-                }
-                Err(_) => {
-                    pose.push([f64::NAN; 6]);
-                    residual.push(f64::NAN);
-                    valid.push(false);
-                }
-            }
-        }
+        let n = q.len();
+        let (mut pose, mut residual, mut valid) =
+            (rows_of(n, [0.0; 6]), rows_of(n, 0.0), rows_of(n, false));
+        py.allow_threads(|| {
+            let out = FkOut {
+                pose: &mut pose,
+                residual: &mut residual,
+                valid: &mut valid,
+            };
+            batch::fk_into(&self.inner, &q, &t5, out)
+        });
         Ok((
             array2(pose).into_pyarray(py),
             Array1::from_vec(residual).into_pyarray(py),
             Array1::from_vec(valid).into_pyarray(py),
+        ))
+    }
+
+    /// Motor-only FK of (N, 6) motor angles from (N, 6) or (1, 6) guesses (None: home) ->
+    /// (pose (N, 6), converged (N,), iterations (N,), residual (N,)).
+    #[pyo3(signature = (q_a, guess=None, settings=None))]
+    #[allow(clippy::type_complexity)]
+    fn fk_motors<'py>(
+        &self,
+        py: Python<'py>,
+        q_a: PyReadonlyArray2<'py, f64>,
+        guess: Option<PyReadonlyArray2<'py, f64>>,
+        settings: Option<PyMotorFkSettings>,
+    ) -> PyResult<(
+        Arr2<'py, f64>,
+        Arr1<'py, bool>,
+        Arr1<'py, u32>,
+        Arr1<'py, f64>,
+    )> {
+        let q = rows::<6>(&q_a, "q_a")?;
+        let g = match guess {
+            Some(g) => poses(&g)?,
+            None => vec![Pose::home()],
+        };
+        if g.len() != 1 {
+            same_rows(("q_a", q.len()), ("guess", g.len()))?;
+        }
+        let st = settings.map(|s| s.inner).unwrap_or_default();
+        let n = q.len();
+        let (mut pose, mut conv, mut iters, mut res) = (
+            rows_of(n, [0.0; 6]),
+            rows_of(n, false),
+            rows_of(n, 0u32),
+            rows_of(n, 0.0),
+        );
+        py.allow_threads(|| {
+            let out = MotorFkOut {
+                pose: &mut pose,
+                converged: &mut conv,
+                iterations: &mut iters,
+                residual: &mut res,
+            };
+            batch::fk_motors_into(&self.inner, &q, &g, &st, out)
+        });
+        Ok((
+            array2(pose).into_pyarray(py),
+            Array1::from_vec(conv).into_pyarray(py),
+            Array1::from_vec(iters).into_pyarray(py),
+            Array1::from_vec(res).into_pyarray(py),
         ))
     }
 
@@ -359,450 +416,204 @@ impl PyDevice {
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    ) -> PyResult<Arr3<'py, f64>> {
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let out = py.allow_threads(|| {
-            batch::map(&ps, |p| {
-                dev.ik(p)
-                    .and_then(|sol| dev.g_u_a(p, &sol))
-                    .map(|g| row_major(&g))
-                    .unwrap_or([f64::NAN; 36])
-            })
-        });
-        Ok(array3(out, 6, 6).into_pyarray(py))
+        let mut g = rows_of(ps.len(), [[0.0; 6]; 6]);
+        py.allow_threads(|| batch::g_u_a_into(&self.inner, &ps, &mut g));
+        Ok(array3(g).into_pyarray(py))
     }
 
-    /// Local indices (N, 6): isotropy, isotropy_t, isotropy_r, force_ratio, force_ratio_t,
-    /// force_ratio_r; NaN rows where unreachable.
-    #[pyo3(signature = (poses_in, nominal_length=0.15))]
+    /// Local indices (N, 6) in `INDEX_NAMES` order; NaN rows where unreachable.
+    #[pyo3(signature = (poses_in, nominal_length=NOMINAL_LENGTH))]
     fn indices<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
         nominal_length: f64,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    ) -> PyResult<Arr2<'py, f64>> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let out = py.allow_threads(|| batch::indices(&dev, &ps, nominal_length));
-        let data = out
-            .into_iter()
-            .map(|r| r.map(|ix| ix.to_array()).unwrap_or([f64::NAN; 6]))
-            .collect();
-        Ok(array2(data).into_pyarray(py))
+        let mut ix = rows_of(ps.len(), [0.0; 6]);
+        py.allow_threads(|| batch::indices_into(&self.inner, &ps, nominal_length, &mut ix));
+        Ok(array2(ix).into_pyarray(py))
     }
 
-    /// IK + G_u^A + indices in one pass -> one (N, 49) table per pose: q_a (6), G_u^A row-major
-    /// (36), det (1), indices (6); NaN rows where unreachable. One table filled in parallel and
-    /// handed to numpy without a copy; the Python facade takes views of its columns.
-    #[pyo3(signature = (poses_in, nominal_length=0.15))]
+    /// IK + G_u^A + indices in one pass -> (q_a (N, 6), g_u_a (N, 6, 6), det (N,), indices
+    /// (N, 6) in `INDEX_NAMES` order); NaN rows where unreachable.
+    #[pyo3(signature = (poses_in, nominal_length=NOMINAL_LENGTH))]
+    #[allow(clippy::type_complexity)]
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
         nominal_length: f64,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    ) -> PyResult<(
+        Arr2<'py, f64>,
+        Arr3<'py, f64>,
+        Arr1<'py, f64>,
+        Arr2<'py, f64>,
+    )> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        // Filled in place, every row written once (NaN where the pose is not evaluated).
-        let table = PyArray2::<f64>::zeros(py, [ps.len(), 49], false);
-        {
-            let mut rw = table.readwrite();
-            let flat = rw.as_slice_mut().expect("a new array is contiguous");
-            py.allow_threads(|| {
-                batch::summarize_into(&dev, &ps, nominal_length, flat, 49, |r, row| {
-                    if let Ok(ev) = r {
-                        row[..6].copy_from_slice(&ev.q_a);
-                        row[6..42].copy_from_slice(&row_major(&ev.g_u_a));
-                        row[42] = ev.det;
-                        row[43..].copy_from_slice(&ev.indices.to_array());
-                    } else {
-                        row.fill(f64::NAN);
-                    }
-                })
-            });
-        }
-        Ok(table)
+        let n = ps.len();
+        let (mut q, mut g, mut det, mut ix) = (
+            rows_of(n, [0.0; 6]),
+            rows_of(n, [[0.0; 6]; 6]),
+            rows_of(n, 0.0),
+            rows_of(n, [0.0; 6]),
+        );
+        py.allow_threads(|| {
+            let out = EvaluationOut {
+                q_a: &mut q,
+                g_u_a: &mut g,
+                det: &mut det,
+                indices: &mut ix,
+            };
+            batch::evaluate_into(&self.inner, &ps, nominal_length, out)
+        });
+        Ok((
+            array2(q).into_pyarray(py),
+            array3(g).into_pyarray(py),
+            Array1::from_vec(det).into_pyarray(py),
+            array2(ix).into_pyarray(py),
+        ))
     }
 
     /// Singularities -> (serial (N, 3, 2), margin (N, 3, 2), det (N,), parallel (N,)); unreachable
     /// rows have NaN margins and det and False flags.
-    #[pyo3(signature = (poses_in, serial_margin=1e-9, parallel_isotropy=1e-6, nominal_length=0.15))]
+    #[pyo3(signature = (poses_in, tolerance=None, nominal_length=NOMINAL_LENGTH))]
     #[allow(clippy::type_complexity)]
     fn singularities<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
-        serial_margin: f64,
-        parallel_isotropy: f64,
+        tolerance: Option<PySingularityTolerance>,
         nominal_length: f64,
     ) -> PyResult<(
-        Bound<'py, PyArray3<bool>>,
-        Bound<'py, PyArray3<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<bool>>,
+        Arr3<'py, bool>,
+        Arr3<'py, f64>,
+        Arr1<'py, f64>,
+        Arr1<'py, bool>,
     )> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let tol = SingularityTolerance {
-            serial_margin,
-            parallel_isotropy,
-        };
-        let out = py.allow_threads(|| {
-            batch::map(&ps, |p| {
-                dev.ik(p)
-                    .ok()
-                    .map(|s| dev.singularities(p, &s, &tol, nominal_length))
-            })
+        let tol = tolerance.map(|t| t.inner).unwrap_or_default();
+        let n = ps.len();
+        let (mut serial, mut margin, mut det, mut parallel) = (
+            rows_of(n, [[false; 2]; 3]),
+            rows_of(n, [[0.0; 2]; 3]),
+            rows_of(n, 0.0),
+            rows_of(n, false),
+        );
+        py.allow_threads(|| {
+            let out = SingularitiesOut {
+                serial: &mut serial,
+                margin: &mut margin,
+                det: &mut det,
+                parallel: &mut parallel,
+            };
+            batch::singularities_into(&self.inner, &ps, &tol, nominal_length, out)
         });
-        let n = out.len();
-        let mut serial = Array3::from_elem((n, 3, 2), false);
-        let mut margin = Array3::from_elem((n, 3, 2), f64::NAN);
-        let mut det = Array1::from_elem(n, f64::NAN);
-        let mut parallel = Array1::from_elem(n, false);
-        for (k, s) in out.iter().enumerate() {
-            if let Some(s) = s {
-                for m in 0..3 {
-                    for c in 0..2 {
-                        serial[(k, m, c)] = s.serial[m][c];
-                        margin[(k, m, c)] = s.margin[m][c];
-                    }
-                }
-                det[k] = s.det;
-                parallel[k] = s.parallel;
-            }
-        }
         Ok((
-            serial.into_pyarray(py),
-            margin.into_pyarray(py),
-            det.into_pyarray(py),
-            parallel.into_pyarray(py),
+            array3(serial).into_pyarray(py),
+            array3(margin).into_pyarray(py),
+            Array1::from_vec(det).into_pyarray(py),
+            Array1::from_vec(parallel).into_pyarray(py),
         ))
     }
 
-    /// eq (34): plate wrench T_u = G_u^Aᵀ T_A for (N, 6) poses and (N, 6) motor torques.
+    /// eq (34): plate wrench T_u = G_u^Aᵀ T_A for (N, 6) poses and (N, 6) motor torques; NaN
+    /// rows where unreachable.
     fn statics<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
         torques: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    ) -> PyResult<Arr2<'py, f64>> {
         let ps = poses(&poses_in)?;
         let ts = rows::<6>(&torques, "torques")?;
         same_rows(("poses", ps.len()), ("torques", ts.len()))?;
-        let dev = self.inner;
-        let pairs: Vec<(Pose, [f64; 6])> = ps.into_iter().zip(ts).collect();
-        let out = py.allow_threads(|| {
-            batch::map(&pairs, |(p, t)| {
-                dev.ik(p)
-                    .and_then(|s| dev.g_u_a(p, &s))
-                    .map(|g| {
-                        let w = Device::statics(&g, &nalgebra::Vector6::from_column_slice(t));
-                        std::array::from_fn(|k| w[k])
-                    })
-                    .unwrap_or([f64::NAN; 6])
-            })
+        let mut w = rows_of(ps.len(), [0.0; 6]);
+        py.allow_threads(|| batch::statics_into(&self.inner, &ps, &ts, &mut w));
+        Ok(array2(w).into_pyarray(py))
+    }
+
+    /// eq (33-34): motor torques T_A = [G_A^u]ᵀ T_u of (N, 6) wrenches at (N, 6) poses ->
+    /// (torques (N, 6), ok (N,)); unreachable or singular rows are NaN with ok = False.
+    fn torques<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+        wrenches: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(Arr2<'py, f64>, Arr1<'py, bool>)> {
+        let ps = poses(&poses_in)?;
+        let ws = rows::<6>(&wrenches, "wrenches")?;
+        same_rows(("poses", ps.len()), ("wrenches", ws.len()))?;
+        let (mut t, mut ok) = (rows_of(ps.len(), [0.0; 6]), rows_of(ps.len(), false));
+        py.allow_threads(|| {
+            let out = batch::ValuesOut {
+                values: &mut t,
+                ok: &mut ok,
+            };
+            batch::torques_into(&self.inner, &ps, &ws, out)
         });
-        Ok(array2(out).into_pyarray(py))
+        Ok((
+            array2(t).into_pyarray(py),
+            Array1::from_vec(ok).into_pyarray(py),
+        ))
     }
-}
 
-/// Workspace settings from keyword arguments (the Python facade supplies the defaults).
-#[allow(clippy::too_many_arguments)]
-fn workspace_settings(
-    step: f64,
-    box_min: [f64; 3],
-    box_max: [f64; 3],
-    orientations: (f64, f64, usize, usize),
-    min_isotropy: f64,
-    criterion: &str,
-    nominal_length: f64,
-    serial_margin: f64,
-) -> CoreResult<WorkspaceSettings> {
-    let (tilt, twist, n_tilt, n_twist) = orientations;
-    let s = WorkspaceSettings {
-        step,
-        box_min,
-        box_max,
-        orientations: OrientationBox {
-            tilt,
-            twist,
-            n_tilt,
-            n_twist,
-        },
-        min_isotropy,
-        criterion: criterion.parse()?,
-        nominal_length,
-        serial_margin,
-    };
-    s.validate()?;
-    Ok(s)
-}
-
-/// Orientation samples (M, 3) of the box |θx|, |θy| <= tilt, |θz| <= twist (eq 36).
-#[pyfunction]
-fn orientation_samples<'py>(
-    py: Python<'py>,
-    orientations: (f64, f64, usize, usize),
-) -> CoreResult<Bound<'py, PyArray2<f64>>> {
-    let (tilt, twist, n_tilt, n_twist) = orientations;
-    let b = OrientationBox {
-        tilt,
-        twist,
-        n_tilt,
-        n_twist,
-    };
-    b.validate()?;
-    let data = b.samples().iter().map(|v| [v.x, v.y, v.z]).collect();
-    Ok(array2(data).into_pyarray(py))
-}
-
-/// Dexterous workspace -> dict(points (K, 3), nodes (K, 3), local (K, 6), volume, global (6,),
-/// grid_shape, touches_box).
-#[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn dexterous_workspace<'py>(
-    py: Python<'py>,
-    device: &PyDevice,
-    step: f64,
-    box_min: [f64; 3],
-    box_max: [f64; 3],
-    orientations: (f64, f64, usize, usize),
-    min_isotropy: f64,
-    criterion: &str,
-    nominal_length: f64,
-    serial_margin: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let settings = workspace_settings(
-        step,
-        box_min,
-        box_max,
-        orientations,
-        min_isotropy,
-        criterion,
-        nominal_length,
-        serial_margin,
-    )?;
-    let dev = device.inner;
-    let ws = py
-        .allow_threads(|| dev.dexterous_workspace(&settings))
-        .map_err(CoreError)?;
-    let d = PyDict::new(py);
-    d.set_item("points", array2(ws.points).into_pyarray(py))?;
-    let nodes: Vec<i64> = ws.nodes.iter().flatten().map(|&v| v as i64).collect();
-    d.set_item(
-        "nodes",
-        Array2::from_shape_vec((nodes.len() / 3, 3), nodes)
-            .expect("3 per node")
-            .into_pyarray(py),
-    )?;
-    let local = ws.local.iter().map(|l| l.to_array()).collect();
-    d.set_item("local", array2(local).into_pyarray(py))?;
-    d.set_item("volume", ws.volume)?;
-    d.set_item("global", ws.global.to_array().to_vec().into_pyarray(py))?;
-    d.set_item("grid_shape", ws.grid_shape)?;
-    d.set_item("touches_box", ws.touches_box)?;
-    Ok(d)
-}
-
-/// V, Σ_i, Σ_F and the dexterous node count of many designs, evaluated in parallel.
-/// `designs` is (M, 9) in Design constructor order (m). Returns (values (M, 4), errors) where
-/// errors[k] is None or the reason design k could not be evaluated (its row is NaN).
-#[pyfunction]
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
-fn design_indices<'py>(
-    py: Python<'py>,
-    designs: PyReadonlyArray2<'py, f64>,
-    lower_motor: &str,
-    step: f64,
-    box_min: [f64; 3],
-    box_max: [f64; 3],
-    orientations: (f64, f64, usize, usize),
-    min_isotropy: f64,
-    criterion: &str,
-    nominal_length: f64,
-    serial_margin: f64,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<Option<String>>)> {
-    let settings = workspace_settings(
-        step,
-        box_min,
-        box_max,
-        orientations,
-        min_isotropy,
-        criterion,
-        nominal_length,
-        serial_margin,
-    )?;
-    let lm: LowerMotor = lower_motor.parse().map_err(CoreError)?;
-    let rows9 = rows::<9>(&designs, "designs")?;
-    let out = py.allow_threads(|| {
-        batch::map_chunked(&rows9, 1, |v| {
-            Design::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8])
-                .and_then(|d| parahaptic::design_indices(&d, lm, &settings))
-        })
-    });
-    let mut values = Vec::with_capacity(out.len());
-    let mut errors = Vec::with_capacity(out.len());
-    for r in out {
-        match r {
-            Ok(di) => {
-                values.push([
-                    di.volume,
-                    di.global_isotropy,
-                    di.global_force_ratio,
-                    di.dexterous_nodes as f64,
-                ]);
-                errors.push(None);
-            }
-            Err(e) => {
-                values.push([f64::NAN; 4]);
-                errors.push(Some(e.to_string()));
-            }
-        }
+    /// Gravity torques T^G (model.md §9) of a mass model at (N, 6) poses -> (torques (N, 6),
+    /// ok (N,)).
+    fn gravity_torques<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+        mass: PyMassModel,
+    ) -> PyResult<(Arr2<'py, f64>, Arr1<'py, bool>)> {
+        let ps = poses(&poses_in)?;
+        let (mut t, mut ok) = (rows_of(ps.len(), [0.0; 6]), rows_of(ps.len(), false));
+        py.allow_threads(|| {
+            let out = batch::ValuesOut {
+                values: &mut t,
+                ok: &mut ok,
+            };
+            batch::gravity_torques_into(&self.inner, &ps, &mass.inner, out)
+        });
+        Ok((
+            array2(t).into_pyarray(py),
+            Array1::from_vec(ok).into_pyarray(py),
+        ))
     }
-    Ok((array2(values).into_pyarray(py), errors))
-}
 
-/// Joint points of (N, 6) poses -> (points (N, 3, 6, 3): leg × [A, B, C, D, E, F] × xyz in m,
-/// reachable (N,)); NaN rows where a pose is unreachable.
-#[pyfunction]
-#[allow(clippy::type_complexity)]
-fn leg_points<'py>(
-    py: Python<'py>,
-    device: &PyDevice,
-    poses_in: PyReadonlyArray2<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray4<f64>>, Bound<'py, PyArray1<bool>>)> {
-    let ps = poses(&poses_in)?;
-    let dev = device.inner;
-    let out = py.allow_threads(|| batch::map(&ps, |p| dev.ik(p).ok().map(|s| dev.leg_points(&s))));
-    let n = out.len();
-    let mut pts = Array4::from_elem((n, 3, 6, 3), f64::NAN);
-    let mut ok = Array1::from_elem(n, false);
-    for (k, r) in out.iter().enumerate() {
-        if let Some(legs) = r {
-            ok[k] = true;
-            for (m, leg) in legs.iter().enumerate() {
-                for (j, v) in leg.iter().enumerate() {
-                    for a in 0..3 {
-                        pts[(k, m, j, a)] = v[a];
+    /// Joint points of (N, 6) poses -> (points (N, 3, 6, 3): leg × [A, B, C, D, E, F] × xyz in
+    /// m, reachable (N,)); NaN where a pose is unreachable.
+    #[allow(clippy::type_complexity)]
+    fn leg_points<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyArray4<f64>>, Arr1<'py, bool>)> {
+        let ps = poses(&poses_in)?;
+        let dev = self.inner;
+        let out =
+            py.allow_threads(|| batch::map(&ps, |p| dev.ik(p).ok().map(|s| dev.leg_points(&s))));
+        let n = out.len();
+        let mut pts = Array4::from_elem((n, 3, 6, 3), f64::NAN);
+        let mut ok = Array1::from_elem(n, false);
+        for (k, r) in out.iter().enumerate() {
+            if let Some(legs) = r {
+                ok[k] = true;
+                for (m, leg) in legs.iter().enumerate() {
+                    for (j, v) in leg.iter().enumerate() {
+                        for a in 0..3 {
+                            pts[(k, m, j, a)] = v[a];
+                        }
                     }
                 }
             }
         }
-    }
-    Ok((pts.into_pyarray(py), ok.into_pyarray(py)))
-}
-
-/// Sizing settings from keyword arguments; `masses` in MassModel order (plate, l1, l2, l3, l4,
-/// l5), kg. The orientations are chosen by the caller (the Python facade), so `over` is unused.
-fn sizing_settings(force: f64, moment: f64, masses: [f64; 6]) -> CoreResult<SizingSettings> {
-    let [plate, l1, l2, l3, l4, l5] = masses;
-    let s = SizingSettings {
-        force,
-        moment,
-        mass: MassModel::new(plate, l1, l2, l3, l4, l5)?,
-        ..SizingSettings::default()
-    };
-    s.validate()?;
-    Ok(s)
-}
-
-/// eq (50-51) at (N, 6) poses -> (required (N, 3, 6), external (N, 3, 6), gravity (N, 6)), N·m,
-/// the middle axis the cases force, moment, both; NaN rows where unreachable or singular.
-#[pyfunction]
-#[allow(clippy::type_complexity)]
-fn actuator_torques<'py>(
-    py: Python<'py>,
-    device: &PyDevice,
-    poses_in: PyReadonlyArray2<'py, f64>,
-    force: f64,
-    moment: f64,
-    masses: [f64; 6],
-) -> PyResult<(
-    Bound<'py, PyArray3<f64>>,
-    Bound<'py, PyArray3<f64>>,
-    Bound<'py, PyArray2<f64>>,
-)> {
-    let settings = sizing_settings(force, moment, masses)?;
-    let ps = poses(&poses_in)?;
-    let dev = device.inner;
-    let out = py.allow_threads(|| batch::map(&ps, |p| dev.actuator_torques(p, &settings).ok()));
-    let n = out.len();
-    let mut req = Array3::from_elem((n, 3, 6), f64::NAN);
-    let mut ext = Array3::from_elem((n, 3, 6), f64::NAN);
-    let mut grav = Array2::from_elem((n, 6), f64::NAN);
-    for (k, r) in out.iter().enumerate() {
-        if let Some(t) = r {
-            for c in 0..3 {
-                for j in 0..6 {
-                    req[(k, c, j)] = t.required[c][j];
-                    ext[(k, c, j)] = t.external[c][j];
-                }
-            }
-            for j in 0..6 {
-                grav[(k, j)] = t.gravity[j];
-            }
-        }
-    }
-    Ok((
-        req.into_pyarray(py),
-        ext.into_pyarray(py),
-        grav.into_pyarray(py),
-    ))
-}
-
-/// Actuator sizing (eq 48-51) over every (position, orientation) pair -> dict(cases: [dict(
-/// payload, upper, lower, upper_pose, lower_pose, upper_leg, lower_leg)], poses, skipped).
-#[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn size_actuators<'py>(
-    py: Python<'py>,
-    device: &PyDevice,
-    positions: PyReadonlyArray2<'py, f64>,
-    orientations: PyReadonlyArray2<'py, f64>,
-    force: f64,
-    moment: f64,
-    masses: [f64; 6],
-) -> PyResult<Bound<'py, PyDict>> {
-    let settings = sizing_settings(force, moment, masses)?;
-    let pos = rows::<3>(&positions, "positions")?;
-    let ori: Vec<nalgebra::Vector3<f64>> = rows::<3>(&orientations, "orientations")?
-        .into_iter()
-        .map(nalgebra::Vector3::from)
-        .collect();
-    let dev = device.inner;
-    let sizing = py
-        .allow_threads(|| dev.size_actuators_at(&pos, &ori, &settings))
-        .map_err(CoreError)?;
-    let d = PyDict::new(py);
-    let mut cases = Vec::new();
-    for c in sizing.cases.iter() {
-        let cd = PyDict::new(py);
-        cd.set_item("payload", c.payload.name())?;
-        cd.set_item("upper", c.upper.torque)?;
-        cd.set_item("lower", c.lower.torque)?;
-        cd.set_item("upper_pose", c.upper.pose.to_array().to_vec())?;
-        cd.set_item("lower_pose", c.lower.pose.to_array().to_vec())?;
-        cd.set_item("upper_leg", c.upper.leg)?;
-        cd.set_item("lower_leg", c.lower.leg)?;
-        cases.push(cd);
-    }
-    d.set_item("cases", cases)?;
-    d.set_item("poses", sizing.poses)?;
-    d.set_item("skipped", sizing.skipped)?;
-    Ok(d)
-}
-
-fn check_nominal_length(l: f64) -> PyResult<()> {
-    if l.is_finite() && l > 0.0 {
-        Ok(())
-    } else {
-        Err(PyValueError::new_err(format!(
-            "nominal_length must be a finite length > 0 m, got {l}"
-        )))
+        Ok((pts.into_pyarray(py), ok.into_pyarray(py)))
     }
 }
 
@@ -811,13 +622,23 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDesign>()?;
     m.add_class::<PyDevice>()?;
     m.add("DesignError", m.py().get_type::<DesignError>())?;
-    m.add_function(wrap_pyfunction!(orientation_samples, m)?)?;
-    m.add_function(wrap_pyfunction!(dexterous_workspace, m)?)?;
-    m.add_function(wrap_pyfunction!(design_indices, m)?)?;
-    m.add_function(wrap_pyfunction!(leg_points, m)?)?;
-    m.add_function(wrap_pyfunction!(actuator_torques, m)?)?;
-    m.add_function(wrap_pyfunction!(size_actuators, m)?)?;
+    m.add("NOMINAL_LENGTH", NOMINAL_LENGTH)?;
+    m.add("INDEX_NAMES", PyTuple::new(m.py(), INDEX_NAMES)?)?;
+    settings::register(m)?;
+    workspace::register(m)?;
+    sizing::register(m)?;
     runtime::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
+
+/// Names of the local indices (eq 37-41) in the order of the `indices` columns
+/// (`LocalIndices::to_array`).
+pub const INDEX_NAMES: [&str; 6] = [
+    "isotropy",
+    "isotropy_t",
+    "isotropy_r",
+    "force_ratio",
+    "force_ratio_t",
+    "force_ratio_r",
+];

@@ -1,0 +1,818 @@
+//! The core's settings as frozen Python classes, defined once here with the core's defaults
+//! (`Default` of each core struct): [`PyOrientationBox`], [`PyWorkspaceSettings`],
+//! [`PyMassModel`], [`PySizingSettings`], [`PySingularityTolerance`], [`PyMotorFkSettings`],
+//! [`PyServoSettings`]. Each is validated on construction (the core's `validate`, its message),
+//! compares by value, hashes, pickles, and has `to_dict()` (nested settings as dicts, for JSON)
+//! and `replace(**changes)`. The Python package re-exports them.
+
+use crate::CoreResult;
+use numpy::{IntoPyArray, PyArray2};
+use parahaptic::{
+    Criterion, IsotropyEstimate, MassModel, MotorFkSettings, OrientationBox, Over, ServoSettings,
+    SingularityTolerance, SizingSettings, WorkspaceSettings,
+};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::hash::{Hash, Hasher};
+
+/// A hash of the bits of some floats and integers (the settings hold no NaN once validated).
+fn hash_bits(values: &[u64]) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    values.hash(&mut h);
+    h.finish()
+}
+
+/// `type(self)(**{**self's fields, **changes})`: a copy with some fields changed, validated.
+fn replaced<'py>(
+    slf: &Bound<'py, PyAny>,
+    fields: Bound<'py, PyDict>,
+    changes: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    if let Some(c) = changes {
+        for (k, v) in c.iter() {
+            if !fields.contains(&k)? {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "{} has no field {k}",
+                    slf.get_type().name()?
+                )));
+            }
+            fields.set_item(k, v)?;
+        }
+    }
+    slf.get_type().call((), Some(&fields))
+}
+
+/// `(type(self), (), state)`-free pickling: the class called with its fields as keywords.
+fn reduce<'py>(
+    slf: &Bound<'py, PyAny>,
+    fields: Bound<'py, PyDict>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    let py = slf.py();
+    let rebuild = py
+        .import("functools")?
+        .getattr("partial")?
+        .call((slf.get_type(),), Some(&fields))?;
+    Ok((rebuild, PyTuple::empty(py)))
+}
+
+/// The fields as `name=value` (Python reprs), for `__repr__`.
+fn repr_fields(name: &str, fields: &Bound<'_, PyDict>) -> PyResult<String> {
+    let parts: PyResult<Vec<String>> = fields
+        .iter()
+        .map(|(k, v)| Ok(format!("{k}={}", v.repr()?)))
+        .collect();
+    Ok(format!("{name}({})", parts?.join(", ")))
+}
+
+/// Nested settings in `fields` as dicts (their own `to_dict`), for JSON.
+fn plain<'py>(fields: Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
+    for (k, v) in fields.iter() {
+        if v.hasattr("to_dict")? {
+            fields.set_item(k, v.call_method0("to_dict")?)?;
+        }
+    }
+    Ok(fields)
+}
+
+/// `#[pymethods]` of a settings class: its own (`body`) and those every settings class shares,
+/// given `fn fields(&self, py) -> PyDict` and `fn hash_key(&self) -> u64`.
+macro_rules! settings_class {
+    ($ty:ident, $name:literal, { $($body:tt)* }) => {
+        #[pymethods]
+        impl $ty {
+            $($body)*
+
+            /// {field: value}; nested settings as dicts (JSON-ready).
+            fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                plain(self.fields(py)?)
+            }
+
+            /// A copy with the given fields changed (validated like the constructor).
+            #[pyo3(signature = (**changes))]
+            fn replace<'py>(
+                slf: &Bound<'py, Self>,
+                changes: Option<&Bound<'py, PyDict>>,
+            ) -> PyResult<Bound<'py, PyAny>> {
+                replaced(slf.as_any(), slf.get().fields(slf.py())?, changes)
+            }
+
+            fn __reduce__<'py>(
+                slf: &Bound<'py, Self>,
+            ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+                reduce(slf.as_any(), slf.get().fields(slf.py())?)
+            }
+
+            fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+                repr_fields($name, &self.fields(py)?)
+            }
+
+            fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+                other
+                    .downcast::<$ty>()
+                    .is_ok_and(|o| o.get().inner == self.inner)
+            }
+
+            fn __hash__(&self) -> u64 {
+                self.hash_key()
+            }
+        }
+    };
+}
+
+fn criterion_name(c: Criterion) -> &'static str {
+    match c {
+        Criterion::Paper => "paper",
+        Criterion::Strict => "strict",
+    }
+}
+
+fn over_name(o: Over) -> &'static str {
+    match o {
+        Over::Nominal => "nominal",
+        Over::All => "all",
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// The orientation box of eq (36): |θx|, |θy| ≤ `tilt` and |θz| ≤ `twist` (rad), sampled on an
+/// `n_tilt × n_tilt × n_twist` grid, corners included (1 means the 0 angle only).
+#[pyclass(name = "OrientationBox", module = "parahaptic._core", frozen)]
+#[derive(Clone, Copy)]
+pub struct PyOrientationBox {
+    pub inner: OrientationBox,
+}
+
+settings_class!(PyOrientationBox, "OrientationBox", {
+    #[new]
+    #[pyo3(signature = (
+        tilt = OrientationBox::default().tilt,
+        twist = OrientationBox::default().twist,
+        n_tilt = OrientationBox::default().n_tilt,
+        n_twist = OrientationBox::default().n_twist,
+    ))]
+    fn new(tilt: f64, twist: f64, n_tilt: usize, n_twist: usize) -> CoreResult<Self> {
+        let inner = OrientationBox {
+            tilt,
+            twist,
+            n_tilt,
+            n_twist,
+        };
+        inner.validate()?;
+        Ok(PyOrientationBox { inner })
+    }
+    #[getter]
+    fn tilt(&self) -> f64 {
+        self.inner.tilt
+    }
+    #[getter]
+    fn twist(&self) -> f64 {
+        self.inner.twist
+    }
+    #[getter]
+    fn n_tilt(&self) -> usize {
+        self.inner.n_tilt
+    }
+    #[getter]
+    fn n_twist(&self) -> usize {
+        self.inner.n_twist
+    }
+    /// (tilt, twist, n_tilt, n_twist).
+    fn as_tuple(&self) -> (f64, f64, usize, usize) {
+        let b = self.inner;
+        (b.tilt, b.twist, b.n_tilt, b.n_twist)
+    }
+    /// The samples (θx, θy, θz), shape (n_tilt² · n_twist, 3), rad.
+    fn samples<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let data = self
+            .inner
+            .samples()
+            .iter()
+            .map(|v| [v.x, v.y, v.z])
+            .collect();
+        crate::array2(data).into_pyarray(py)
+    }
+});
+
+impl PyOrientationBox {
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("tilt", self.inner.tilt)?;
+        d.set_item("twist", self.inner.twist)?;
+        d.set_item("n_tilt", self.inner.n_tilt)?;
+        d.set_item("n_twist", self.inner.n_twist)?;
+        Ok(d)
+    }
+    fn hash_key(&self) -> u64 {
+        let b = self.inner;
+        hash_bits(&[
+            b.tilt.to_bits(),
+            b.twist.to_bits(),
+            b.n_tilt as u64,
+            b.n_twist as u64,
+        ])
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// How the dexterous workspace is evaluated (model.md §7): grid `step` (m) over the position box
+/// `box_min`..`box_max` (m), the `orientations` sampled at each node, σ_min = `min_isotropy`,
+/// `criterion` "paper" or "strict", l_NL = `nominal_length` (m) and the reach margin below
+/// which a chain is serially singular, `serial_margin`.
+#[pyclass(name = "WorkspaceSettings", module = "parahaptic._core", frozen)]
+#[derive(Clone, Copy)]
+pub struct PyWorkspaceSettings {
+    pub inner: WorkspaceSettings,
+}
+
+settings_class!(PyWorkspaceSettings, "WorkspaceSettings", {
+    #[new]
+    #[pyo3(signature = (
+        step = WorkspaceSettings::default().step,
+        box_min = WorkspaceSettings::default().box_min,
+        box_max = WorkspaceSettings::default().box_max,
+        orientations = PyOrientationBox { inner: WorkspaceSettings::default().orientations },
+        min_isotropy = WorkspaceSettings::default().min_isotropy,
+        criterion = criterion_name(WorkspaceSettings::default().criterion),
+        nominal_length = WorkspaceSettings::default().nominal_length,
+        serial_margin = WorkspaceSettings::default().serial_margin,
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        step: f64,
+        box_min: [f64; 3],
+        box_max: [f64; 3],
+        orientations: PyOrientationBox,
+        min_isotropy: f64,
+        criterion: &str,
+        nominal_length: f64,
+        serial_margin: f64,
+    ) -> CoreResult<Self> {
+        let inner = WorkspaceSettings {
+            step,
+            box_min,
+            box_max,
+            orientations: orientations.inner,
+            min_isotropy,
+            criterion: criterion.parse()?,
+            nominal_length,
+            serial_margin,
+        };
+        inner.validate()?;
+        Ok(PyWorkspaceSettings { inner })
+    }
+    #[getter]
+    fn step(&self) -> f64 {
+        self.inner.step
+    }
+    #[getter]
+    fn box_min(&self) -> (f64, f64, f64) {
+        self.inner.box_min.into()
+    }
+    #[getter]
+    fn box_max(&self) -> (f64, f64, f64) {
+        self.inner.box_max.into()
+    }
+    /// ((xmin, xmax), (ymin, ymax), (zmin, zmax)), m.
+    #[getter(r#box)]
+    fn position_box(&self) -> ((f64, f64), (f64, f64), (f64, f64)) {
+        let (lo, hi) = (self.inner.box_min, self.inner.box_max);
+        ((lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2]))
+    }
+    #[getter]
+    fn orientations(&self) -> PyOrientationBox {
+        PyOrientationBox {
+            inner: self.inner.orientations,
+        }
+    }
+    #[getter]
+    fn min_isotropy(&self) -> f64 {
+        self.inner.min_isotropy
+    }
+    #[getter]
+    fn criterion(&self) -> &'static str {
+        criterion_name(self.inner.criterion)
+    }
+    #[getter]
+    fn nominal_length(&self) -> f64 {
+        self.inner.nominal_length
+    }
+    #[getter]
+    fn serial_margin(&self) -> f64 {
+        self.inner.serial_margin
+    }
+    /// Nodes of the grid along x, y, z.
+    fn grid_shape(&self) -> (usize, usize, usize) {
+        let [a, b, c] = self.inner.grid_shape();
+        (a, b, c)
+    }
+});
+
+impl PyWorkspaceSettings {
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("step", self.inner.step)?;
+        d.set_item("box_min", self.box_min())?;
+        d.set_item("box_max", self.box_max())?;
+        d.set_item("orientations", Py::new(py, self.orientations())?)?;
+        d.set_item("min_isotropy", self.inner.min_isotropy)?;
+        d.set_item("criterion", self.criterion())?;
+        d.set_item("nominal_length", self.inner.nominal_length)?;
+        d.set_item("serial_margin", self.inner.serial_margin)?;
+        Ok(d)
+    }
+    fn hash_key(&self) -> u64 {
+        let s = self.inner;
+        let mut v = vec![s.step.to_bits(), s.min_isotropy.to_bits()];
+        v.extend(s.box_min.iter().chain(&s.box_max).map(|x| x.to_bits()));
+        v.extend([
+            self.orientations().hash_key(),
+            s.criterion as u64,
+            s.nominal_length.to_bits(),
+            s.serial_margin.to_bits(),
+        ]);
+        hash_bits(&v)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Lumped masses in kg (model.md §9): `plate` (plate and handle, at the plate centre) and each
+/// link at its middle, the same on every leg. All zero (the default) means no gravity load.
+#[pyclass(name = "MassModel", module = "parahaptic._core", frozen)]
+#[derive(Clone, Copy)]
+pub struct PyMassModel {
+    pub inner: MassModel,
+}
+
+settings_class!(PyMassModel, "MassModel", {
+    #[new]
+    #[pyo3(signature = (
+        plate = MassModel::default().plate,
+        l1 = MassModel::default().l1,
+        l2 = MassModel::default().l2,
+        l3 = MassModel::default().l3,
+        l4 = MassModel::default().l4,
+        l5 = MassModel::default().l5,
+    ))]
+    fn new(plate: f64, l1: f64, l2: f64, l3: f64, l4: f64, l5: f64) -> CoreResult<Self> {
+        Ok(PyMassModel {
+            inner: MassModel::new(plate, l1, l2, l3, l4, l5)?,
+        })
+    }
+    #[getter]
+    fn plate(&self) -> f64 {
+        self.inner.plate
+    }
+    #[getter]
+    fn l1(&self) -> f64 {
+        self.inner.l1
+    }
+    #[getter]
+    fn l2(&self) -> f64 {
+        self.inner.l2
+    }
+    #[getter]
+    fn l3(&self) -> f64 {
+        self.inner.l3
+    }
+    #[getter]
+    fn l4(&self) -> f64 {
+        self.inner.l4
+    }
+    #[getter]
+    fn l5(&self) -> f64 {
+        self.inner.l5
+    }
+    /// (plate, l1, l2, l3, l4, l5), kg.
+    fn as_tuple(&self) -> (f64, f64, f64, f64, f64, f64) {
+        let m = self.inner;
+        (m.plate, m.l1, m.l2, m.l3, m.l4, m.l5)
+    }
+    /// Total moving mass, kg (plate plus three legs).
+    fn total(&self) -> f64 {
+        self.inner.total()
+    }
+    /// Every mass is zero (no gravity load).
+    fn is_zero(&self) -> bool {
+        self.inner.is_zero()
+    }
+});
+
+impl PyMassModel {
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (name, v) in self.inner.named() {
+            d.set_item(name, v)?;
+        }
+        Ok(d)
+    }
+    fn hash_key(&self) -> u64 {
+        let v: Vec<u64> = self
+            .inner
+            .named()
+            .iter()
+            .map(|(_, m)| m.to_bits())
+            .collect();
+        hash_bits(&v)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Actuator sizing (eq 48-51): the largest plate `force` F (N) and `moment` M (N·m) of the
+/// payload cases, the `mass` model giving T^G, and `over` "nominal" (the workspace nodes at
+/// θ = 0) or "all" (at every orientation sample).
+#[pyclass(name = "SizingSettings", module = "parahaptic._core", frozen)]
+#[derive(Clone, Copy)]
+pub struct PySizingSettings {
+    pub inner: SizingSettings,
+}
+
+settings_class!(PySizingSettings, "SizingSettings", {
+    #[new]
+    #[pyo3(signature = (
+        force = SizingSettings::default().force,
+        moment = SizingSettings::default().moment,
+        mass = PyMassModel { inner: SizingSettings::default().mass },
+        over = over_name(SizingSettings::default().over),
+    ))]
+    fn new(force: f64, moment: f64, mass: PyMassModel, over: &str) -> CoreResult<Self> {
+        let inner = SizingSettings {
+            force,
+            moment,
+            mass: mass.inner,
+            over: over.parse()?,
+        };
+        inner.validate()?;
+        Ok(PySizingSettings { inner })
+    }
+    #[getter]
+    fn force(&self) -> f64 {
+        self.inner.force
+    }
+    #[getter]
+    fn moment(&self) -> f64 {
+        self.inner.moment
+    }
+    #[getter]
+    fn mass(&self) -> PyMassModel {
+        PyMassModel {
+            inner: self.inner.mass,
+        }
+    }
+    #[getter]
+    fn over(&self) -> &'static str {
+        over_name(self.inner.over)
+    }
+});
+
+impl PySizingSettings {
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("force", self.inner.force)?;
+        d.set_item("moment", self.inner.moment)?;
+        d.set_item("mass", Py::new(py, self.mass())?)?;
+        d.set_item("over", self.over())?;
+        Ok(d)
+    }
+    fn hash_key(&self) -> u64 {
+        hash_bits(&[
+            self.inner.force.to_bits(),
+            self.inner.moment.to_bits(),
+            self.mass().hash_key(),
+            self.inner.over as u64,
+        ])
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// The singularity classification (model.md §6): a chain is serially singular when its reach
+/// margin falls below `serial_margin`, the device in a parallel singularity when σ_i of
+/// [G_u^A] falls below `parallel_isotropy`.
+#[pyclass(name = "SingularityTolerance", module = "parahaptic._core", frozen)]
+#[derive(Clone, Copy)]
+pub struct PySingularityTolerance {
+    pub inner: SingularityTolerance,
+}
+
+settings_class!(PySingularityTolerance, "SingularityTolerance", {
+    #[new]
+    #[pyo3(signature = (
+        serial_margin = SingularityTolerance::default().serial_margin,
+        parallel_isotropy = SingularityTolerance::default().parallel_isotropy,
+    ))]
+    fn new(serial_margin: f64, parallel_isotropy: f64) -> CoreResult<Self> {
+        for (name, v) in [
+            ("serial_margin", serial_margin),
+            ("parallel_isotropy", parallel_isotropy),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(parahaptic::Error::InvalidOption {
+                    name,
+                    value: v.to_string(),
+                    expected: "a finite value >= 0",
+                }
+                .into());
+            }
+        }
+        Ok(PySingularityTolerance {
+            inner: SingularityTolerance {
+                serial_margin,
+                parallel_isotropy,
+            },
+        })
+    }
+    #[getter]
+    fn serial_margin(&self) -> f64 {
+        self.inner.serial_margin
+    }
+    #[getter]
+    fn parallel_isotropy(&self) -> f64 {
+        self.inner.parallel_isotropy
+    }
+});
+
+impl PySingularityTolerance {
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("serial_margin", self.inner.serial_margin)?;
+        d.set_item("parallel_isotropy", self.inner.parallel_isotropy)?;
+        Ok(d)
+    }
+    fn hash_key(&self) -> u64 {
+        hash_bits(&[
+            self.inner.serial_margin.to_bits(),
+            self.inner.parallel_isotropy.to_bits(),
+        ])
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// The Newton-Raphson motor-only forward kinematics: at most `max_iterations` updates,
+/// converged when max |r| ≤ `tolerance` (rad), each update limited to `max_step_position` (m)
+/// and `max_step_angle` (rad), with up to `max_backtracks` step halvings.
+#[pyclass(name = "MotorFkSettings", module = "parahaptic._core", frozen)]
+#[derive(Clone, Copy)]
+pub struct PyMotorFkSettings {
+    pub inner: MotorFkSettings,
+}
+
+settings_class!(PyMotorFkSettings, "MotorFkSettings", {
+    #[new]
+    #[pyo3(signature = (
+        max_iterations = MotorFkSettings::default().max_iterations,
+        tolerance = MotorFkSettings::default().tolerance,
+        max_step_position = MotorFkSettings::default().max_step_position,
+        max_step_angle = MotorFkSettings::default().max_step_angle,
+        max_backtracks = MotorFkSettings::default().max_backtracks,
+    ))]
+    fn new(
+        max_iterations: u32,
+        tolerance: f64,
+        max_step_position: f64,
+        max_step_angle: f64,
+        max_backtracks: u32,
+    ) -> CoreResult<Self> {
+        let inner = MotorFkSettings {
+            max_iterations,
+            tolerance,
+            max_step_position,
+            max_step_angle,
+            max_backtracks,
+        };
+        inner.validate()?;
+        Ok(PyMotorFkSettings { inner })
+    }
+    #[getter]
+    fn max_iterations(&self) -> u32 {
+        self.inner.max_iterations
+    }
+    #[getter]
+    fn tolerance(&self) -> f64 {
+        self.inner.tolerance
+    }
+    #[getter]
+    fn max_step_position(&self) -> f64 {
+        self.inner.max_step_position
+    }
+    #[getter]
+    fn max_step_angle(&self) -> f64 {
+        self.inner.max_step_angle
+    }
+    #[getter]
+    fn max_backtracks(&self) -> u32 {
+        self.inner.max_backtracks
+    }
+});
+
+impl PyMotorFkSettings {
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner;
+        let d = PyDict::new(py);
+        d.set_item("max_iterations", s.max_iterations)?;
+        d.set_item("tolerance", s.tolerance)?;
+        d.set_item("max_step_position", s.max_step_position)?;
+        d.set_item("max_step_angle", s.max_step_angle)?;
+        d.set_item("max_backtracks", s.max_backtracks)?;
+        Ok(d)
+    }
+    fn hash_key(&self) -> u64 {
+        let s = self.inner;
+        hash_bits(&[
+            s.max_iterations as u64,
+            s.tolerance.to_bits(),
+            s.max_step_position.to_bits(),
+            s.max_step_angle.to_bits(),
+            s.max_backtracks as u64,
+        ])
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+/// Settings of the servo step (`parahaptic::ServoSettings`; the defaults follow Table 4).
+/// `isotropy_exact` picks the exact σ_i instead of the Frobenius bound for the singularity
+/// scaling.
+#[pyclass(name = "ServoSettings", module = "parahaptic._core", frozen)]
+#[derive(Clone, Copy)]
+pub struct PyServoSettings {
+    pub inner: ServoSettings,
+}
+
+settings_class!(PyServoSettings, "ServoSettings", {
+    #[new]
+    #[pyo3(signature = (
+        motor_fk = PyMotorFkSettings { inner: ServoSettings::default().motor_fk },
+        use_theta5 = ServoSettings::default().use_theta5,
+        torque_limits = ServoSettings::default().torque_limits,
+        max_force = ServoSettings::default().max_force,
+        max_moment = ServoSettings::default().max_moment,
+        isotropy_stop = ServoSettings::default().isotropy_stop,
+        isotropy_full = ServoSettings::default().isotropy_full,
+        isotropy_exact = ServoSettings::default().isotropy_estimate == IsotropyEstimate::Exact,
+        nominal_length = ServoSettings::default().nominal_length,
+        max_fit_residual = ServoSettings::default().max_fit_residual,
+        max_disagreement_position = ServoSettings::default().max_disagreement_position,
+        max_disagreement_angle = ServoSettings::default().max_disagreement_angle,
+        gravity_compensation = ServoSettings::default().gravity_compensation,
+        sensor_start_residual = ServoSettings::default().sensor_start_residual,
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        motor_fk: PyMotorFkSettings,
+        use_theta5: bool,
+        torque_limits: [f64; 6],
+        max_force: f64,
+        max_moment: f64,
+        isotropy_stop: f64,
+        isotropy_full: f64,
+        isotropy_exact: bool,
+        nominal_length: f64,
+        max_fit_residual: f64,
+        max_disagreement_position: f64,
+        max_disagreement_angle: f64,
+        gravity_compensation: bool,
+        sensor_start_residual: f64,
+    ) -> CoreResult<Self> {
+        let inner = ServoSettings {
+            motor_fk: motor_fk.inner,
+            use_theta5,
+            torque_limits,
+            max_force,
+            max_moment,
+            isotropy_stop,
+            isotropy_full,
+            isotropy_estimate: if isotropy_exact {
+                IsotropyEstimate::Exact
+            } else {
+                IsotropyEstimate::Frobenius
+            },
+            nominal_length,
+            max_fit_residual,
+            max_disagreement_position,
+            max_disagreement_angle,
+            gravity_compensation,
+            sensor_start_residual,
+        };
+        inner.validate()?;
+        Ok(PyServoSettings { inner })
+    }
+    #[getter]
+    fn motor_fk(&self) -> PyMotorFkSettings {
+        PyMotorFkSettings {
+            inner: self.inner.motor_fk,
+        }
+    }
+    #[getter]
+    fn use_theta5(&self) -> bool {
+        self.inner.use_theta5
+    }
+    #[getter]
+    fn torque_limits(&self) -> (f64, f64, f64, f64, f64, f64) {
+        let t = self.inner.torque_limits;
+        (t[0], t[1], t[2], t[3], t[4], t[5])
+    }
+    #[getter]
+    fn max_force(&self) -> f64 {
+        self.inner.max_force
+    }
+    #[getter]
+    fn max_moment(&self) -> f64 {
+        self.inner.max_moment
+    }
+    #[getter]
+    fn isotropy_stop(&self) -> f64 {
+        self.inner.isotropy_stop
+    }
+    #[getter]
+    fn isotropy_full(&self) -> f64 {
+        self.inner.isotropy_full
+    }
+    #[getter]
+    fn isotropy_exact(&self) -> bool {
+        self.inner.isotropy_estimate == IsotropyEstimate::Exact
+    }
+    #[getter]
+    fn nominal_length(&self) -> f64 {
+        self.inner.nominal_length
+    }
+    #[getter]
+    fn max_fit_residual(&self) -> f64 {
+        self.inner.max_fit_residual
+    }
+    #[getter]
+    fn max_disagreement_position(&self) -> f64 {
+        self.inner.max_disagreement_position
+    }
+    #[getter]
+    fn max_disagreement_angle(&self) -> f64 {
+        self.inner.max_disagreement_angle
+    }
+    #[getter]
+    fn gravity_compensation(&self) -> bool {
+        self.inner.gravity_compensation
+    }
+    #[getter]
+    fn sensor_start_residual(&self) -> f64 {
+        self.inner.sensor_start_residual
+    }
+});
+
+impl PyServoSettings {
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner;
+        let d = PyDict::new(py);
+        d.set_item("motor_fk", Py::new(py, self.motor_fk())?)?;
+        d.set_item("use_theta5", s.use_theta5)?;
+        d.set_item("torque_limits", self.torque_limits())?;
+        d.set_item("max_force", s.max_force)?;
+        d.set_item("max_moment", s.max_moment)?;
+        d.set_item("isotropy_stop", s.isotropy_stop)?;
+        d.set_item("isotropy_full", s.isotropy_full)?;
+        d.set_item("isotropy_exact", self.isotropy_exact())?;
+        d.set_item("nominal_length", s.nominal_length)?;
+        d.set_item("max_fit_residual", s.max_fit_residual)?;
+        d.set_item("max_disagreement_position", s.max_disagreement_position)?;
+        d.set_item("max_disagreement_angle", s.max_disagreement_angle)?;
+        d.set_item("gravity_compensation", s.gravity_compensation)?;
+        d.set_item("sensor_start_residual", s.sensor_start_residual)?;
+        Ok(d)
+    }
+    fn hash_key(&self) -> u64 {
+        let s = self.inner;
+        let mut v = vec![self.motor_fk().hash_key(), s.use_theta5 as u64];
+        v.extend(s.torque_limits.iter().map(|x| x.to_bits()));
+        v.extend(
+            [
+                s.max_force,
+                s.max_moment,
+                s.isotropy_stop,
+                s.isotropy_full,
+                s.nominal_length,
+                s.max_fit_residual,
+                s.max_disagreement_position,
+                s.max_disagreement_angle,
+                s.sensor_start_residual,
+            ]
+            .map(f64::to_bits),
+        );
+        v.extend([self.isotropy_exact() as u64, s.gravity_compensation as u64]);
+        hash_bits(&v)
+    }
+}
+
+/// Add the settings classes to the compiled module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyOrientationBox>()?;
+    m.add_class::<PyWorkspaceSettings>()?;
+    m.add_class::<PyMassModel>()?;
+    m.add_class::<PySizingSettings>()?;
+    m.add_class::<PySingularityTolerance>()?;
+    m.add_class::<PyMotorFkSettings>()?;
+    m.add_class::<PyServoSettings>()?;
+    Ok(())
+}

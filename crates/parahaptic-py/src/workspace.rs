@@ -1,0 +1,150 @@
+//! Bindings of the dexterous workspace (`parahaptic::workspace`, model.md §7): the workspace
+//! of a device, whether one position is dexterous, and the global indices of many designs.
+//!
+//! | Python (`parahaptic._core`) | core |
+//! |-----------------------------|------|
+//! | `dexterous_workspace(device, settings)` → `Workspace` | [`parahaptic::Device::dexterous_workspace`] |
+//! | `dexterous_at(device, position, settings)` | [`parahaptic::Device::dexterous_at`] |
+//! | `design_indices(designs (M, 9), lower_motor, settings)` | [`parahaptic::design_indices`] |
+
+use crate::settings::PyWorkspaceSettings;
+use crate::{array2, rows, CoreError, PyDevice};
+use numpy::ndarray::Array1;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
+use parahaptic::{batch, Design, LowerMotor};
+use pyo3::prelude::*;
+
+/// A dexterous workspace (eq 35, 40, 42): `points` (K, 3) m and `nodes` (K, 3) grid indices
+/// of the dexterous nodes, `local` (K, 6) the local indices at each (means over the orientation
+/// samples, `INDEX_NAMES` order), `volume` V (m³), `global_indices` (6,) their means,
+/// `grid_shape`, `touches_box` (a node on the box boundary) and the `settings` used.
+#[pyclass(name = "Workspace", module = "parahaptic._core", frozen)]
+pub struct PyWorkspace {
+    inner: parahaptic::Workspace,
+}
+
+#[pymethods]
+impl PyWorkspace {
+    #[getter]
+    fn points<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(self.inner.points.clone()).into_pyarray(py)
+    }
+    #[getter]
+    fn nodes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        let nodes = self
+            .inner
+            .nodes
+            .iter()
+            .map(|n| n.map(|v| v as i64))
+            .collect();
+        array2(nodes).into_pyarray(py)
+    }
+    #[getter]
+    fn local<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array2(self.inner.local.iter().map(|l| l.to_array()).collect()).into_pyarray(py)
+    }
+    #[getter]
+    fn volume(&self) -> f64 {
+        self.inner.volume
+    }
+    #[getter]
+    fn global_indices<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        Array1::from_vec(self.inner.global.to_array().to_vec()).into_pyarray(py)
+    }
+    #[getter]
+    fn grid_shape(&self) -> (usize, usize, usize) {
+        let [a, b, c] = self.inner.grid_shape;
+        (a, b, c)
+    }
+    #[getter]
+    fn touches_box(&self) -> bool {
+        self.inner.touches_box
+    }
+    #[getter]
+    fn settings(&self) -> PyWorkspaceSettings {
+        PyWorkspaceSettings {
+            inner: self.inner.settings,
+        }
+    }
+}
+
+/// The dexterous workspace of a device on the settings' grid, evaluated in parallel.
+#[pyfunction]
+fn dexterous_workspace(
+    py: Python<'_>,
+    device: &PyDevice,
+    settings: PyWorkspaceSettings,
+) -> PyResult<PyWorkspace> {
+    let dev = device.inner;
+    let ws = py
+        .allow_threads(|| dev.dexterous_workspace(&settings.inner))
+        .map_err(CoreError)?;
+    Ok(PyWorkspace { inner: ws })
+}
+
+/// The local indices (6,) averaged over the settings' orientation samples at `position` (m), or
+/// None when a sample fails the settings' criterion (model.md §7).
+#[pyfunction]
+fn dexterous_at<'py>(
+    py: Python<'py>,
+    device: &PyDevice,
+    position: [f64; 3],
+    settings: PyWorkspaceSettings,
+) -> Option<Bound<'py, PyArray1<f64>>> {
+    let dev = device.inner;
+    let st = settings.inner;
+    let samples = st.orientations.samples();
+    let ix = py.allow_threads(|| dev.dexterous_at(&position, &samples, &st, dev.home_sign()))?;
+    Some(Array1::from_vec(ix.to_array().to_vec()).into_pyarray(py))
+}
+
+/// V, Σ_i, Σ_F and the dexterous node count of many designs, evaluated in parallel.
+/// `designs` is (M, 9) in Design constructor order (m). Returns (values (M, 4), errors) where
+/// errors[k] is None or the reason design k could not be evaluated (its row is NaN).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn design_indices<'py>(
+    py: Python<'py>,
+    designs: PyReadonlyArray2<'py, f64>,
+    lower_motor: &str,
+    settings: PyWorkspaceSettings,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<Option<String>>)> {
+    let lm: LowerMotor = lower_motor.parse().map_err(CoreError)?;
+    let rows9 = rows::<9>(&designs, "designs")?;
+    let st = settings.inner;
+    let out = py.allow_threads(|| {
+        batch::map_chunked(&rows9, 1, |v| {
+            Design::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8])
+                .and_then(|d| parahaptic::design_indices(&d, lm, &st))
+        })
+    });
+    let mut values = Vec::with_capacity(out.len());
+    let mut errors = Vec::with_capacity(out.len());
+    for r in out {
+        match r {
+            Ok(di) => {
+                values.push([
+                    di.volume,
+                    di.global_isotropy,
+                    di.global_force_ratio,
+                    di.dexterous_nodes as f64,
+                ]);
+                errors.push(None);
+            }
+            Err(e) => {
+                values.push([f64::NAN; 4]);
+                errors.push(Some(e.to_string()));
+            }
+        }
+    }
+    Ok((array2(values).into_pyarray(py), errors))
+}
+
+/// Add the workspace bindings to the compiled module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyWorkspace>()?;
+    m.add_function(wrap_pyfunction!(dexterous_workspace, m)?)?;
+    m.add_function(wrap_pyfunction!(dexterous_at, m)?)?;
+    m.add_function(wrap_pyfunction!(design_indices, m)?)?;
+    Ok(())
+}
