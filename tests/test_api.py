@@ -133,9 +133,15 @@ def test_batch_rows_match_one_pose_calls(paper):
         scale = np.abs(one.g_u_a).max()
         np.testing.assert_allclose(batch.g_u_a[k], one.g_u_a, rtol=0, atol=1e-11 * scale)
         np.testing.assert_allclose(batch.det[k], one.det, rtol=1e-9)
-        kappa2 = one.indices.isotropy ** -2.0
-        for name in ("isotropy", "isotropy_t", "isotropy_r", "force_ratio", "force_ratio_t",
-                     "force_ratio_r"):
+        kappa2 = one.indices.isotropy**-2.0
+        for name in (
+            "isotropy",
+            "isotropy_t",
+            "isotropy_r",
+            "force_ratio",
+            "force_ratio_t",
+            "force_ratio_r",
+        ):
             b, o = getattr(batch.indices, name)[k], getattr(one.indices, name)
             assert abs(b - o) <= 1e-14 * kappa2 * abs(o), (name, k, b, o)
             assert getattr(ix, name)[k] == b

@@ -4,18 +4,48 @@ Settings classes are frozen, compare by value, hash, pickle, and have ``to_dict(
 ``replace(**changes)``; their defaults are the core's (``...`` here).
 """
 
-from typing import Any, Final
+from typing import Any, Final, TypeAlias, final
 
 import numpy as np
 from numpy.typing import NDArray
 from typing_extensions import Self
 
+__all__ = [
+    "Design",
+    "Device",
+    "DesignError",
+    "NOMINAL_LENGTH",
+    "INDEX_NAMES",
+    "OrientationBox",
+    "WorkspaceSettings",
+    "MassModel",
+    "SizingSettings",
+    "SingularityTolerance",
+    "MotorFkSettings",
+    "ServoSettings",
+    "Workspace",
+    "dexterous_workspace",
+    "dexterous_at",
+    "design_indices",
+    "Sizing",
+    "actuator_torques",
+    "size_actuators_at",
+    "ServoLoop",
+    "ServoStep",
+    "STATUS_NAMES",
+    "FLAG_WRENCH_LIMITED",
+    "FLAG_TORQUE_LIMITED",
+    "FLAG_NEAR_SINGULAR",
+    "FLAG_COLD_START",
+    "__version__",
+]
+
 __version__: str
 
-F64 = NDArray[np.float64]
-B = NDArray[np.bool_]
-Vec3 = tuple[float, float, float]
-Vec6 = tuple[float, float, float, float, float, float]
+_F64: TypeAlias = NDArray[np.float64]
+_B: TypeAlias = NDArray[np.bool_]
+_Vec3: TypeAlias = tuple[float, float, float]
+_Vec6: TypeAlias = tuple[float, float, float, float, float, float]
 
 NOMINAL_LENGTH: Final[float]
 INDEX_NAMES: Final[tuple[str, ...]]
@@ -27,9 +57,10 @@ FLAG_COLD_START: Final[int]
 
 class DesignError(ValueError): ...
 
+@final
 class Design:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         l1: float,
         l3: float,
         l4: float,
@@ -39,7 +70,7 @@ class Design:
         h_b: float,
         r_b1: float = 0.05,
         l12: float = 0.25,
-    ) -> None: ...
+    ) -> Self: ...
     @staticmethod
     def paper() -> Design: ...
     @staticmethod
@@ -68,10 +99,11 @@ class Design:
 
 # Settings (crates/parahaptic-py/src/settings.rs)
 
+@final
 class OrientationBox:
-    def __init__(
-        self, tilt: float = ..., twist: float = ..., n_tilt: int = ..., n_twist: int = ...
-    ) -> None: ...
+    def __new__(
+        cls, tilt: float = ..., twist: float = ..., n_tilt: int = ..., n_twist: int = ...
+    ) -> Self: ...
     @property
     def tilt(self) -> float: ...
     @property
@@ -81,29 +113,30 @@ class OrientationBox:
     @property
     def n_twist(self) -> int: ...
     def as_tuple(self) -> tuple[float, float, int, int]: ...
-    def samples(self) -> F64: ...
+    def samples(self) -> _F64: ...
     def to_dict(self) -> dict[str, Any]: ...
     def replace(self, **changes: Any) -> Self: ...
     def __hash__(self) -> int: ...
 
+@final
 class WorkspaceSettings:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         step: float = ...,
-        box_min: Vec3 = ...,
-        box_max: Vec3 = ...,
+        box_min: _Vec3 = ...,
+        box_max: _Vec3 = ...,
         orientations: OrientationBox = ...,
         min_isotropy: float = ...,
         criterion: str = ...,
         nominal_length: float = ...,
         serial_margin: float = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def step(self) -> float: ...
     @property
-    def box_min(self) -> Vec3: ...
+    def box_min(self) -> _Vec3: ...
     @property
-    def box_max(self) -> Vec3: ...
+    def box_max(self) -> _Vec3: ...
     @property
     def box(self) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]: ...
     @property
@@ -121,16 +154,17 @@ class WorkspaceSettings:
     def replace(self, **changes: Any) -> Self: ...
     def __hash__(self) -> int: ...
 
+@final
 class MassModel:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         plate: float = ...,
         l1: float = ...,
         l2: float = ...,
         l3: float = ...,
         l4: float = ...,
         l5: float = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def plate(self) -> float: ...
     @property
@@ -143,21 +177,22 @@ class MassModel:
     def l4(self) -> float: ...
     @property
     def l5(self) -> float: ...
-    def as_tuple(self) -> Vec6: ...
+    def as_tuple(self) -> _Vec6: ...
     def total(self) -> float: ...
     def is_zero(self) -> bool: ...
     def to_dict(self) -> dict[str, Any]: ...
     def replace(self, **changes: Any) -> Self: ...
     def __hash__(self) -> int: ...
 
+@final
 class SizingSettings:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         force: float = ...,
         moment: float = ...,
         mass: MassModel = ...,
         over: str = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def force(self) -> float: ...
     @property
@@ -170,8 +205,9 @@ class SizingSettings:
     def replace(self, **changes: Any) -> Self: ...
     def __hash__(self) -> int: ...
 
+@final
 class SingularityTolerance:
-    def __init__(self, serial_margin: float = ..., parallel_isotropy: float = ...) -> None: ...
+    def __new__(cls, serial_margin: float = ..., parallel_isotropy: float = ...) -> Self: ...
     @property
     def serial_margin(self) -> float: ...
     @property
@@ -180,15 +216,16 @@ class SingularityTolerance:
     def replace(self, **changes: Any) -> Self: ...
     def __hash__(self) -> int: ...
 
+@final
 class MotorFkSettings:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         max_iterations: int = ...,
         tolerance: float = ...,
         max_step_position: float = ...,
         max_step_angle: float = ...,
         max_backtracks: int = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def max_iterations(self) -> int: ...
     @property
@@ -203,12 +240,13 @@ class MotorFkSettings:
     def replace(self, **changes: Any) -> Self: ...
     def __hash__(self) -> int: ...
 
+@final
 class ServoSettings:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         motor_fk: MotorFkSettings = ...,
         use_theta5: bool = ...,
-        torque_limits: Vec6 = ...,
+        torque_limits: _Vec6 = ...,
         max_force: float = ...,
         max_moment: float = ...,
         isotropy_stop: float = ...,
@@ -220,13 +258,13 @@ class ServoSettings:
         max_disagreement_angle: float = ...,
         gravity_compensation: bool = ...,
         sensor_start_residual: float = ...,
-    ) -> None: ...
+    ) -> Self: ...
     @property
     def motor_fk(self) -> MotorFkSettings: ...
     @property
     def use_theta5(self) -> bool: ...
     @property
-    def torque_limits(self) -> Vec6: ...
+    def torque_limits(self) -> _Vec6: ...
     @property
     def max_force(self) -> float: ...
     @property
@@ -255,54 +293,58 @@ class ServoSettings:
 
 # The device (crates/parahaptic-py/src/lib.rs): every call is a batch over the rows.
 
+@final
 class Device:
-    def __init__(self, design: Design, lower_motor: str = "vertical") -> None: ...
+    def __new__(cls, design: Design, lower_motor: str = "vertical") -> Self: ...
     @property
     def design(self) -> Design: ...
     @property
     def lower_motor(self) -> str: ...
-    def ik(self, poses_in: F64) -> tuple[F64, F64, B, B]:
+    def ik(self, poses_in: _F64) -> tuple[_F64, _F64, _B, _B]:
         """(q_a (N, 6), passive (N, 3, 4), reachable (N,), chain_reach (N, 3, 2))."""
-    def fk(self, q_a: F64, theta5: F64) -> tuple[F64, F64, B]:
+    def fk(self, q_a: _F64, theta5: _F64) -> tuple[_F64, _F64, _B]:
         """(pose (N, 6), residual (N,), valid (N,))."""
     def fk_motors(
-        self, q_a: F64, guess: F64 | None = None, settings: MotorFkSettings | None = None
-    ) -> tuple[F64, B, NDArray[np.uint32], F64]:
+        self, q_a: _F64, guess: _F64 | None = None, settings: MotorFkSettings | None = None
+    ) -> tuple[_F64, _B, NDArray[np.uint32], _F64]:
         """(pose (N, 6), converged (N,), iterations (N,), residual (N,))."""
-    def jacobian(self, poses_in: F64) -> F64:
+    def jacobian(self, poses_in: _F64) -> _F64:
         """G_u^A (N, 6, 6)."""
-    def indices(self, poses_in: F64, nominal_length: float = ...) -> F64:
+    def indices(self, poses_in: _F64, nominal_length: float = ...) -> _F64:
         """(N, 6) in INDEX_NAMES order."""
-    def evaluate(self, poses_in: F64, nominal_length: float = ...) -> tuple[F64, F64, F64, F64]:
+    def evaluate(
+        self, poses_in: _F64, nominal_length: float = ...
+    ) -> tuple[_F64, _F64, _F64, _F64]:
         """(q_a (N, 6), g_u_a (N, 6, 6), det (N,), indices (N, 6) in INDEX_NAMES order)."""
     def singularities(
         self,
-        poses_in: F64,
+        poses_in: _F64,
         tolerance: SingularityTolerance | None = None,
         nominal_length: float = ...,
-    ) -> tuple[B, F64, F64, B]:
+    ) -> tuple[_B, _F64, _F64, _B]:
         """(serial (N, 3, 2), margin (N, 3, 2), det (N,), parallel (N,))."""
-    def statics(self, poses_in: F64, torques: F64) -> F64: ...
-    def torques(self, poses_in: F64, wrenches: F64) -> tuple[F64, B]:
+    def statics(self, poses_in: _F64, torques: _F64) -> _F64: ...
+    def torques(self, poses_in: _F64, wrenches: _F64) -> tuple[_F64, _B]:
         """(torques (N, 6), ok (N,))."""
-    def gravity_torques(self, poses_in: F64, mass: MassModel) -> tuple[F64, B]:
+    def gravity_torques(self, poses_in: _F64, mass: MassModel) -> tuple[_F64, _B]:
         """(torques (N, 6), ok (N,))."""
-    def leg_points(self, poses_in: F64) -> tuple[F64, B]:
+    def leg_points(self, poses_in: _F64) -> tuple[_F64, _B]:
         """(points (N, 3, 6, 3), reachable (N,))."""
 
 # Workspace (crates/parahaptic-py/src/workspace.rs)
 
+@final
 class Workspace:
     @property
-    def points(self) -> F64: ...
+    def points(self) -> _F64: ...
     @property
     def nodes(self) -> NDArray[np.int64]: ...
     @property
-    def local(self) -> F64: ...
+    def local(self) -> _F64: ...
     @property
     def volume(self) -> float: ...
     @property
-    def global_indices(self) -> F64: ...
+    def global_indices(self) -> _F64: ...
     @property
     def grid_shape(self) -> tuple[int, int, int]: ...
     @property
@@ -311,18 +353,19 @@ class Workspace:
     def settings(self) -> WorkspaceSettings: ...
 
 def dexterous_workspace(device: Device, settings: WorkspaceSettings) -> Workspace: ...
-def dexterous_at(device: Device, position: Vec3, settings: WorkspaceSettings) -> F64 | None: ...
+def dexterous_at(device: Device, position: _Vec3, settings: WorkspaceSettings) -> _F64 | None: ...
 def design_indices(
-    designs: F64, lower_motor: str, settings: WorkspaceSettings
-) -> tuple[F64, list[str | None]]: ...
+    designs: _F64, lower_motor: str, settings: WorkspaceSettings
+) -> tuple[_F64, list[str | None]]: ...
 
 # Sizing (crates/parahaptic-py/src/sizing.rs)
 
-MotorMax = tuple[float, Vec6, int]
+_MotorMax: TypeAlias = tuple[float, _Vec6, int]
 
+@final
 class Sizing:
     @property
-    def cases(self) -> list[tuple[str, MotorMax, MotorMax]]: ...
+    def cases(self) -> list[tuple[str, _MotorMax, _MotorMax]]: ...
     @property
     def poses(self) -> int: ...
     @property
@@ -331,14 +374,15 @@ class Sizing:
     def settings(self) -> SizingSettings: ...
 
 def actuator_torques(
-    device: Device, poses_in: F64, settings: SizingSettings
-) -> tuple[F64, F64, F64]: ...
+    device: Device, poses_in: _F64, settings: SizingSettings
+) -> tuple[_F64, _F64, _F64]: ...
 def size_actuators_at(
-    device: Device, positions: F64, orientations: F64, settings: SizingSettings
+    device: Device, positions: _F64, orientations: _F64, settings: SizingSettings
 ) -> Sizing: ...
 
 # Runtime (crates/parahaptic-py/src/runtime.rs)
 
+@final
 class ServoStep:
     @property
     def status(self) -> str: ...
@@ -347,13 +391,13 @@ class ServoStep:
     @property
     def flags(self) -> int: ...
     @property
-    def torques(self) -> F64: ...
+    def torques(self) -> _F64: ...
     @property
-    def gravity_torques(self) -> F64: ...
+    def gravity_torques(self) -> _F64: ...
     @property
-    def wrench(self) -> F64: ...
+    def wrench(self) -> _F64: ...
     @property
-    def pose(self) -> F64: ...
+    def pose(self) -> _F64: ...
     @property
     def isotropy(self) -> float: ...
     @property
@@ -369,12 +413,13 @@ class ServoStep:
     @property
     def fk_iterations(self) -> int: ...
 
+@final
 class ServoLoop:
-    def __init__(self, device: Device, mass: MassModel, settings: ServoSettings) -> None: ...
-    def step(self, q_a: F64, theta5: F64, wrench: F64) -> ServoStep: ...
+    def __new__(cls, device: Device, mass: MassModel, settings: ServoSettings) -> Self: ...
+    def step(self, q_a: _F64, theta5: _F64, wrench: _F64) -> ServoStep: ...
     def run(
-        self, q_a: F64, theta5: F64, wrenches: F64
-    ) -> tuple[F64, F64, NDArray[np.uint32], NDArray[np.uint32]]: ...
+        self, q_a: _F64, theta5: _F64, wrenches: _F64
+    ) -> tuple[_F64, _F64, NDArray[np.uint32], NDArray[np.uint32]]: ...
     def reset(self) -> None: ...
     @staticmethod
     def status_names() -> list[str]: ...

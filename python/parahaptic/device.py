@@ -17,7 +17,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _core
 
-
 LowerMotor = Literal["vertical", "horizontal"]
 
 #: Default nominal length l_NL of eq (38), metres (``parahaptic::NOMINAL_LENGTH``).
@@ -173,7 +172,6 @@ class MotorFk:
     converged: NDArray[np.bool_] | bool
     iterations: NDArray[np.uint32] | int
     residual: NDArray[np.float64] | float
-
 
 
 class Device:

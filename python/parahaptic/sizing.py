@@ -24,6 +24,7 @@ References: the paper's eq (48)-(51) and Table 4; model.md §9. Rust: ``parahapt
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -143,8 +144,8 @@ def size_actuators_at(
     cases = {
         payload: CaseSizing(
             payload=payload,
-            upper=MotorSizing(upper[0], tuple(upper[1]), upper[2]),
-            lower=MotorSizing(lower[0], tuple(lower[1]), lower[2]),
+            upper=MotorSizing(*upper),
+            lower=MotorSizing(*lower),
         )
         for payload, upper, lower in raw.cases
     }

@@ -143,13 +143,12 @@ def dexterous_workspace(
             step, box, orientations, min_isotropy, criterion, nominal_length, serial_margin
         )
     raw = _core.dexterous_workspace(device._inner, settings)
-    g = raw.global_indices
     ws = DexterousWorkspace(
         points=raw.points,
         nodes=raw.nodes,
         local=Indices.from_columns(raw.local),
         volume=raw.volume,
-        global_indices=Indices(**{name: float(g[k]) for k, name in enumerate(INDEX_NAMES)}),
+        global_indices=Indices.from_columns(raw.global_indices),
         grid_shape=raw.grid_shape,
         touches_box=raw.touches_box,
         step=settings.step,
@@ -271,7 +270,7 @@ def dexterous_at(
     ix = _core.dexterous_at(device._inner, (pos[0], pos[1], pos[2]), settings or _DEFAULT)
     if ix is None:
         return None
-    return Indices(**{name: float(ix[k]) for k, name in enumerate(INDEX_NAMES)})
+    return Indices.from_columns(ix)
 
 
 def _dexterous_at(
@@ -340,9 +339,7 @@ def largest_orientation_box(
         return OrientationLimit(pos3, criterion, base, 0.0, zero, 0.0, 0.0, False, tolerance)
     s = _bisect(lambda s: at(full(s)), tolerance)
     s_tilt = _bisect(lambda s: at(OrientationBox(s * base.tilt, 0.0, base.n_tilt, 1)), tolerance)
-    s_twist = _bisect(
-        lambda s: at(OrientationBox(0.0, s * base.twist, 1, base.n_twist)), tolerance
-    )
+    s_twist = _bisect(lambda s: at(OrientationBox(0.0, s * base.twist, 1, base.n_twist)), tolerance)
     return OrientationLimit(
         position=pos3,
         criterion=criterion,

@@ -138,7 +138,7 @@ fn over_name(o: Over) -> &'static str {
 /// The orientation box of eq (36): |θx|, |θy| ≤ `tilt` and |θz| ≤ `twist` (rad), sampled on an
 /// `n_tilt × n_tilt × n_twist` grid, corners included (1 means the 0 angle only).
 #[pyclass(name = "OrientationBox", module = "parahaptic._core", frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PyOrientationBox {
     pub inner: OrientationBox,
 }
@@ -221,7 +221,7 @@ impl PyOrientationBox {
 /// `criterion` "paper" or "strict", l_NL = `nominal_length` (m) and the reach margin below
 /// which a chain is serially singular, `serial_margin`.
 #[pyclass(name = "WorkspaceSettings", module = "parahaptic._core", frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PyWorkspaceSettings {
     pub inner: WorkspaceSettings,
 }
@@ -341,7 +341,7 @@ impl PyWorkspaceSettings {
 /// Lumped masses in kg (model.md §9): `plate` (plate and handle, at the plate centre) and each
 /// link at its middle, the same on every leg. All zero (the default) means no gravity load.
 #[pyclass(name = "MassModel", module = "parahaptic._core", frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PyMassModel {
     pub inner: MassModel,
 }
@@ -425,7 +425,7 @@ impl PyMassModel {
 /// payload cases, the `mass` model giving T^G, and `over` "nominal" (the workspace nodes at
 /// θ = 0) or "all" (at every orientation sample).
 #[pyclass(name = "SizingSettings", module = "parahaptic._core", frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PySizingSettings {
     pub inner: SizingSettings,
 }
@@ -493,7 +493,7 @@ impl PySizingSettings {
 /// margin falls below `serial_margin`, the device in a parallel singularity when σ_i of
 /// [G_u^A] falls below `parallel_isotropy`.
 #[pyclass(name = "SingularityTolerance", module = "parahaptic._core", frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PySingularityTolerance {
     pub inner: SingularityTolerance,
 }
@@ -556,7 +556,7 @@ impl PySingularityTolerance {
 /// converged when max |r| ≤ `tolerance` (rad), each update limited to `max_step_position` (m)
 /// and `max_step_angle` (rad), with up to `max_backtracks` step halvings.
 #[pyclass(name = "MotorFkSettings", module = "parahaptic._core", frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PyMotorFkSettings {
     pub inner: MotorFkSettings,
 }
@@ -638,7 +638,7 @@ impl PyMotorFkSettings {
 /// `isotropy_exact` picks the exact σ_i instead of the Frobenius bound for the singularity
 /// scaling.
 #[pyclass(name = "ServoSettings", module = "parahaptic._core", frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PyServoSettings {
     pub inner: ServoSettings,
 }

@@ -13,7 +13,7 @@ use parahaptic::batch;
 use pyo3::prelude::*;
 
 /// (torque N·m, pose (x, y, z, θx, θy, θz), leg 1..3) of the largest T^M of a motor group.
-type MotorMax = (f64, [f64; 6], usize);
+type MotorMax = (f64, (f64, f64, f64, f64, f64, f64), usize);
 
 /// The largest T^M (eq 51) over a set of poses: `cases` is [(payload, upper (θ1 motors),
 /// lower (θ4 motors))] for the payloads "force", "moment", "both"; `poses` evaluated, `skipped`
@@ -24,7 +24,8 @@ pub struct PySizing {
 }
 
 fn motor_max(m: &parahaptic::MotorMax) -> MotorMax {
-    (m.torque, m.pose.to_array(), m.leg)
+    let [x, y, z, a, b, c] = m.pose.to_array();
+    (m.torque, (x, y, z, a, b, c), m.leg)
 }
 
 #[pymethods]
@@ -71,7 +72,7 @@ fn actuator_torques<'py>(
     let dev = device.inner;
     let st = settings.inner;
     let out = py.allow_threads(|| batch::map(&ps, |p| dev.actuator_torques(p, &st).ok()));
-    let per_case = |t: &[nalgebra::Vector6<f64>; 3]| t.map(|v| <[f64; 6]>::from(v));
+    let per_case = |t: &[nalgebra::Vector6<f64>; 3]| t.map(<[f64; 6]>::from);
     let nan = [[f64::NAN; 6]; 3];
     let req = out
         .iter()
