@@ -92,6 +92,11 @@ class DexterousWorkspace:
         object.__setattr__(self, "extent", ext)
 
 
+def _scalars(values: np.ndarray) -> Indices:
+    """Indices of one position (NumPy float scalars) from its (6,) values in INDEX_NAMES order."""
+    return Indices(*values)
+
+
 def workspace_settings(
     step: float = _DEFAULT.step,
     box: Box = DEFAULT_BOX,
@@ -148,7 +153,7 @@ def dexterous_workspace(
         nodes=raw.nodes,
         local=Indices.from_columns(raw.local),
         volume=raw.volume,
-        global_indices=Indices.from_columns(raw.global_indices),
+        global_indices=_scalars(raw.global_indices),
         grid_shape=raw.grid_shape,
         touches_box=raw.touches_box,
         step=settings.step,
@@ -270,7 +275,7 @@ def dexterous_at(
     ix = _core.dexterous_at(device._inner, (pos[0], pos[1], pos[2]), settings or _DEFAULT)
     if ix is None:
         return None
-    return Indices.from_columns(ix)
+    return _scalars(ix)
 
 
 def _dexterous_at(
