@@ -1,6 +1,8 @@
-"""Bad input gets a clear error; NaN and huge poses are unreachable, never a crash."""
+"""Bad input gets a clear error; NaN and huge poses are unreachable, never a crash; the core's
+settings classes and the typed results of the bindings."""
 
 import pickle
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,6 +11,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import parahaptic as ph
+
+from conftest import random_poses
 
 ARGS = dict(l1=0.0893, l3=0.1335, l4=0.0551, l5=0.098, r_t=0.0377, r_b2=0.05, h_b=0.05)
 
@@ -145,3 +149,148 @@ def test_batch_rows_match_one_pose_calls(paper):
             b, o = getattr(batch.indices, name)[k], getattr(one.indices, name)
             assert abs(b - o) <= 1e-14 * kappa2 * abs(o), (name, k, b, o)
             assert getattr(ix, name)[k] == b
+
+
+# The settings classes of the core (frozen, defaults defined once in Rust).
+
+SETTINGS = [
+    ph.OrientationBox,
+    ph.workspace.WorkspaceSettings,
+    ph.MassModel,
+    ph.SizingSettings,
+    ph.SingularityTolerance,
+    ph.MotorFkSettings,
+    ph.ServoSettings,
+]
+
+
+def test_settings_defaults_are_those_of_the_paper_and_model_md():
+    """Against the paper (Table 3: ±45°/±45°/±90° box, 20 N / 1 N·m payload) and model.md §7."""
+    from math import radians
+
+    box = ph.OrientationBox()
+    assert (box.tilt, box.twist, box.n_tilt, box.n_twist) == (radians(45), radians(90), 3, 5)
+    ws = ph.workspace.WorkspaceSettings()
+    assert ws.step == 0.01 and ws.box == ((-0.2, 0.2), (-0.2, 0.2), (0.0, 0.32))
+    assert (ws.min_isotropy, ws.criterion, ws.nominal_length) == (1e-3, "paper", 0.15)
+    assert ws.orientations == box and ph.workspace.DEFAULT_BOX == ws.box
+    assert ph.NOMINAL_LENGTH == 0.15
+    sz = ph.SizingSettings()
+    assert (sz.force, sz.moment, sz.over) == (20.0, 1.0, "nominal") and sz.mass.is_zero()
+    servo = ph.ServoSettings()
+    assert (servo.max_force, servo.max_moment) == (20.0, 1.0)
+
+
+@pytest.mark.parametrize("cls", SETTINGS)
+def test_settings_are_frozen_values_that_pickle_and_round_trip_through_json(cls):
+    import json
+
+    s = cls()
+    with pytest.raises(AttributeError):
+        s.some_field = 1  # type: ignore[attr-defined]
+    name = next(iter(s.to_dict()))
+    with pytest.raises(AttributeError):
+        setattr(s, name, getattr(s, name))
+    assert pickle.loads(pickle.dumps(s)) == s
+    d = json.loads(json.dumps(s.to_dict()))
+    nested = {k: type(getattr(s, k))(**v) for k, v in d.items() if isinstance(v, dict)}
+    assert cls(**{**d, **nested}) == s and hash(cls(**{**d, **nested})) == hash(s)
+    assert s.replace() == s and repr(s).startswith(cls.__name__ + "(")
+    with pytest.raises(TypeError, match="no field"):
+        s.replace(no_such_field=1)
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda: ph.OrientationBox(tilt=-0.1), "tilt"),
+        (lambda: ph.OrientationBox(n_twist=0), "n_twist"),
+        (lambda: ph.workspace.WorkspaceSettings(step=0.0), "step"),
+        (lambda: ph.workspace.WorkspaceSettings(criterion="loose"), "criterion"),
+        (lambda: ph.MassModel(l3=float("nan")), "l3"),
+        (lambda: ph.SizingSettings(moment=-1.0), "moment"),
+        (lambda: ph.SizingSettings(over="sometimes"), "over"),
+        (lambda: ph.SingularityTolerance(serial_margin=-1.0), "serial_margin"),
+        (lambda: ph.MotorFkSettings(tolerance=0.0), "tolerance"),
+        (lambda: ph.ServoSettings(max_force=float("inf")), "max_force"),
+        (lambda: ph.OrientationBox().replace(tilt=float("nan")), "tilt"),
+    ],
+)
+def test_bad_settings_are_a_value_error_naming_the_setting(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()
+
+
+def test_evaluate_fields_are_those_of_the_separate_calls(paper):
+    poses = random_poses(500, 11, 1.3)
+    ev = paper.evaluate(poses)
+    ik = paper.ik(poses)
+    ok = ik.reachable & np.isfinite(ev.det)
+    assert 0.3 * len(poses) < ok.sum() < len(poses)
+    # IK in SIMD lanes against the one-pose IK: the same to rounding.
+    np.testing.assert_allclose(ev.q_a[ok], ik.q_a[ok], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(np.isnan(ev.q_a[:, 0]), ~ok)
+    np.testing.assert_array_equal(ev.g_u_a, paper.jacobian(poses))
+    ix = paper.indices(poses)
+    for name in ph.INDEX_NAMES:
+        np.testing.assert_array_equal(getattr(ev.indices, name), getattr(ix, name))
+    # det of the returned matrix (an independent determinant, NumPy's LU).
+    np.testing.assert_allclose(ev.det[ok], np.linalg.det(ev.g_u_a[ok]), rtol=1e-9)
+
+
+def test_gravity_torques_entry_points_agree_and_invert_through_statics(paper):
+    """T^G from Device, runtime and a mass tuple are the same; the plate wrench it balances
+    (statics, eq 34) gives T^G back through torques (eq 33-34). The finite-difference check of
+    T^G = ∂U/∂q_A is the core's (crates/parahaptic/tests/gravity.rs)."""
+    mass = ph.MassModel(plate=0.2, l1=0.05, l2=0.08, l3=0.06, l4=0.03, l5=0.04)
+    poses = random_poses(40, 12)
+    t = paper.gravity_torques(poses, mass)
+    ok = np.isfinite(t).all(axis=1)
+    assert ok.sum() > 30 and np.isnan(t[~ok]).all()
+    np.testing.assert_array_equal(t, ph.runtime.gravity_torques(paper, poses, mass))
+    np.testing.assert_array_equal(t, paper.gravity_torques(poses, mass.as_tuple()))
+    back = paper.statics(poses[ok], t[ok])
+    np.testing.assert_allclose(paper.torques(poses[ok], back), t[ok], rtol=1e-7, atol=1e-9)
+
+
+def test_flag_bits_and_status_names_are_those_of_the_c_header():
+    import re
+
+    from parahaptic import runtime
+
+    header = (Path(__file__).resolve().parents[1] / "include" / "parahaptic.h").read_text()
+    flags = dict(re.findall(r"#define PH_FLAG_(\w+) (\d+)", header))
+    assert {k: int(v) for k, v in flags.items()} == {
+        "WRENCH_LIMITED": runtime.FLAG_WRENCH_LIMITED,
+        "TORQUE_LIMITED": runtime.FLAG_TORQUE_LIMITED,
+        "NEAR_SINGULAR": runtime.FLAG_NEAR_SINGULAR,
+        "COLD_START": runtime.FLAG_COLD_START,
+    }
+    codes = {name.lower(): int(v) for name, v in re.findall(r"PH_STATUS_(\w+) = (\d+)", header)}
+    for k, name in enumerate(runtime.STATUS_NAMES):
+        assert codes[name] == k, name
+    assert runtime.ServoLoop.__init__ and list(runtime.STATUS_NAMES) == (
+        ph._core.ServoLoop.status_names()
+    )
+
+
+def test_dexterous_at_is_one_node_of_the_dexterous_workspace(paper):
+    settings = ph.workspace_settings(step=0.02)
+    ws = ph.dexterous_workspace(paper, settings=settings)
+    assert len(ws.points) > 20
+    lo, step = np.array(settings.box_min), settings.step
+    # Every dexterous node gives its local indices; its neighbours off the workspace give None.
+    nodes = {tuple(int(v) for v in n): k for k, n in enumerate(ws.nodes)}
+    outside = 0
+    for node, k in nodes.items():
+        ix = ph.dexterous_at(paper, tuple(float(v) for v in lo + np.array(node) * step), settings)
+        assert ix is not None, node
+        for name in ph.INDEX_NAMES:
+            assert getattr(ix, name) == pytest.approx(getattr(ws.local, name)[k], rel=1e-12)
+        for axis in range(3):
+            up = tuple(v + (a == axis) for a, v in enumerate(node))
+            if up not in nodes and up[axis] < ws.grid_shape[axis]:
+                pos = tuple(float(v) for v in lo + np.array(up) * step)
+                assert ph.dexterous_at(paper, pos, settings) is None, up
+                outside += 1
+    assert outside > 0

@@ -1,7 +1,8 @@
 //! Criterion benches of the kinematics core: single-pose IK, FK with the θ5 sensors,
-//! G_u^A + local indices, and a parallel batch.
+//! G_u^A + local indices, and every batch call of `parahaptic::batch` on 200 000 poses.
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use parahaptic::{batch, Device, Pose};
+use parahaptic::batch::{self, EvaluationOut, FkOut, IkOut, ValuesOut};
+use parahaptic::{Device, MassModel, Pose};
 
 fn general_pose() -> Pose {
     Pose::new(
@@ -60,6 +61,41 @@ fn kinematics(c: &mut Criterion) {
             sum
         })
     });
+    one.bench_function("reference_ik", |b| {
+        b.iter(|| {
+            black_box(&poses[..1024])
+                .iter()
+                .map(|p| dev.ik(p).map(|s| s.q_a()[0]).unwrap_or(0.0))
+                .sum::<f64>()
+        })
+    });
+    let gs: Vec<_> = poses[..1024]
+        .iter()
+        .filter_map(|p| dev.ik(p).and_then(|s| dev.g_u_a(p, &s)).ok())
+        .collect();
+    let w = nalgebra::Vector6::new(1.0, -2.0, 0.5, 0.1, 0.2, -0.1);
+    one.bench_function("torques_solve_only", |b| {
+        b.iter(|| {
+            black_box(&gs)
+                .iter()
+                .map(|g| Device::torques(g, &w).map(|t| t[0]).unwrap_or(0.0))
+                .sum::<f64>()
+        })
+    });
+    let mass = MassModel::new(0.2, 0.05, 0.08, 0.06, 0.03, 0.04).unwrap();
+    one.bench_function("reference_gravity_torques", |b| {
+        b.iter(|| {
+            black_box(&poses[..1024])
+                .iter()
+                .map(|p| {
+                    dev.ik(p)
+                        .and_then(|s| dev.gravity_torques(p, &s, &mass))
+                        .map(|t| t[0])
+                        .unwrap_or(0.0)
+                })
+                .sum::<f64>()
+        })
+    });
     one.bench_function("lanes_summarize", |b| {
         b.iter(|| {
             let mut sum = 0.0;
@@ -76,20 +112,74 @@ fn kinematics(c: &mut Criterion) {
     g.bench_function("evaluate_200k_poses", |b| {
         b.iter(|| batch::evaluate(&dev, black_box(&poses), 0.15))
     });
-    // The Python table's work without its fresh pages: rows into a reused buffer.
-    let mut rows = vec![0.0f64; 49 * poses.len()];
-    g.bench_function("summarize_200k_rows", |b| {
+    // What the Python bindings run, into reused buffers (no fresh pages): every batch call.
+    let n = poses.len();
+    let wrenches: Vec<[f64; 6]> = (0..n)
+        .map(|k| std::array::from_fn(|j| ((k * 7 + j * 3) % 11) as f64 / 11.0 - 0.5))
+        .collect();
+    let (mut q, mut passive, mut reach) = (
+        vec![[0.0; 6]; n],
+        vec![[[0.0; 4]; 3]; n],
+        vec![[[false; 2]; 3]; n],
+    );
+    let (mut g6, mut det, mut ix) = (vec![[[0.0; 6]; 6]; n], vec![0.0; n], vec![[0.0; 6]; n]);
+    let (mut rows6, mut ok, mut res) = (vec![[0.0; 6]; n], vec![false; n], vec![0.0; n]);
+    g.bench_function("ik_into_200k", |b| {
         b.iter(|| {
-            batch::summarize_into(&dev, black_box(&poses), 0.15, &mut rows, 49, |r, row| {
-                if let Ok(s) = r {
-                    row[..6].copy_from_slice(&s.q_a);
-                    row[6..42].copy_from_slice(s.g_u_a.as_slice());
-                    row[42] = s.det;
-                    row[43..].copy_from_slice(&s.indices.to_array());
-                } else {
-                    row.fill(f64::NAN);
-                }
-            })
+            let out = IkOut {
+                q_a: &mut q,
+                passive: &mut passive,
+                reach: &mut reach,
+            };
+            batch::ik_into(&dev, black_box(&poses), out)
+        })
+    });
+    g.bench_function("g_u_a_into_200k", |b| {
+        b.iter(|| batch::g_u_a_into(&dev, black_box(&poses), &mut g6))
+    });
+    g.bench_function("evaluate_into_200k", |b| {
+        b.iter(|| {
+            let out = EvaluationOut {
+                q_a: &mut q,
+                g_u_a: &mut g6,
+                det: &mut det,
+                indices: &mut ix,
+            };
+            batch::evaluate_into(&dev, black_box(&poses), 0.15, out)
+        })
+    });
+    g.bench_function("statics_into_200k", |b| {
+        b.iter(|| batch::statics_into(&dev, black_box(&poses), &wrenches, &mut rows6))
+    });
+    g.bench_function("torques_into_200k", |b| {
+        b.iter(|| {
+            let out = ValuesOut {
+                values: &mut rows6,
+                ok: &mut ok,
+            };
+            batch::torques_into(&dev, black_box(&poses), &wrenches, out)
+        })
+    });
+    g.bench_function("gravity_torques_into_200k", |b| {
+        b.iter(|| {
+            let out = ValuesOut {
+                values: &mut rows6,
+                ok: &mut ok,
+            };
+            batch::gravity_torques_into(&dev, black_box(&poses), &mass, out)
+        })
+    });
+    let t5: Vec<[f64; 3]> = passive.iter().map(|p| [p[0][2], p[1][2], p[2][2]]).collect();
+    let mut pose_out = vec![[0.0; 6]; n];
+    let mut valid = vec![false; n];
+    g.bench_function("fk_into_200k", |b| {
+        b.iter(|| {
+            let out = FkOut {
+                pose: &mut pose_out,
+                residual: &mut res,
+                valid: &mut valid,
+            };
+            batch::fk_into(&dev, black_box(&q), &t5, out)
         })
     });
     g.finish();
