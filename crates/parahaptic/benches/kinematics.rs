@@ -169,7 +169,10 @@ fn kinematics(c: &mut Criterion) {
             batch::gravity_torques_into(&dev, black_box(&poses), &mass, out)
         })
     });
-    let t5: Vec<[f64; 3]> = passive.iter().map(|p| [p[0][2], p[1][2], p[2][2]]).collect();
+    let t5: Vec<[f64; 3]> = passive
+        .iter()
+        .map(|p| [p[0][2], p[1][2], p[2][2]])
+        .collect();
     let mut pose_out = vec![[0.0; 6]; n];
     let mut valid = vec![false; n];
     g.bench_function("fk_into_200k", |b| {
