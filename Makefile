@@ -1,7 +1,7 @@
 # One quality gate, the same locally and in CI (.ci/run calls `make test`).
 #   make test    set up .venv, build the Rust extension, lint, cargo test, pytest
 #   make report  set up, then run the main job on the paper's design (writes out/report)
-#   make bench   criterion benches and the Python benchmark
+#   make bench   criterion benches and the Python benchmark (figures in benches/results.md)
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
@@ -48,9 +48,11 @@ test: lint test-rust test-python
 report: dev
 	$(VENV)/bin/parahaptic report --out out/report
 
+# Criterion, then the Python bench (every batch call on the same 200 000 poses, the NumPy
+# baseline, the dexterous workspace); both sets of figures go to benches/results.md.
 bench: dev
 	cargo bench -p parahaptic
-	$(PY) benches/bench_python.py
+	$(PY) benches/bench_python.py --criterion target/criterion --out benches/results.md
 
 clean:
 	rm -rf $(VENV) target out

@@ -21,8 +21,13 @@ mod settings;
 mod sizing;
 mod workspace;
 
+use numpy::ndarray::Dimension;
 use numpy::ndarray::{Array1, Array2, Array3, Array4};
-use numpy::{Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyReadonlyArray2};
+use numpy::{
+    Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2,
+    PyReadwriteArray, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3,
+    PyUntypedArrayMethods,
+};
 use parahaptic::batch::{self, EvaluationOut, FkOut, IkOut, MotorFkOut, SingularitiesOut};
 use parahaptic::{Design, Device, Error, LowerMotor, Pose, NOMINAL_LENGTH};
 use pyo3::create_exception;
@@ -117,9 +122,42 @@ pub fn array3<T: Element, const A: usize, const B: usize>(data: Vec<[[T; B]; A]>
         .expect("length n*A*B by construction")
 }
 
-/// Output rows of one value per pose, to be filled by a batch call.
-fn rows_of<T: Clone>(n: usize, init: T) -> Vec<T> {
-    vec![init; n]
+// Outputs: new zeroed numpy arrays (numpy's allocator, which asks for huge pages for large
+// arrays: far fewer page faults than a fresh Vec) whose buffers the batch calls fill as rows.
+
+fn flat<'a, T: Element, D: Dimension>(rw: &'a mut PyReadwriteArray<'_, T, D>) -> &'a mut [T] {
+    rw.as_slice_mut().expect("a new array is contiguous")
+}
+
+/// `flat` as rows of `A` items. (`<[T]>::as_chunks_mut`, once the MSRV reaches 1.88.)
+fn chunks<T, const A: usize>(flat: &mut [T]) -> &mut [[T; A]] {
+    assert_eq!(flat.len() % A, 0, "rows of {A}");
+    // SAFETY: `[T; A]` has the size of A `T`s and the alignment of `T`, the length is a
+    // multiple of A (checked), and the new slice borrows `flat` mutably for its lifetime.
+    unsafe { std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[T; A]>(), flat.len() / A) }
+}
+
+/// The (N,) buffer as N items.
+fn rows1<'a, T: Element>(rw: &'a mut PyReadwriteArray1<'_, T>) -> &'a mut [T] {
+    flat(rw)
+}
+
+/// The (N, A) buffer as N rows of A.
+fn rows2<'a, T: Element, const A: usize>(rw: &'a mut PyReadwriteArray2<'_, T>) -> &'a mut [[T; A]] {
+    assert_eq!(rw.shape()[1], A, "rows of {A}");
+    chunks(flat(rw))
+}
+
+/// The (N, A, B) buffer as N blocks of A rows of B.
+fn rows3<'a, T: Element, const A: usize, const B: usize>(
+    rw: &'a mut PyReadwriteArray3<'_, T>,
+) -> &'a mut [[[T; B]; A]] {
+    assert_eq!(
+        (rw.shape()[1], rw.shape()[2]),
+        (A, B),
+        "blocks of {A} x {B}"
+    );
+    chunks(chunks(flat(rw)))
 }
 
 /// Design parameters in metres (Table 1); validated on construction.
@@ -262,6 +300,14 @@ fn check_nominal_length(l: f64) -> PyResult<()> {
 }
 
 type Arr1<'py, T> = Bound<'py, PyArray1<T>>;
+
+/// (values (N, 6), ok (N,)) outputs.
+fn values_out(py: Python<'_>, n: usize) -> (Arr2<'_, f64>, Arr1<'_, bool>) {
+    (
+        PyArray2::zeros(py, [n, 6], false),
+        PyArray1::zeros(py, [n], false),
+    )
+}
 type Arr2<'py, T> = Bound<'py, PyArray2<T>>;
 type Arr3<'py, T> = Bound<'py, PyArray3<T>>;
 
@@ -308,29 +354,32 @@ impl PyDevice {
     )> {
         let ps = poses(&poses_in)?;
         let n = ps.len();
-        let (mut q, mut passive, mut reach) = (
-            rows_of(n, [0.0; 6]),
-            rows_of(n, [[0.0; 4]; 3]),
-            rows_of(n, [[false; 2]; 3]),
-        );
-        py.allow_threads(|| {
-            let out = IkOut {
-                q_a: &mut q,
-                passive: &mut passive,
-                reach: &mut reach,
-            };
-            batch::ik_into(&self.inner, &ps, out)
-        });
-        let ok: Vec<bool> = reach
-            .iter()
-            .map(|r| r.iter().flatten().all(|&b| b))
-            .collect();
-        Ok((
-            array2(q).into_pyarray(py),
-            array3(passive).into_pyarray(py),
-            Array1::from_vec(ok).into_pyarray(py),
-            array3(reach).into_pyarray(py),
-        ))
+        let q = PyArray2::zeros(py, [n, 6], false);
+        let passive = PyArray3::zeros(py, [n, 3, 4], false);
+        let reach = PyArray3::zeros(py, [n, 3, 2], false);
+        let ok = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b, mut c, mut d) = (
+                q.readwrite(),
+                passive.readwrite(),
+                reach.readwrite(),
+                ok.readwrite(),
+            );
+            let (reach, ok) = (rows3(&mut c), rows1(&mut d));
+            let (q_a, passive) = (rows2(&mut a), rows3(&mut b));
+            py.allow_threads(|| {
+                let out = IkOut {
+                    q_a,
+                    passive,
+                    reach: &mut *reach,
+                };
+                batch::ik_into(&self.inner, &ps, out);
+                for (o, r) in ok.iter_mut().zip(reach.iter()) {
+                    *o = r.iter().flatten().all(|&b| b);
+                }
+            });
+        }
+        Ok((q, passive, ok, reach))
     }
 
     /// FK with sensors: q_a (N, 6), theta5 (N, 3) -> (pose (N, 6), residual (N,), valid (N,)).
@@ -345,21 +394,19 @@ impl PyDevice {
         let t5 = rows::<3>(&theta5, "theta5")?;
         same_rows(("q_a", q.len()), ("theta5", t5.len()))?;
         let n = q.len();
-        let (mut pose, mut residual, mut valid) =
-            (rows_of(n, [0.0; 6]), rows_of(n, 0.0), rows_of(n, false));
-        py.allow_threads(|| {
+        let pose = PyArray2::zeros(py, [n, 6], false);
+        let residual = PyArray1::zeros(py, [n], false);
+        let valid = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b, mut c) = (pose.readwrite(), residual.readwrite(), valid.readwrite());
             let out = FkOut {
-                pose: &mut pose,
-                residual: &mut residual,
-                valid: &mut valid,
+                pose: rows2(&mut a),
+                residual: rows1(&mut b),
+                valid: rows1(&mut c),
             };
-            batch::fk_into(&self.inner, &q, &t5, out)
-        });
-        Ok((
-            array2(pose).into_pyarray(py),
-            Array1::from_vec(residual).into_pyarray(py),
-            Array1::from_vec(valid).into_pyarray(py),
-        ))
+            py.allow_threads(|| batch::fk_into(&self.inner, &q, &t5, out));
+        }
+        Ok((pose, residual, valid))
     }
 
     /// Motor-only FK of (N, 6) motor angles from (N, 6) or (1, 6) guesses (None: home) ->
@@ -388,27 +435,26 @@ impl PyDevice {
         }
         let st = settings.map(|s| s.inner).unwrap_or_default();
         let n = q.len();
-        let (mut pose, mut conv, mut iters, mut res) = (
-            rows_of(n, [0.0; 6]),
-            rows_of(n, false),
-            rows_of(n, 0u32),
-            rows_of(n, 0.0),
-        );
-        py.allow_threads(|| {
+        let pose = PyArray2::zeros(py, [n, 6], false);
+        let conv = PyArray1::zeros(py, [n], false);
+        let iters = PyArray1::zeros(py, [n], false);
+        let res = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b, mut c, mut d) = (
+                pose.readwrite(),
+                conv.readwrite(),
+                iters.readwrite(),
+                res.readwrite(),
+            );
             let out = MotorFkOut {
-                pose: &mut pose,
-                converged: &mut conv,
-                iterations: &mut iters,
-                residual: &mut res,
+                pose: rows2(&mut a),
+                converged: rows1(&mut b),
+                iterations: rows1(&mut c),
+                residual: rows1(&mut d),
             };
-            batch::fk_motors_into(&self.inner, &q, &g, &st, out)
-        });
-        Ok((
-            array2(pose).into_pyarray(py),
-            Array1::from_vec(conv).into_pyarray(py),
-            Array1::from_vec(iters).into_pyarray(py),
-            Array1::from_vec(res).into_pyarray(py),
-        ))
+            py.allow_threads(|| batch::fk_motors_into(&self.inner, &q, &g, &st, out));
+        }
+        Ok((pose, conv, iters, res))
     }
 
     /// G_u^A of (N, 6) poses -> (N, 6, 6), NaN where unreachable or serially singular.
@@ -418,9 +464,13 @@ impl PyDevice {
         poses_in: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Arr3<'py, f64>> {
         let ps = poses(&poses_in)?;
-        let mut g = rows_of(ps.len(), [[0.0; 6]; 6]);
-        py.allow_threads(|| batch::g_u_a_into(&self.inner, &ps, &mut g));
-        Ok(array3(g).into_pyarray(py))
+        let g = PyArray3::zeros(py, [ps.len(), 6, 6], false);
+        {
+            let mut a = g.readwrite();
+            let out = rows3(&mut a);
+            py.allow_threads(|| batch::g_u_a_into(&self.inner, &ps, out));
+        }
+        Ok(g)
     }
 
     /// Local indices (N, 6) in `INDEX_NAMES` order; NaN rows where unreachable.
@@ -433,9 +483,13 @@ impl PyDevice {
     ) -> PyResult<Arr2<'py, f64>> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
-        let mut ix = rows_of(ps.len(), [0.0; 6]);
-        py.allow_threads(|| batch::indices_into(&self.inner, &ps, nominal_length, &mut ix));
-        Ok(array2(ix).into_pyarray(py))
+        let ix = PyArray2::zeros(py, [ps.len(), 6], false);
+        {
+            let mut a = ix.readwrite();
+            let out = rows2(&mut a);
+            py.allow_threads(|| batch::indices_into(&self.inner, &ps, nominal_length, out));
+        }
+        Ok(ix)
     }
 
     /// IK + G_u^A + indices in one pass -> (q_a (N, 6), g_u_a (N, 6, 6), det (N,), indices
@@ -456,27 +510,26 @@ impl PyDevice {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
         let n = ps.len();
-        let (mut q, mut g, mut det, mut ix) = (
-            rows_of(n, [0.0; 6]),
-            rows_of(n, [[0.0; 6]; 6]),
-            rows_of(n, 0.0),
-            rows_of(n, [0.0; 6]),
-        );
-        py.allow_threads(|| {
+        let q = PyArray2::zeros(py, [n, 6], false);
+        let g = PyArray3::zeros(py, [n, 6, 6], false);
+        let det = PyArray1::zeros(py, [n], false);
+        let ix = PyArray2::zeros(py, [n, 6], false);
+        {
+            let (mut a, mut b, mut c, mut d) = (
+                q.readwrite(),
+                g.readwrite(),
+                det.readwrite(),
+                ix.readwrite(),
+            );
             let out = EvaluationOut {
-                q_a: &mut q,
-                g_u_a: &mut g,
-                det: &mut det,
-                indices: &mut ix,
+                q_a: rows2(&mut a),
+                g_u_a: rows3(&mut b),
+                det: rows1(&mut c),
+                indices: rows2(&mut d),
             };
-            batch::evaluate_into(&self.inner, &ps, nominal_length, out)
-        });
-        Ok((
-            array2(q).into_pyarray(py),
-            array3(g).into_pyarray(py),
-            Array1::from_vec(det).into_pyarray(py),
-            array2(ix).into_pyarray(py),
-        ))
+            py.allow_threads(|| batch::evaluate_into(&self.inner, &ps, nominal_length, out));
+        }
+        Ok((q, g, det, ix))
     }
 
     /// Singularities -> (serial (N, 3, 2), margin (N, 3, 2), det (N,), parallel (N,)); unreachable
@@ -499,27 +552,28 @@ impl PyDevice {
         let ps = poses(&poses_in)?;
         let tol = tolerance.map(|t| t.inner).unwrap_or_default();
         let n = ps.len();
-        let (mut serial, mut margin, mut det, mut parallel) = (
-            rows_of(n, [[false; 2]; 3]),
-            rows_of(n, [[0.0; 2]; 3]),
-            rows_of(n, 0.0),
-            rows_of(n, false),
-        );
-        py.allow_threads(|| {
+        let serial = PyArray3::zeros(py, [n, 3, 2], false);
+        let margin = PyArray3::zeros(py, [n, 3, 2], false);
+        let det = PyArray1::zeros(py, [n], false);
+        let parallel = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b, mut c, mut d) = (
+                serial.readwrite(),
+                margin.readwrite(),
+                det.readwrite(),
+                parallel.readwrite(),
+            );
             let out = SingularitiesOut {
-                serial: &mut serial,
-                margin: &mut margin,
-                det: &mut det,
-                parallel: &mut parallel,
+                serial: rows3(&mut a),
+                margin: rows3(&mut b),
+                det: rows1(&mut c),
+                parallel: rows1(&mut d),
             };
-            batch::singularities_into(&self.inner, &ps, &tol, nominal_length, out)
-        });
-        Ok((
-            array3(serial).into_pyarray(py),
-            array3(margin).into_pyarray(py),
-            Array1::from_vec(det).into_pyarray(py),
-            Array1::from_vec(parallel).into_pyarray(py),
-        ))
+            py.allow_threads(|| {
+                batch::singularities_into(&self.inner, &ps, &tol, nominal_length, out)
+            });
+        }
+        Ok((serial, margin, det, parallel))
     }
 
     /// eq (34): plate wrench T_u = G_u^Aᵀ T_A for (N, 6) poses and (N, 6) motor torques; NaN
@@ -533,9 +587,13 @@ impl PyDevice {
         let ps = poses(&poses_in)?;
         let ts = rows::<6>(&torques, "torques")?;
         same_rows(("poses", ps.len()), ("torques", ts.len()))?;
-        let mut w = rows_of(ps.len(), [0.0; 6]);
-        py.allow_threads(|| batch::statics_into(&self.inner, &ps, &ts, &mut w));
-        Ok(array2(w).into_pyarray(py))
+        let w = PyArray2::zeros(py, [ps.len(), 6], false);
+        {
+            let mut a = w.readwrite();
+            let out = rows2(&mut a);
+            py.allow_threads(|| batch::statics_into(&self.inner, &ps, &ts, out));
+        }
+        Ok(w)
     }
 
     /// eq (33-34): motor torques T_A = [G_A^u]ᵀ T_u of (N, 6) wrenches at (N, 6) poses ->
@@ -549,18 +607,16 @@ impl PyDevice {
         let ps = poses(&poses_in)?;
         let ws = rows::<6>(&wrenches, "wrenches")?;
         same_rows(("poses", ps.len()), ("wrenches", ws.len()))?;
-        let (mut t, mut ok) = (rows_of(ps.len(), [0.0; 6]), rows_of(ps.len(), false));
-        py.allow_threads(|| {
+        let (t, ok) = values_out(py, ps.len());
+        {
+            let (mut a, mut b) = (t.readwrite(), ok.readwrite());
             let out = batch::ValuesOut {
-                values: &mut t,
-                ok: &mut ok,
+                values: rows2(&mut a),
+                ok: rows1(&mut b),
             };
-            batch::torques_into(&self.inner, &ps, &ws, out)
-        });
-        Ok((
-            array2(t).into_pyarray(py),
-            Array1::from_vec(ok).into_pyarray(py),
-        ))
+            py.allow_threads(|| batch::torques_into(&self.inner, &ps, &ws, out));
+        }
+        Ok((t, ok))
     }
 
     /// Gravity torques T^G (model.md §9) of a mass model at (N, 6) poses -> (torques (N, 6),
@@ -572,18 +628,16 @@ impl PyDevice {
         mass: PyMassModel,
     ) -> PyResult<(Arr2<'py, f64>, Arr1<'py, bool>)> {
         let ps = poses(&poses_in)?;
-        let (mut t, mut ok) = (rows_of(ps.len(), [0.0; 6]), rows_of(ps.len(), false));
-        py.allow_threads(|| {
+        let (t, ok) = values_out(py, ps.len());
+        {
+            let (mut a, mut b) = (t.readwrite(), ok.readwrite());
             let out = batch::ValuesOut {
-                values: &mut t,
-                ok: &mut ok,
+                values: rows2(&mut a),
+                ok: rows1(&mut b),
             };
-            batch::gravity_torques_into(&self.inner, &ps, &mass.inner, out)
-        });
-        Ok((
-            array2(t).into_pyarray(py),
-            Array1::from_vec(ok).into_pyarray(py),
-        ))
+            py.allow_threads(|| batch::gravity_torques_into(&self.inner, &ps, &mass.inner, out));
+        }
+        Ok((t, ok))
     }
 
     /// Joint points of (N, 6) poses -> (points (N, 3, 6, 3): leg × [A, B, C, D, E, F] × xyz in
