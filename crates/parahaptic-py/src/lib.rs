@@ -1,24 +1,40 @@
 //! PyO3 bindings of the parahaptic core: thin wrappers only.
 //!
 //! Each binding borrows numpy arrays, converts them to core types while holding the GIL, runs the
-//! core's batch function with the GIL released, and converts the results back. Core errors map to
-//! Python exceptions in one place ([`CoreError`]); shape problems raise `ValueError`. The public,
-//! documented API is the Python package `parahaptic`; this module (`parahaptic._core`) is private.
+//! core's batch function (`parahaptic::batch`, which writes every pose's results into the output
+//! rows in parallel) with the GIL released, and hands the output buffers to numpy without a
+//! copy. Core errors map to Python exceptions in one place ([`CoreError`]); shape problems raise
+//! `ValueError`. Settings are the frozen classes of [`settings`], with the core's defaults. The
+//! public, documented API is the Python package `parahaptic`; this module (`parahaptic._core`)
+//! is private.
+//!
+//! | module | what |
+//! |--------|------|
+//! | this | errors, conversions, `Design`, `Device` (every per-pose batch call) |
+//! | [`settings`] | `OrientationBox`, `WorkspaceSettings`, `MassModel`, `SizingSettings`, `SingularityTolerance`, `MotorFkSettings`, `ServoSettings` |
+//! | [`workspace`] | the dexterous workspace, `dexterous_at`, `design_indices` |
+//! | [`sizing`] | eq (50-51) and the actuator sizing |
+//! | [`runtime`] | the servo loop, its status names and flag bits |
 
 mod runtime;
+mod settings;
+mod sizing;
+mod workspace;
 
+use numpy::ndarray::Dimension;
 use numpy::ndarray::{Array1, Array2, Array3, Array4};
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2,
+    Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2,
+    PyReadwriteArray, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3,
+    PyUntypedArrayMethods,
 };
-use parahaptic::{
-    batch, Design, Device, Error, LowerMotor, MassModel, OrientationBox, Pose,
-    SingularityTolerance, SizingSettings, WorkspaceSettings,
-};
+use parahaptic::batch::{self, EvaluationOut, FkOut, IkOut, MotorFkOut, SingularitiesOut};
+use parahaptic::{Design, Device, Error, LowerMotor, Pose, NOMINAL_LENGTH};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
+use settings::{PyMassModel, PyMotorFkSettings, PySingularityTolerance};
 
 create_exception!(
     parahaptic,
@@ -93,20 +109,55 @@ pub fn poses(arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Pose>> {
         .collect())
 }
 
-fn array2<const K: usize>(data: Vec<[f64; K]>) -> Array2<f64> {
+/// (N, K) from N rows of K (moved, not copied).
+pub fn array2<T: Element, const K: usize>(data: Vec<[T; K]>) -> Array2<T> {
     let n = data.len();
     Array2::from_shape_vec((n, K), data.into_flattened()).expect("length n*K by construction")
 }
 
-/// (N, A, B) from rows of A·B values in row-major order.
-fn array3<T, const K: usize>(data: Vec<[T; K]>, a: usize, b: usize) -> Array3<T> {
+/// (N, A, B) from N blocks of A rows of B (moved, not copied).
+pub fn array3<T: Element, const A: usize, const B: usize>(data: Vec<[[T; B]; A]>) -> Array3<T> {
     let n = data.len();
-    Array3::from_shape_vec((n, a, b), data.into_flattened()).expect("K = a*b by construction")
+    Array3::from_shape_vec((n, A, B), data.into_flattened().into_flattened())
+        .expect("length n*A*B by construction")
 }
 
-/// A 6×6 matrix in row-major order.
-fn row_major(m: &nalgebra::Matrix6<f64>) -> [f64; 36] {
-    std::array::from_fn(|k| m[(k / 6, k % 6)])
+// Outputs: new zeroed numpy arrays (numpy's allocator, which asks for huge pages for large
+// arrays: far fewer page faults than a fresh Vec) whose buffers the batch calls fill as rows.
+
+fn flat<'a, T: Element, D: Dimension>(rw: &'a mut PyReadwriteArray<'_, T, D>) -> &'a mut [T] {
+    rw.as_slice_mut().expect("a new array is contiguous")
+}
+
+/// `flat` as rows of `A` items. (`<[T]>::as_chunks_mut`, once the MSRV reaches 1.88.)
+fn chunks<T, const A: usize>(flat: &mut [T]) -> &mut [[T; A]] {
+    assert_eq!(flat.len() % A, 0, "rows of {A}");
+    // SAFETY: `[T; A]` has the size of A `T`s and the alignment of `T`, the length is a
+    // multiple of A (checked), and the new slice borrows `flat` mutably for its lifetime.
+    unsafe { std::slice::from_raw_parts_mut(flat.as_mut_ptr().cast::<[T; A]>(), flat.len() / A) }
+}
+
+/// The (N,) buffer as N items.
+fn rows1<'a, T: Element>(rw: &'a mut PyReadwriteArray1<'_, T>) -> &'a mut [T] {
+    flat(rw)
+}
+
+/// The (N, A) buffer as N rows of A.
+fn rows2<'a, T: Element, const A: usize>(rw: &'a mut PyReadwriteArray2<'_, T>) -> &'a mut [[T; A]] {
+    assert_eq!(rw.shape()[1], A, "rows of {A}");
+    chunks(flat(rw))
+}
+
+/// The (N, A, B) buffer as N blocks of A rows of B.
+fn rows3<'a, T: Element, const A: usize, const B: usize>(
+    rw: &'a mut PyReadwriteArray3<'_, T>,
+) -> &'a mut [[[T; B]; A]] {
+    assert_eq!(
+        (rw.shape()[1], rw.shape()[2]),
+        (A, B),
+        "blocks of {A} x {B}"
+    );
+    chunks(chunks(flat(rw)))
 }
 
 /// Design parameters in metres (Table 1); validated on construction.
@@ -238,6 +289,28 @@ fn lower_motor_name(lm: LowerMotor) -> &'static str {
     }
 }
 
+fn check_nominal_length(l: f64) -> PyResult<()> {
+    if l.is_finite() && l > 0.0 {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "nominal_length must be a finite length > 0 m, got {l}"
+        )))
+    }
+}
+
+type Arr1<'py, T> = Bound<'py, PyArray1<T>>;
+
+/// (values (N, 6), ok (N,)) outputs.
+fn values_out(py: Python<'_>, n: usize) -> (Arr2<'_, f64>, Arr1<'_, bool>) {
+    (
+        PyArray2::zeros(py, [n, 6], false),
+        PyArray1::zeros(py, [n], false),
+    )
+}
+type Arr2<'py, T> = Bound<'py, PyArray2<T>>;
+type Arr3<'py, T> = Bound<'py, PyArray3<T>>;
+
 #[pymethods]
 impl PyDevice {
     #[new]
@@ -274,42 +347,39 @@ impl PyDevice {
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray3<f64>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray3<bool>>,
+        Arr2<'py, f64>,
+        Arr3<'py, f64>,
+        Arr1<'py, bool>,
+        Arr3<'py, bool>,
     )> {
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let out = py.allow_threads(|| {
-            batch::map(&ps, |p| match dev.ik(p) {
-                Ok(sol) => {
-                    let passive: [f64; 12] = std::array::from_fn(|k| sol.passive()[k / 4][k % 4]);
-                    (sol.q_a(), passive, [true; 6])
+        let n = ps.len();
+        let q = PyArray2::zeros(py, [n, 6], false);
+        let passive = PyArray3::zeros(py, [n, 3, 4], false);
+        let reach = PyArray3::zeros(py, [n, 3, 2], false);
+        let ok = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b, mut c, mut d) = (
+                q.readwrite(),
+                passive.readwrite(),
+                reach.readwrite(),
+                ok.readwrite(),
+            );
+            let (reach, ok) = (rows3(&mut c), rows1(&mut d));
+            let (q_a, passive) = (rows2(&mut a), rows3(&mut b));
+            py.allow_threads(|| {
+                let out = IkOut {
+                    q_a,
+                    passive,
+                    reach: &mut *reach,
+                };
+                batch::ik_into(&self.inner, &ps, out);
+                for (o, r) in ok.iter_mut().zip(reach.iter()) {
+                    *o = r.iter().flatten().all(|&b| b);
                 }
-                Err(_) => {
-                    let r = dev.reach(p);
-                    let reach: [bool; 6] = std::array::from_fn(|k| r[k / 2][k % 2]);
-                    ([f64::NAN; 6], [f64::NAN; 12], reach)
-                }
-            })
-        });
-        let n = out.len();
-        let mut q = Vec::with_capacity(n);
-        let mut passive = Vec::with_capacity(n);
-        let mut reach = Vec::with_capacity(n);
-        for (qa, pa, r) in out {
-            q.push(qa);
-            passive.push(pa);
-            reach.push(r);
+            });
         }
-        let ok: Vec<bool> = reach.iter().map(|r| r.iter().all(|&b| b)).collect();
-        Ok((
-            array2(q).into_pyarray(py),
-            array3(passive, 3, 4).into_pyarray(py),
-            Array1::from_vec(ok).into_pyarray(py),
-            array3(reach, 3, 2).into_pyarray(py),
-        ))
+        Ok((q, passive, ok, reach))
     }
 
     /// FK with sensors: q_a (N, 6), theta5 (N, 3) -> (pose (N, 6), residual (N,), valid (N,)).
@@ -319,39 +389,72 @@ impl PyDevice {
         py: Python<'py>,
         q_a: PyReadonlyArray2<'py, f64>,
         theta5: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<bool>>,
-    )> {
+    ) -> PyResult<(Arr2<'py, f64>, Arr1<'py, f64>, Arr1<'py, bool>)> {
         let q = rows::<6>(&q_a, "q_a")?;
         let t5 = rows::<3>(&theta5, "theta5")?;
         same_rows(("q_a", q.len()), ("theta5", t5.len()))?;
-        let inputs: Vec<([f64; 6], [f64; 3])> = q.into_iter().zip(t5).collect();
-        let dev = self.inner;
-        let out = py.allow_threads(|| batch::fk(&dev, &inputs));
-        let mut pose = Vec::with_capacity(out.len());
-        let mut residual = Vec::with_capacity(out.len());
-        let mut valid = Vec::with_capacity(out.len());
-        for r in out {
-            match r {
-                Ok(s) => {
-                    pose.push(s.pose.to_array());
-                    residual.push(s.residual);
-                    valid.push(true);
-                }
-                Err(_) => {
-                    pose.push([f64::NAN; 6]);
-                    residual.push(f64::NAN);
-                    valid.push(false);
-                }
-            }
+        let n = q.len();
+        let pose = PyArray2::zeros(py, [n, 6], false);
+        let residual = PyArray1::zeros(py, [n], false);
+        let valid = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b, mut c) = (pose.readwrite(), residual.readwrite(), valid.readwrite());
+            let out = FkOut {
+                pose: rows2(&mut a),
+                residual: rows1(&mut b),
+                valid: rows1(&mut c),
+            };
+            py.allow_threads(|| batch::fk_into(&self.inner, &q, &t5, out));
         }
-        Ok((
-            array2(pose).into_pyarray(py),
-            Array1::from_vec(residual).into_pyarray(py),
-            Array1::from_vec(valid).into_pyarray(py),
-        ))
+        Ok((pose, residual, valid))
+    }
+
+    /// Motor-only FK of (N, 6) motor angles from (N, 6) or (1, 6) guesses (None: home) ->
+    /// (pose (N, 6), converged (N,), iterations (N,), residual (N,)).
+    #[pyo3(signature = (q_a, guess=None, settings=None))]
+    #[allow(clippy::type_complexity)]
+    fn fk_motors<'py>(
+        &self,
+        py: Python<'py>,
+        q_a: PyReadonlyArray2<'py, f64>,
+        guess: Option<PyReadonlyArray2<'py, f64>>,
+        settings: Option<PyMotorFkSettings>,
+    ) -> PyResult<(
+        Arr2<'py, f64>,
+        Arr1<'py, bool>,
+        Arr1<'py, u32>,
+        Arr1<'py, f64>,
+    )> {
+        let q = rows::<6>(&q_a, "q_a")?;
+        let g = match guess {
+            Some(g) => poses(&g)?,
+            None => vec![Pose::home()],
+        };
+        if g.len() != 1 {
+            same_rows(("q_a", q.len()), ("guess", g.len()))?;
+        }
+        let st = settings.map(|s| s.inner).unwrap_or_default();
+        let n = q.len();
+        let pose = PyArray2::zeros(py, [n, 6], false);
+        let conv = PyArray1::zeros(py, [n], false);
+        let iters = PyArray1::zeros(py, [n], false);
+        let res = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b, mut c, mut d) = (
+                pose.readwrite(),
+                conv.readwrite(),
+                iters.readwrite(),
+                res.readwrite(),
+            );
+            let out = MotorFkOut {
+                pose: rows2(&mut a),
+                converged: rows1(&mut b),
+                iterations: rows1(&mut c),
+                residual: rows1(&mut d),
+            };
+            py.allow_threads(|| batch::fk_motors_into(&self.inner, &q, &g, &st, out));
+        }
+        Ok((pose, conv, iters, res))
     }
 
     /// G_u^A of (N, 6) poses -> (N, 6, 6), NaN where unreachable or serially singular.
@@ -359,450 +462,212 @@ impl PyDevice {
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    ) -> PyResult<Arr3<'py, f64>> {
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let out = py.allow_threads(|| {
-            batch::map(&ps, |p| {
-                dev.ik(p)
-                    .and_then(|sol| dev.g_u_a(p, &sol))
-                    .map(|g| row_major(&g))
-                    .unwrap_or([f64::NAN; 36])
-            })
-        });
-        Ok(array3(out, 6, 6).into_pyarray(py))
+        let g = PyArray3::zeros(py, [ps.len(), 6, 6], false);
+        {
+            let mut a = g.readwrite();
+            let out = rows3(&mut a);
+            py.allow_threads(|| batch::g_u_a_into(&self.inner, &ps, out));
+        }
+        Ok(g)
     }
 
-    /// Local indices (N, 6): isotropy, isotropy_t, isotropy_r, force_ratio, force_ratio_t,
-    /// force_ratio_r; NaN rows where unreachable.
-    #[pyo3(signature = (poses_in, nominal_length=0.15))]
+    /// Local indices (N, 6) in `INDEX_NAMES` order; NaN rows where unreachable.
+    #[pyo3(signature = (poses_in, nominal_length=NOMINAL_LENGTH))]
     fn indices<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
         nominal_length: f64,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    ) -> PyResult<Arr2<'py, f64>> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let out = py.allow_threads(|| batch::indices(&dev, &ps, nominal_length));
-        let data = out
-            .into_iter()
-            .map(|r| r.map(|ix| ix.to_array()).unwrap_or([f64::NAN; 6]))
-            .collect();
-        Ok(array2(data).into_pyarray(py))
+        let ix = PyArray2::zeros(py, [ps.len(), 6], false);
+        {
+            let mut a = ix.readwrite();
+            let out = rows2(&mut a);
+            py.allow_threads(|| batch::indices_into(&self.inner, &ps, nominal_length, out));
+        }
+        Ok(ix)
     }
 
-    /// IK + G_u^A + indices in one pass -> one (N, 49) table per pose: q_a (6), G_u^A row-major
-    /// (36), det (1), indices (6); NaN rows where unreachable. One table filled in parallel and
-    /// handed to numpy without a copy; the Python facade takes views of its columns.
-    #[pyo3(signature = (poses_in, nominal_length=0.15))]
+    /// IK + G_u^A + indices in one pass -> (q_a (N, 6), g_u_a (N, 6, 6), det (N,), indices
+    /// (N, 6) in `INDEX_NAMES` order); NaN rows where unreachable.
+    #[pyo3(signature = (poses_in, nominal_length=NOMINAL_LENGTH))]
+    #[allow(clippy::type_complexity)]
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
         nominal_length: f64,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    ) -> PyResult<(
+        Arr2<'py, f64>,
+        Arr3<'py, f64>,
+        Arr1<'py, f64>,
+        Arr2<'py, f64>,
+    )> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        // Filled in place, every row written once (NaN where the pose is not evaluated).
-        let table = PyArray2::<f64>::zeros(py, [ps.len(), 49], false);
+        let n = ps.len();
+        let q = PyArray2::zeros(py, [n, 6], false);
+        let g = PyArray3::zeros(py, [n, 6, 6], false);
+        let det = PyArray1::zeros(py, [n], false);
+        let ix = PyArray2::zeros(py, [n, 6], false);
         {
-            let mut rw = table.readwrite();
-            let flat = rw.as_slice_mut().expect("a new array is contiguous");
-            py.allow_threads(|| {
-                batch::summarize_into(&dev, &ps, nominal_length, flat, 49, |r, row| {
-                    if let Ok(ev) = r {
-                        row[..6].copy_from_slice(&ev.q_a);
-                        row[6..42].copy_from_slice(&row_major(&ev.g_u_a));
-                        row[42] = ev.det;
-                        row[43..].copy_from_slice(&ev.indices.to_array());
-                    } else {
-                        row.fill(f64::NAN);
-                    }
-                })
-            });
+            let (mut a, mut b, mut c, mut d) = (
+                q.readwrite(),
+                g.readwrite(),
+                det.readwrite(),
+                ix.readwrite(),
+            );
+            let out = EvaluationOut {
+                q_a: rows2(&mut a),
+                g_u_a: rows3(&mut b),
+                det: rows1(&mut c),
+                indices: rows2(&mut d),
+            };
+            py.allow_threads(|| batch::evaluate_into(&self.inner, &ps, nominal_length, out));
         }
-        Ok(table)
+        Ok((q, g, det, ix))
     }
 
     /// Singularities -> (serial (N, 3, 2), margin (N, 3, 2), det (N,), parallel (N,)); unreachable
     /// rows have NaN margins and det and False flags.
-    #[pyo3(signature = (poses_in, serial_margin=1e-9, parallel_isotropy=1e-6, nominal_length=0.15))]
+    #[pyo3(signature = (poses_in, tolerance=None, nominal_length=NOMINAL_LENGTH))]
     #[allow(clippy::type_complexity)]
     fn singularities<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
-        serial_margin: f64,
-        parallel_isotropy: f64,
+        tolerance: Option<PySingularityTolerance>,
         nominal_length: f64,
     ) -> PyResult<(
-        Bound<'py, PyArray3<bool>>,
-        Bound<'py, PyArray3<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<bool>>,
+        Arr3<'py, bool>,
+        Arr3<'py, f64>,
+        Arr1<'py, f64>,
+        Arr1<'py, bool>,
     )> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let tol = SingularityTolerance {
-            serial_margin,
-            parallel_isotropy,
-        };
-        let out = py.allow_threads(|| {
-            batch::map(&ps, |p| {
-                dev.ik(p)
-                    .ok()
-                    .map(|s| dev.singularities(p, &s, &tol, nominal_length))
-            })
-        });
-        let n = out.len();
-        let mut serial = Array3::from_elem((n, 3, 2), false);
-        let mut margin = Array3::from_elem((n, 3, 2), f64::NAN);
-        let mut det = Array1::from_elem(n, f64::NAN);
-        let mut parallel = Array1::from_elem(n, false);
-        for (k, s) in out.iter().enumerate() {
-            if let Some(s) = s {
-                for m in 0..3 {
-                    for c in 0..2 {
-                        serial[(k, m, c)] = s.serial[m][c];
-                        margin[(k, m, c)] = s.margin[m][c];
-                    }
-                }
-                det[k] = s.det;
-                parallel[k] = s.parallel;
-            }
+        let tol = tolerance.map(|t| t.inner).unwrap_or_default();
+        let n = ps.len();
+        let serial = PyArray3::zeros(py, [n, 3, 2], false);
+        let margin = PyArray3::zeros(py, [n, 3, 2], false);
+        let det = PyArray1::zeros(py, [n], false);
+        let parallel = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b, mut c, mut d) = (
+                serial.readwrite(),
+                margin.readwrite(),
+                det.readwrite(),
+                parallel.readwrite(),
+            );
+            let out = SingularitiesOut {
+                serial: rows3(&mut a),
+                margin: rows3(&mut b),
+                det: rows1(&mut c),
+                parallel: rows1(&mut d),
+            };
+            py.allow_threads(|| {
+                batch::singularities_into(&self.inner, &ps, &tol, nominal_length, out)
+            });
         }
-        Ok((
-            serial.into_pyarray(py),
-            margin.into_pyarray(py),
-            det.into_pyarray(py),
-            parallel.into_pyarray(py),
-        ))
+        Ok((serial, margin, det, parallel))
     }
 
-    /// eq (34): plate wrench T_u = G_u^Aᵀ T_A for (N, 6) poses and (N, 6) motor torques.
+    /// eq (34): plate wrench T_u = G_u^Aᵀ T_A for (N, 6) poses and (N, 6) motor torques; NaN
+    /// rows where unreachable.
     fn statics<'py>(
         &self,
         py: Python<'py>,
         poses_in: PyReadonlyArray2<'py, f64>,
         torques: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    ) -> PyResult<Arr2<'py, f64>> {
         let ps = poses(&poses_in)?;
         let ts = rows::<6>(&torques, "torques")?;
         same_rows(("poses", ps.len()), ("torques", ts.len()))?;
-        let dev = self.inner;
-        let pairs: Vec<(Pose, [f64; 6])> = ps.into_iter().zip(ts).collect();
-        let out = py.allow_threads(|| {
-            batch::map(&pairs, |(p, t)| {
-                dev.ik(p)
-                    .and_then(|s| dev.g_u_a(p, &s))
-                    .map(|g| {
-                        let w = Device::statics(&g, &nalgebra::Vector6::from_column_slice(t));
-                        std::array::from_fn(|k| w[k])
-                    })
-                    .unwrap_or([f64::NAN; 6])
-            })
-        });
-        Ok(array2(out).into_pyarray(py))
-    }
-}
-
-/// Workspace settings from keyword arguments (the Python facade supplies the defaults).
-#[allow(clippy::too_many_arguments)]
-fn workspace_settings(
-    step: f64,
-    box_min: [f64; 3],
-    box_max: [f64; 3],
-    orientations: (f64, f64, usize, usize),
-    min_isotropy: f64,
-    criterion: &str,
-    nominal_length: f64,
-    serial_margin: f64,
-) -> CoreResult<WorkspaceSettings> {
-    let (tilt, twist, n_tilt, n_twist) = orientations;
-    let s = WorkspaceSettings {
-        step,
-        box_min,
-        box_max,
-        orientations: OrientationBox {
-            tilt,
-            twist,
-            n_tilt,
-            n_twist,
-        },
-        min_isotropy,
-        criterion: criterion.parse()?,
-        nominal_length,
-        serial_margin,
-    };
-    s.validate()?;
-    Ok(s)
-}
-
-/// Orientation samples (M, 3) of the box |θx|, |θy| <= tilt, |θz| <= twist (eq 36).
-#[pyfunction]
-fn orientation_samples<'py>(
-    py: Python<'py>,
-    orientations: (f64, f64, usize, usize),
-) -> CoreResult<Bound<'py, PyArray2<f64>>> {
-    let (tilt, twist, n_tilt, n_twist) = orientations;
-    let b = OrientationBox {
-        tilt,
-        twist,
-        n_tilt,
-        n_twist,
-    };
-    b.validate()?;
-    let data = b.samples().iter().map(|v| [v.x, v.y, v.z]).collect();
-    Ok(array2(data).into_pyarray(py))
-}
-
-/// Dexterous workspace -> dict(points (K, 3), nodes (K, 3), local (K, 6), volume, global (6,),
-/// grid_shape, touches_box).
-#[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn dexterous_workspace<'py>(
-    py: Python<'py>,
-    device: &PyDevice,
-    step: f64,
-    box_min: [f64; 3],
-    box_max: [f64; 3],
-    orientations: (f64, f64, usize, usize),
-    min_isotropy: f64,
-    criterion: &str,
-    nominal_length: f64,
-    serial_margin: f64,
-) -> PyResult<Bound<'py, PyDict>> {
-    let settings = workspace_settings(
-        step,
-        box_min,
-        box_max,
-        orientations,
-        min_isotropy,
-        criterion,
-        nominal_length,
-        serial_margin,
-    )?;
-    let dev = device.inner;
-    let ws = py
-        .allow_threads(|| dev.dexterous_workspace(&settings))
-        .map_err(CoreError)?;
-    let d = PyDict::new(py);
-    d.set_item("points", array2(ws.points).into_pyarray(py))?;
-    let nodes: Vec<i64> = ws.nodes.iter().flatten().map(|&v| v as i64).collect();
-    d.set_item(
-        "nodes",
-        Array2::from_shape_vec((nodes.len() / 3, 3), nodes)
-            .expect("3 per node")
-            .into_pyarray(py),
-    )?;
-    let local = ws.local.iter().map(|l| l.to_array()).collect();
-    d.set_item("local", array2(local).into_pyarray(py))?;
-    d.set_item("volume", ws.volume)?;
-    d.set_item("global", ws.global.to_array().to_vec().into_pyarray(py))?;
-    d.set_item("grid_shape", ws.grid_shape)?;
-    d.set_item("touches_box", ws.touches_box)?;
-    Ok(d)
-}
-
-/// V, Σ_i, Σ_F and the dexterous node count of many designs, evaluated in parallel.
-/// `designs` is (M, 9) in Design constructor order (m). Returns (values (M, 4), errors) where
-/// errors[k] is None or the reason design k could not be evaluated (its row is NaN).
-#[pyfunction]
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
-fn design_indices<'py>(
-    py: Python<'py>,
-    designs: PyReadonlyArray2<'py, f64>,
-    lower_motor: &str,
-    step: f64,
-    box_min: [f64; 3],
-    box_max: [f64; 3],
-    orientations: (f64, f64, usize, usize),
-    min_isotropy: f64,
-    criterion: &str,
-    nominal_length: f64,
-    serial_margin: f64,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Vec<Option<String>>)> {
-    let settings = workspace_settings(
-        step,
-        box_min,
-        box_max,
-        orientations,
-        min_isotropy,
-        criterion,
-        nominal_length,
-        serial_margin,
-    )?;
-    let lm: LowerMotor = lower_motor.parse().map_err(CoreError)?;
-    let rows9 = rows::<9>(&designs, "designs")?;
-    let out = py.allow_threads(|| {
-        batch::map_chunked(&rows9, 1, |v| {
-            Design::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8])
-                .and_then(|d| parahaptic::design_indices(&d, lm, &settings))
-        })
-    });
-    let mut values = Vec::with_capacity(out.len());
-    let mut errors = Vec::with_capacity(out.len());
-    for r in out {
-        match r {
-            Ok(di) => {
-                values.push([
-                    di.volume,
-                    di.global_isotropy,
-                    di.global_force_ratio,
-                    di.dexterous_nodes as f64,
-                ]);
-                errors.push(None);
-            }
-            Err(e) => {
-                values.push([f64::NAN; 4]);
-                errors.push(Some(e.to_string()));
-            }
+        let w = PyArray2::zeros(py, [ps.len(), 6], false);
+        {
+            let mut a = w.readwrite();
+            let out = rows2(&mut a);
+            py.allow_threads(|| batch::statics_into(&self.inner, &ps, &ts, out));
         }
+        Ok(w)
     }
-    Ok((array2(values).into_pyarray(py), errors))
-}
 
-/// Joint points of (N, 6) poses -> (points (N, 3, 6, 3): leg × [A, B, C, D, E, F] × xyz in m,
-/// reachable (N,)); NaN rows where a pose is unreachable.
-#[pyfunction]
-#[allow(clippy::type_complexity)]
-fn leg_points<'py>(
-    py: Python<'py>,
-    device: &PyDevice,
-    poses_in: PyReadonlyArray2<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray4<f64>>, Bound<'py, PyArray1<bool>>)> {
-    let ps = poses(&poses_in)?;
-    let dev = device.inner;
-    let out = py.allow_threads(|| batch::map(&ps, |p| dev.ik(p).ok().map(|s| dev.leg_points(&s))));
-    let n = out.len();
-    let mut pts = Array4::from_elem((n, 3, 6, 3), f64::NAN);
-    let mut ok = Array1::from_elem(n, false);
-    for (k, r) in out.iter().enumerate() {
-        if let Some(legs) = r {
-            ok[k] = true;
-            for (m, leg) in legs.iter().enumerate() {
-                for (j, v) in leg.iter().enumerate() {
-                    for a in 0..3 {
-                        pts[(k, m, j, a)] = v[a];
+    /// eq (33-34): motor torques T_A = [G_A^u]ᵀ T_u of (N, 6) wrenches at (N, 6) poses ->
+    /// (torques (N, 6), ok (N,)); unreachable or singular rows are NaN with ok = False.
+    fn torques<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+        wrenches: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(Arr2<'py, f64>, Arr1<'py, bool>)> {
+        let ps = poses(&poses_in)?;
+        let ws = rows::<6>(&wrenches, "wrenches")?;
+        same_rows(("poses", ps.len()), ("wrenches", ws.len()))?;
+        let (t, ok) = values_out(py, ps.len());
+        {
+            let (mut a, mut b) = (t.readwrite(), ok.readwrite());
+            let out = batch::ValuesOut {
+                values: rows2(&mut a),
+                ok: rows1(&mut b),
+            };
+            py.allow_threads(|| batch::torques_into(&self.inner, &ps, &ws, out));
+        }
+        Ok((t, ok))
+    }
+
+    /// Gravity torques T^G (model.md §9) of a mass model at (N, 6) poses -> (torques (N, 6),
+    /// ok (N,)).
+    fn gravity_torques<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+        mass: PyMassModel,
+    ) -> PyResult<(Arr2<'py, f64>, Arr1<'py, bool>)> {
+        let ps = poses(&poses_in)?;
+        let (t, ok) = values_out(py, ps.len());
+        {
+            let (mut a, mut b) = (t.readwrite(), ok.readwrite());
+            let out = batch::ValuesOut {
+                values: rows2(&mut a),
+                ok: rows1(&mut b),
+            };
+            py.allow_threads(|| batch::gravity_torques_into(&self.inner, &ps, &mass.inner, out));
+        }
+        Ok((t, ok))
+    }
+
+    /// Joint points of (N, 6) poses -> (points (N, 3, 6, 3): leg × [A, B, C, D, E, F] × xyz in
+    /// m, reachable (N,)); NaN where a pose is unreachable.
+    #[allow(clippy::type_complexity)]
+    fn leg_points<'py>(
+        &self,
+        py: Python<'py>,
+        poses_in: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyArray4<f64>>, Arr1<'py, bool>)> {
+        let ps = poses(&poses_in)?;
+        let dev = self.inner;
+        let out =
+            py.allow_threads(|| batch::map(&ps, |p| dev.ik(p).ok().map(|s| dev.leg_points(&s))));
+        let n = out.len();
+        let mut pts = Array4::from_elem((n, 3, 6, 3), f64::NAN);
+        let mut ok = Array1::from_elem(n, false);
+        for (k, r) in out.iter().enumerate() {
+            if let Some(legs) = r {
+                ok[k] = true;
+                for (m, leg) in legs.iter().enumerate() {
+                    for (j, v) in leg.iter().enumerate() {
+                        for a in 0..3 {
+                            pts[(k, m, j, a)] = v[a];
+                        }
                     }
                 }
             }
         }
-    }
-    Ok((pts.into_pyarray(py), ok.into_pyarray(py)))
-}
-
-/// Sizing settings from keyword arguments; `masses` in MassModel order (plate, l1, l2, l3, l4,
-/// l5), kg. The orientations are chosen by the caller (the Python facade), so `over` is unused.
-fn sizing_settings(force: f64, moment: f64, masses: [f64; 6]) -> CoreResult<SizingSettings> {
-    let [plate, l1, l2, l3, l4, l5] = masses;
-    let s = SizingSettings {
-        force,
-        moment,
-        mass: MassModel::new(plate, l1, l2, l3, l4, l5)?,
-        ..SizingSettings::default()
-    };
-    s.validate()?;
-    Ok(s)
-}
-
-/// eq (50-51) at (N, 6) poses -> (required (N, 3, 6), external (N, 3, 6), gravity (N, 6)), N·m,
-/// the middle axis the cases force, moment, both; NaN rows where unreachable or singular.
-#[pyfunction]
-#[allow(clippy::type_complexity)]
-fn actuator_torques<'py>(
-    py: Python<'py>,
-    device: &PyDevice,
-    poses_in: PyReadonlyArray2<'py, f64>,
-    force: f64,
-    moment: f64,
-    masses: [f64; 6],
-) -> PyResult<(
-    Bound<'py, PyArray3<f64>>,
-    Bound<'py, PyArray3<f64>>,
-    Bound<'py, PyArray2<f64>>,
-)> {
-    let settings = sizing_settings(force, moment, masses)?;
-    let ps = poses(&poses_in)?;
-    let dev = device.inner;
-    let out = py.allow_threads(|| batch::map(&ps, |p| dev.actuator_torques(p, &settings).ok()));
-    let n = out.len();
-    let mut req = Array3::from_elem((n, 3, 6), f64::NAN);
-    let mut ext = Array3::from_elem((n, 3, 6), f64::NAN);
-    let mut grav = Array2::from_elem((n, 6), f64::NAN);
-    for (k, r) in out.iter().enumerate() {
-        if let Some(t) = r {
-            for c in 0..3 {
-                for j in 0..6 {
-                    req[(k, c, j)] = t.required[c][j];
-                    ext[(k, c, j)] = t.external[c][j];
-                }
-            }
-            for j in 0..6 {
-                grav[(k, j)] = t.gravity[j];
-            }
-        }
-    }
-    Ok((
-        req.into_pyarray(py),
-        ext.into_pyarray(py),
-        grav.into_pyarray(py),
-    ))
-}
-
-/// Actuator sizing (eq 48-51) over every (position, orientation) pair -> dict(cases: [dict(
-/// payload, upper, lower, upper_pose, lower_pose, upper_leg, lower_leg)], poses, skipped).
-#[pyfunction]
-#[allow(clippy::too_many_arguments)]
-fn size_actuators<'py>(
-    py: Python<'py>,
-    device: &PyDevice,
-    positions: PyReadonlyArray2<'py, f64>,
-    orientations: PyReadonlyArray2<'py, f64>,
-    force: f64,
-    moment: f64,
-    masses: [f64; 6],
-) -> PyResult<Bound<'py, PyDict>> {
-    let settings = sizing_settings(force, moment, masses)?;
-    let pos = rows::<3>(&positions, "positions")?;
-    let ori: Vec<nalgebra::Vector3<f64>> = rows::<3>(&orientations, "orientations")?
-        .into_iter()
-        .map(nalgebra::Vector3::from)
-        .collect();
-    let dev = device.inner;
-    let sizing = py
-        .allow_threads(|| dev.size_actuators_at(&pos, &ori, &settings))
-        .map_err(CoreError)?;
-    let d = PyDict::new(py);
-    let mut cases = Vec::new();
-    for c in sizing.cases.iter() {
-        let cd = PyDict::new(py);
-        cd.set_item("payload", c.payload.name())?;
-        cd.set_item("upper", c.upper.torque)?;
-        cd.set_item("lower", c.lower.torque)?;
-        cd.set_item("upper_pose", c.upper.pose.to_array().to_vec())?;
-        cd.set_item("lower_pose", c.lower.pose.to_array().to_vec())?;
-        cd.set_item("upper_leg", c.upper.leg)?;
-        cd.set_item("lower_leg", c.lower.leg)?;
-        cases.push(cd);
-    }
-    d.set_item("cases", cases)?;
-    d.set_item("poses", sizing.poses)?;
-    d.set_item("skipped", sizing.skipped)?;
-    Ok(d)
-}
-
-fn check_nominal_length(l: f64) -> PyResult<()> {
-    if l.is_finite() && l > 0.0 {
-        Ok(())
-    } else {
-        Err(PyValueError::new_err(format!(
-            "nominal_length must be a finite length > 0 m, got {l}"
-        )))
+        Ok((pts.into_pyarray(py), ok.into_pyarray(py)))
     }
 }
 
@@ -811,13 +676,23 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDesign>()?;
     m.add_class::<PyDevice>()?;
     m.add("DesignError", m.py().get_type::<DesignError>())?;
-    m.add_function(wrap_pyfunction!(orientation_samples, m)?)?;
-    m.add_function(wrap_pyfunction!(dexterous_workspace, m)?)?;
-    m.add_function(wrap_pyfunction!(design_indices, m)?)?;
-    m.add_function(wrap_pyfunction!(leg_points, m)?)?;
-    m.add_function(wrap_pyfunction!(actuator_torques, m)?)?;
-    m.add_function(wrap_pyfunction!(size_actuators, m)?)?;
+    m.add("NOMINAL_LENGTH", NOMINAL_LENGTH)?;
+    m.add("INDEX_NAMES", PyTuple::new(m.py(), INDEX_NAMES)?)?;
+    settings::register(m)?;
+    workspace::register(m)?;
+    sizing::register(m)?;
     runtime::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
+
+/// Names of the local indices (eq 37-41) in the order of the `indices` columns
+/// (`LocalIndices::to_array`).
+pub const INDEX_NAMES: [&str; 6] = [
+    "isotropy",
+    "isotropy_t",
+    "isotropy_r",
+    "force_ratio",
+    "force_ratio_t",
+    "force_ratio_r",
+];
