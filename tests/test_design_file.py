@@ -6,7 +6,7 @@ import pytest
 
 import parahaptic as ph
 from parahaptic.cli import main
-from parahaptic.design_file import (
+from parahaptic.design.file import (
     DesignFileError,
     dumps_design,
     load_design,

@@ -17,7 +17,8 @@ import pytest
 from pymoo.core.population import Population
 
 import parahaptic as ph
-from parahaptic.composite import (
+from parahaptic.design.file import load_design
+from parahaptic.design.kcdi import (
     EMPTY_WORKSPACE,
     VARIABLES,
     IndexBounds,
@@ -25,8 +26,7 @@ from parahaptic.composite import (
     kcdi_from_indices,
     table1_bounds,
 )
-from parahaptic.design_file import load_design
-from parahaptic.optimize import (
+from parahaptic.design.optimize import (
     CHECKPOINT,
     DesignProblem,
     GaSettings,
@@ -36,8 +36,8 @@ from parahaptic.optimize import (
     non_dominated,
     optimize,
     roulette_probabilities,
-    write_outputs,
 )
+from parahaptic.report.optimization import write_optimize_outputs
 
 TINY = WorkspaceSettings(step=0.04)
 
@@ -316,12 +316,12 @@ def test_pareto_front_is_non_dominated_and_places_table2(tmp_path, bounds):
         assert not dominated.any()
     assert r.paper.reason is None and r.paper.volume > 0
     assert r.best_kcdi == max(p.kcdi for p in front)
-    paths = write_outputs(r, tmp_path)
+    paths = write_optimize_outputs(r, tmp_path)
     assert json.loads(paths["result"].read_text())["objective"] == "pareto"
 
 
 def test_non_dominated_ignores_infeasible():
-    from parahaptic.composite import RawIndices
+    from parahaptic.design.kcdi import RawIndices
 
     raw = RawIndices(
         np.array([1.0, 2.0, 0.0, 1.0]),

@@ -43,8 +43,7 @@ def report(tmp_path_factory):
 
 def test_report_writes_html_json_and_figures(report):
     assert report.html.exists() and report.json.exists()
-    for name in ("design", "fig10a_workspace", "fig10_maps", "fig9_gosselin_maps",
-                 "table4_sizing"):
+    for name in ("design", "fig10a_workspace", "fig10_maps", "fig9_gosselin_maps", "table4_sizing"):
         png = report.figures[name]
         assert png.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert report.seconds < 60
@@ -97,10 +96,19 @@ def test_html_loads_in_headless_chromium_without_console_errors(report, tmp_path
     html = report.html.read_text()
     probed = tmp_path / "probed.html"
     probed.write_text(html.replace("<head>", "<head>" + PROBE, 1))
-    base = [_chromium(), "--headless", "--disable-gpu", "--no-sandbox", "--hide-scrollbars",
-            "--enable-logging=stderr", "--v=0", "--virtual-time-budget=10000"]
-    dom = subprocess.run(base + ["--dump-dom", probed.as_uri()], capture_output=True,
-                         text=True, timeout=120)
+    base = [
+        _chromium(),
+        "--headless",
+        "--disable-gpu",
+        "--no-sandbox",
+        "--hide-scrollbars",
+        "--enable-logging=stderr",
+        "--v=0",
+        "--virtual-time-budget=10000",
+    ]
+    dom = subprocess.run(
+        base + ["--dump-dom", probed.as_uri()], capture_output=True, text=True, timeout=120
+    )
     assert dom.returncode == 0, dom.stderr[-2000:]
     console = [ln for ln in dom.stderr.splitlines() if "CONSOLE" in ln]
     errors = [ln for ln in console if "PARAHAPTIC-CONSOLE-ERROR" in ln or "Uncaught" in ln]
@@ -108,8 +116,12 @@ def test_html_loads_in_headless_chromium_without_console_errors(report, tmp_path
     # plotly ran: it replaced its <div> with an SVG-backed plot
     assert "plot-container" in dom.stdout and "main-svg" in dom.stdout
     shot = tmp_path / "shot.png"
-    res = subprocess.run(base + [f"--screenshot={shot}", "--window-size=1200,2400",
-                                 probed.as_uri()], capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        base + [f"--screenshot={shot}", "--window-size=1200,2400", probed.as_uri()],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 0 and shot.exists(), res.stderr[-2000:]
     from PIL import Image
 

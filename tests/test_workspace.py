@@ -45,8 +45,11 @@ def _rotate_pose_about_z(pose: np.ndarray, angle: float) -> np.ndarray:
 
     def rot(axis, a):
         c, s = np.cos(a), np.sin(a)
-        m = {"x": [[1, 0, 0], [0, c, -s], [0, s, c]], "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
-             "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]]}[axis]
+        m = {
+            "x": [[1, 0, 0], [0, c, -s], [0, s, c]],
+            "y": [[c, 0, s], [0, 1, 0], [-s, 0, c]],
+            "z": [[c, -s, 0], [s, c, 0], [0, 0, 1]],
+        }[axis]
         return np.array(m)
 
     r = rot("x", ax) @ rot("y", ay) @ rot("z", az)
@@ -148,7 +151,9 @@ def test_home_fails_the_default_threshold_by_a_near_singular_sample(paper):
 def test_box_too_small_warns(paper):
     with pytest.warns(ph.BoxTooSmallWarning):
         ws = ph.dexterous_workspace(
-            paper, step=0.01, box=((-0.02, 0.02), (-0.02, 0.02), (0.14, 0.16)),
+            paper,
+            step=0.01,
+            box=((-0.02, 0.02), (-0.02, 0.02), (0.14, 0.16)),
             orientations=ph.OrientationBox(radians(5), radians(5)),
         )
     assert ws.touches_box and ws.grid_shape == (5, 5, 3) and len(ws.points) == 75

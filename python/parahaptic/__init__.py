@@ -2,6 +2,17 @@
 
 SI units throughout (m, rad, N, N·m); mm and degrees only in reports, the CLI and design files.
 
+The package in layers, imports running one way only (``make lint`` checks it, import-linter):
+
+=====================  =========================================================================
+``parahaptic.cli``     the ``parahaptic`` command: ``report``, ``optimize``
+``parahaptic.report``  the reproduction report: computation, rendering (a Jinja2 template),
+                       figures
+``parahaptic.design``  design files, the composite index KCDI, the optimiser
+                       (``design.optimize``)
+device layer           ``device``, ``workspace``, ``sizing``, ``runtime`` over the Rust ``_core``
+=====================  =========================================================================
+
 >>> import parahaptic as ph
 >>> dev = ph.Device(ph.Design.paper())
 >>> round(float(dev.indices([0, 0, 0.15, 0, 0, 0]).isotropy), 6)
@@ -9,14 +20,14 @@ SI units throughout (m, rad, N, N·m); mm and degrees only in reports, the CLI a
 """
 
 from ._core import Design, DesignError, __version__
-from .composite import (
+from .design.file import DesignFileError, load_design, save_design
+from .design.kcdi import (
     IndexBounds,
     KcdiResult,
     WorkspaceSettings,
     estimate_bounds,
     kcdi,
 )
-from .design_file import DesignFileError, load_design, save_design
 from .device import (
     INDEX_NAMES,
     NOMINAL_LENGTH,

@@ -1,4 +1,4 @@
-"""Command-line interface: ``parahaptic report`` and ``parahaptic optimize``.
+"""Command-line interface: ``parahaptic report`` and ``parahaptic optimize`` (the top layer).
 
 Lengths are shown in mm and angles in degrees, labelled; the library underneath is SI.
 """
@@ -11,7 +11,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import HOME, Design, Device, optimize_cli
+from .. import HOME
+from .._core import Design
+from ..device import Device, LowerMotor
+from . import optimize as optimize_cli
 
 
 def home_analysis(device: Device) -> str:
@@ -35,10 +38,11 @@ def home_analysis(device: Device) -> str:
 
 
 def _report(args: argparse.Namespace) -> int:
-    from .design_file import DesignFileError, load_design
-    from .report import ReportSettings, build_report
+    from ..design.file import DesignFileError, load_design
+    from ..report import ReportSettings, build_report
 
-    design, lower_motor, name = Design.paper(), "vertical", None
+    design, name = Design.paper(), None
+    lower_motor: LowerMotor = "vertical"
     if args.design:
         try:
             design, lower_motor, name = load_design(args.design)
@@ -75,9 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument(
         "--step", type=float, default=0.01, help="workspace grid step in m (default 0.01)"
     )
-    rep.add_argument(
-        "--quick", action="store_true", help="coarser index maps, no sensitivity runs"
-    )
+    rep.add_argument("--quick", action="store_true", help="coarser index maps, no sensitivity runs")
     rep.set_defaults(func=_report)
     optimize_cli.add_parser(sub)
     return parser
@@ -86,7 +88,3 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     return int(args.func(args))
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,12 +1,20 @@
-"""Figures of the reproduction report (matplotlib, Agg backend; plotly for the 3D view).
+"""Figures of the reproduction report and of an optimisation run (matplotlib, Agg backend;
+plotly for the 3D view).
 
-Every function takes SI data and labels its axes in mm / degrees; it returns a matplotlib
-``Figure`` (or an HTML fragment for plotly) and never shows it.
+Every function takes SI data and labels its axes in mm / degrees (V in cm³, Σ_F in mm for the
+optimisation figures); it returns a matplotlib ``Figure`` (or an HTML fragment for plotly) or
+writes a PNG, and never shows it. :func:`report_figures` draws every figure of the report from
+a :class:`~.compute.ReportData`.
 
-References: the paper's Fig 9, Fig 10, Table 3, Table 4; model.md §3, §7, §9.
+References: the paper's Fig 9, Fig 10, Table 3, Table 4; model.md §3, §7, §8, §9.
 """
 
 from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -14,8 +22,16 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+
+from .. import HOME  # noqa: E402
+from ..sizing import PAPER_TABLE_4  # noqa: E402
+from .compute import SINGULAR_AZIMUTHS, ReportData, slice_at  # noqa: E402
+
+if TYPE_CHECKING:
+    from ..design.optimize import OptimizeResult
 
 #: Links of one leg by point index in [A, B, C, D, E, F] (Device.leg_points).
 LINKS = ((0, 4), (4, 2), (4, 3), (1, 5), (5, 3))
@@ -73,7 +89,10 @@ def design_figure(points: np.ndarray, design: dict[str, float], title: str) -> F
 
 
 def workspace_figure(
-    points: np.ndarray, isotropy: np.ndarray, title: str, table3=(0.200, 0.100, 0.150)
+    points: np.ndarray,
+    isotropy: np.ndarray,
+    title: str,
+    table3: tuple[float, float, float] = (0.200, 0.100, 0.150),
 ) -> Figure:
     """Fig 10(a): the dexterous workspace in 3D (coloured by σ_i) and its x–y and x–z
     projections with Table 3's box (max width × max height, centred at ``table3[2]``) dashed."""
@@ -95,9 +114,7 @@ def workspace_figure(
         if name == "y":
             ax.add_patch(plt.Rectangle((-w / 2, -w / 2), w, w, fill=False, ls="--", color="r"))
         else:
-            ax.add_patch(
-                plt.Rectangle((-w / 2, zc - h / 2), w, h, fill=False, ls="--", color="r")
-            )
+            ax.add_patch(plt.Rectangle((-w / 2, zc - h / 2), w, h, fill=False, ls="--", color="r"))
         ax.plot([], [], "r--", label=f"Table 3: {w:.0f} × {h:.0f} mm")
         ax.set_xlabel("x (mm)")
         ax.set_ylabel(f"{name} (mm)")
@@ -128,7 +145,7 @@ def index_maps_figure(
             good = v.compressed()
             good = good[good > 0]
             lo, hi = (np.percentile(good, 1), np.percentile(good, 99)) if good.size else (1, 10)
-            v = np.ma.masked_where(v <= 0, v).clip(lo, hi)
+            v = np.ma.masked_where(v <= 0, v).clip(lo, hi)  # type: ignore[assignment]
             cs = ax.pcolormesh(x, y, v, shading="nearest", cmap="magma_r", norm=LogNorm(lo, hi))
         else:
             cs = ax.pcolormesh(x, y, v, shading="nearest", cmap="viridis", vmin=0)
@@ -166,8 +183,8 @@ def index_maps_figure(
     return fig
 
 
-def _has_labels(ax) -> bool:
-    return any(not h.get_label().startswith("_") for h in ax.get_lines())
+def _has_labels(ax: Axes) -> bool:
+    return any(not str(h.get_label()).startswith("_") for h in ax.get_lines())
 
 
 def sizing_figure(computed: dict[str, dict[str, tuple[float, float]]], paper: dict) -> Figure:
@@ -177,12 +194,17 @@ def sizing_figure(computed: dict[str, dict[str, tuple[float, float]]], paper: di
     cases = list(paper)
     series = {"paper (Table 4)": paper, **computed}
     width = 0.8 / len(series)
-    for m, (ax, motor) in enumerate(zip(axes, ("upper motor θ1 (T_A1)", "lower motor θ4 (T_A2)"),
-                                        strict=True)):
+    for m, (ax, motor) in enumerate(
+        zip(axes, ("upper motor θ1 (T_A1)", "lower motor θ4 (T_A2)"), strict=True)
+    ):
         for k, (label, table) in enumerate(series.items()):
             vals = [table[c][m] for c in cases]
-            ax.bar(np.arange(len(cases)) + (k - (len(series) - 1) / 2) * width, vals, width,
-                   label=label)
+            ax.bar(
+                np.arange(len(cases)) + (k - (len(series) - 1) / 2) * width,
+                vals,
+                width,
+                label=label,
+            )
         ax.set_xticks(np.arange(len(cases)), cases)
         ax.set_ylabel("torque (N·m)")
         ax.set_title(motor)
@@ -213,8 +235,13 @@ def mechanism_3d_html(
                 y=mm[:, 1],
                 z=mm[:, 2],
                 mode="markers",
-                marker={"size": 2, "color": cloud_values, "colorscale": "Viridis",
-                        "opacity": 0.45, "colorbar": {"title": "σ_i", "x": -0.02}},
+                marker={
+                    "size": 2,
+                    "color": cloud_values,
+                    "colorscale": "Viridis",
+                    "opacity": 0.45,
+                    "colorbar": {"title": "σ_i", "x": -0.02},
+                },
                 name="dexterous workspace",
             )
         )
@@ -233,27 +260,178 @@ def mechanism_3d_html(
                 zs.append(None)
             fig.add_trace(
                 go.Scatter3d(
-                    x=xs, y=ys, z=zs, mode="lines+markers",
+                    x=xs,
+                    y=ys,
+                    z=zs,
+                    mode="lines+markers",
                     line={"width": 6, "color": LEG_COLOURS[leg].replace("tab:", "")},
                     marker={"size": 3},
-                    name=f"{label}: leg {leg + 1}", legendgroup=label, visible=visible,
+                    name=f"{label}: leg {leg + 1}",
+                    legendgroup=label,
+                    visible=visible,
                 )
             )
         c = mm[:, 2, :]
         tri = np.vstack([c, c[:1]])
         fig.add_trace(
             go.Scatter3d(
-                x=tri[:, 0], y=tri[:, 1], z=tri[:, 2], mode="lines",
+                x=tri[:, 0],
+                y=tri[:, 1],
+                z=tri[:, 2],
+                mode="lines",
                 line={"width": 9, "color": "black"},
-                name=f"{label}: plate", legendgroup=label, visible=visible,
+                name=f"{label}: plate",
+                legendgroup=label,
+                visible=visible,
             )
         )
     fig.update_layout(
         title=title,
-        scene={"xaxis_title": "x (mm)", "yaxis_title": "y (mm)", "zaxis_title": "z (mm)",
-               "aspectmode": "data"},
+        scene={
+            "xaxis_title": "x (mm)",
+            "yaxis_title": "y (mm)",
+            "zaxis_title": "z (mm)",
+            "aspectmode": "data",
+        },
         height=650,
         margin={"l": 0, "r": 0, "t": 40, "b": 0},
         legend={"x": 1.0, "xanchor": "right", "y": 1.0},
     )
     return fig.to_html(full_html=False, include_plotlyjs=True)
+
+
+def convergence(result: OptimizeResult, path: Path) -> None:
+    """Best-so-far and population-mean KCDI per generation, Table 2's KCDI as a line."""
+    h = result.history
+    g = [e["generation"] for e in h]
+    fig, ax = plt.subplots(figsize=(6, 4), dpi=120)
+    ax.plot(g, [e["best_kcdi"] for e in h], label="best so far")
+    ax.plot(g, [e["mean_kcdi"] for e in h], label="population mean", alpha=0.7)
+    ax.axhline(
+        result.paper_kcdi,
+        color="k",
+        ls="--",
+        lw=1,
+        label=f"Table 2 design ({result.paper_kcdi:.3f})",
+    )
+    ax.set_xlabel("generation")
+    ax.set_ylabel("KCDI (eq 46)")
+    ax.set_ylim(0, 1.02)
+    ax.set_title(
+        f"{result.objective}: population {result.settings['population']}, seed {result.seed}"
+    )
+    ax.legend(loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def pareto(result: OptimizeResult, path: Path) -> None:
+    """Non-dominated designs in (V, Σ_F) coloured by Σ_i, with the KCDI optimum and Table 2."""
+    front = result.pareto_front
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=120)
+    if front:
+        v = np.array([p.volume for p in front]) * 1e6
+        sf = np.array([p.global_force_ratio for p in front]) * 1e3
+        si = np.array([p.global_isotropy for p in front])
+        sc = ax.scatter(v, sf, c=si, cmap="viridis", s=18, label="non-dominated designs")
+        fig.colorbar(sc, ax=ax, label="Σ_i (global isotropy)")
+    for p, mark, name in ((result.best, "*", "KCDI optimum"), (result.paper, "X", "Table 2")):
+        ax.scatter(
+            [p.volume * 1e6],
+            [p.global_force_ratio * 1e3],
+            marker=mark,
+            s=160,
+            edgecolor="k",
+            facecolor="red" if mark == "*" else "orange",
+            label=f"{name}: KCDI {p.kcdi:.3f}, Σ_i {p.global_isotropy:.4f}",
+            zorder=5,
+        )
+    ax.set_xlabel("V, dexterous workspace (cm³)")
+    ax.set_ylabel("Σ_F, global max force-transmission ratio (mm)")
+    who = "NSGA-II" if result.objective == "pareto" else "designs the GA evaluated"
+    pl = result.placement
+    ax.set_title(
+        f"Non-dominated (max V, max Σ_i, min Σ_F), {who}\n"
+        f"Table 2 dominated by {pl['paper_dominated_by']} of {len(front)}",
+        fontsize=10,
+    )
+    ax.legend(loc="upper left", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def png(fig: Figure) -> bytes:
+    """``fig`` as PNG bytes (110 dpi); closes it."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def report_figures(data: ReportData) -> tuple[dict[str, bytes], str]:
+    """The report's figures as PNG bytes by name, and the interactive 3D view (HTML fragment)."""
+    s = data.settings
+    ws = data.workspace
+    maps, gos_maps = data.maps, data.gosselin_maps
+    sizing = data.sizing
+    d = data.design.to_dict()
+    pngs: dict[str, bytes] = {}
+    home_pts = data.device.leg_points(HOME)
+    tilted = (0.03, -0.02, 0.16, math.radians(15), math.radians(-10), math.radians(30))
+    tilted_pts = data.device.leg_points(tilted)
+    pngs["design"] = png(
+        design_figure(
+            home_pts, {**d, "l2": data.design.l2}, f"{data.name}: mechanism at home (0, 0, 150 mm)"
+        )
+    )
+    pngs["fig10a_workspace"] = png(
+        workspace_figure(
+            ws.points,
+            ws.local.isotropy,
+            f"Fig 10(a): dexterous workspace, {data.lower_motor} lower motors "
+            f"({len(ws.points)} nodes, V = {ws.volume * 1e6:.0f} cm³)",
+        )
+    )
+    z_slice = slice_at(ws.points, s.map_z, s.step)
+    pngs["fig10_maps"] = png(
+        index_maps_figure(
+            maps,
+            f"Fig 10(b)-(e): indices at z = {s.map_z * 1e3:.0f} mm, θ = 0 "
+            f"({data.lower_motor} lower motors)",
+            slice_points=z_slice,
+        )
+    )
+    pngs["fig9_gosselin_maps"] = png(
+        index_maps_figure(
+            gos_maps,
+            f"Fig 9: Gosselin-type variant (horizontal lower motors) at z = "
+            f"{s.map_z * 1e3:.0f} mm, θ = 0; dashed: singular planes",
+            slice_points=slice_at(data.gosselin_workspace.points, s.map_z, s.step),
+            singular_azimuths=SINGULAR_AZIMUTHS,
+            letters="abcd",
+        )
+    )
+    gws = data.gosselin_workspace
+    pngs["fig9_gosselin_workspace"] = png(
+        workspace_figure(
+            gws.points,
+            gws.local.isotropy,
+            f"Gosselin-type variant: dexterous workspace ({len(gws.points)} nodes)",
+        )
+    )
+    computed = {"ours, nominal θ": sizing["nominal"].table()}
+    if "table3_box" in sizing:
+        computed["ours, inside Table 3 box"] = sizing["table3_box"].table()
+    computed["ours, at home"] = sizing["home"].table()
+    pngs["table4_sizing"] = png(sizing_figure(computed, PAPER_TABLE_4))
+    plotly_html = mechanism_3d_html(
+        [("home", home_pts), ("tilted pose", tilted_pts)],
+        ws.points,
+        ws.local.isotropy,
+        "mechanism (links A–E–C, E–D, B–F–D per leg; plate) and dexterous workspace",
+    )
+    return pngs, plotly_html

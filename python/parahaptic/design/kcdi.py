@@ -33,9 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from ._core import Design
-from .device import NOMINAL_LENGTH
-from .workspace import DEFAULT_BOX, Box, OrientationBox, WorkspaceCriterion, design_indices
+from .._core import Design
+from ..device import NOMINAL_LENGTH, LowerMotor
+from ..workspace import DEFAULT_BOX, Box, OrientationBox, WorkspaceCriterion, design_indices
 
 #: The seven design variables of Table 1, in Design constructor order.
 VARIABLES = ("l1", "l3", "l4", "l5", "r_t", "r_b2", "h_b")
@@ -59,7 +59,7 @@ class WorkspaceSettings:
     min_isotropy: float = 1e-3
     criterion: WorkspaceCriterion = "paper"
     nominal_length: float = NOMINAL_LENGTH
-    lower_motor: str = "vertical"
+    lower_motor: LowerMotor = "vertical"
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.step) and self.step > 0):

@@ -28,14 +28,17 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from pathlib import Path
+from typing import Any
 
-from . import _core
+from .._core import Design
+from ..device import LowerMotor
 
-try:  # stdlib from Python 3.11
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    tomllib = None  # type: ignore[assignment]
+else:  # Python 3.10: the same parser, from PyPI (a dependency there)
+    import tomli as tomllib
 
 VARIABLES = ("l1", "l3", "l4", "l5", "r_t", "r_b2", "h_b")
 CONSTANTS = {"r_b1": 0.050, "l12": 0.250}
@@ -76,8 +79,8 @@ def parse_length(key: str, value: object, where: str = "design file") -> float:
 
 
 def design_from_dict(
-    data: dict, where: str = "design file", check_bounds: bool = True
-) -> tuple[_core.Design, str, str | None]:
+    data: dict[str, Any], where: str = "design file", check_bounds: bool = True
+) -> tuple[Design, LowerMotor, str | None]:
     """Validate a parsed design file; returns (design, lower_motor, name)."""
     allowed = set(VARIABLES) | set(CONSTANTS) | set(META)
     for key in data:
@@ -95,7 +98,7 @@ def design_from_dict(
         if v <= 0:
             raise DesignFileError(f"{where}: key '{key}' = {v * 1e3:g} mm: must be positive")
     if check_bounds:
-        for key, (lo, hi) in _core.Design.bounds().items():
+        for key, (lo, hi) in Design.bounds().items():
             v = values[key]
             if not (lo - 1e-12 <= v <= hi + 1e-12):
                 raise DesignFileError(
@@ -108,16 +111,17 @@ def design_from_dict(
             f"{where}: key 'l1' = {values['l1'] * 1e3:g} mm gives l2 = l12 - l1 = "
             f"{l2 * 1e3:g} mm: l2 must be positive (l12 = {values['l12'] * 1e3:g} mm)"
         )
-    lower_motor = data.get("lower_motor", "vertical")
-    if lower_motor not in ("vertical", "horizontal"):
+    given = data.get("lower_motor", "vertical")
+    if given not in ("vertical", "horizontal"):
         raise DesignFileError(
-            f"{where}: key 'lower_motor' = {lower_motor!r}: expected 'vertical' or 'horizontal'"
+            f"{where}: key 'lower_motor' = {given!r}: expected 'vertical' or 'horizontal'"
         )
+    lower_motor: LowerMotor = "vertical" if given == "vertical" else "horizontal"
     name = data.get("name")
     if name is not None and not isinstance(name, str):
         raise DesignFileError(f"{where}: key 'name' = {name!r}: expected a string")
     try:
-        design = _core.Design(*(values[k] for k in (*VARIABLES, "r_b1", "l12")))
+        design = Design(*(values[k] for k in (*VARIABLES, "r_b1", "l12")))
     except ValueError as e:  # the core's own check, should the rules above ever differ
         raise DesignFileError(f"{where}: {e}") from None
     return design, lower_motor, name
@@ -125,10 +129,8 @@ def design_from_dict(
 
 def loads_design(
     text: str, where: str = "design file", check_bounds: bool = True
-) -> tuple[_core.Design, str, str | None]:
+) -> tuple[Design, LowerMotor, str | None]:
     """Parse TOML text; returns (design, lower_motor, name)."""
-    if tomllib is None:  # pragma: no cover
-        raise DesignFileError(f"{where}: reading design files needs Python >= 3.11 (tomllib)")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
@@ -136,9 +138,7 @@ def loads_design(
     return design_from_dict(data, where, check_bounds)
 
 
-def load_design(
-    path: str | Path, check_bounds: bool = True
-) -> tuple[_core.Design, str, str | None]:
+def load_design(path: str | Path, check_bounds: bool = True) -> tuple[Design, LowerMotor, str | None]:
     """Read a design file; returns (design, lower_motor, name). See the module doc for the
     format. Raises :class:`DesignFileError` (a ``ValueError``) naming the file and key."""
     p = Path(path)
@@ -149,11 +149,9 @@ def load_design(
     return loads_design(text, str(p), check_bounds)
 
 
-def dumps_design(
-    design: _core.Design, lower_motor: str = "vertical", name: str | None = None
-) -> str:
+def dumps_design(design: Design, lower_motor: str = "vertical", name: str | None = None) -> str:
     """The design file text (mm, 6 significant decimals) for ``design``."""
-    lines = ["# parahaptic design file: lengths as \"<number> <unit>\", unit mm, cm or m"]
+    lines = ['# parahaptic design file: lengths as "<number> <unit>", unit mm, cm or m']
     if name is not None:
         lines.append(f"name = {_toml_string(name)}")
     lines.append(f'lower_motor = "{lower_motor}"')
@@ -165,7 +163,7 @@ def dumps_design(
 
 def save_design(
     path: str | Path,
-    design: _core.Design,
+    design: Design,
     lower_motor: str = "vertical",
     name: str | None = None,
 ) -> None:

@@ -79,8 +79,9 @@ def _client(spec: str, stack: ExitStack) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .composite import WorkspaceSettings
-    from .optimize import GaSettings, optimize, write_outputs
+    from ..design.kcdi import WorkspaceSettings
+    from ..design.optimize import GaSettings, optimize
+    from ..report.optimization import write_optimize_outputs
 
     try:
         ws = WorkspaceSettings() if args.step is None else WorkspaceSettings(step=args.step)
@@ -112,7 +113,7 @@ def run(args: argparse.Namespace) -> int:
         except (FileNotFoundError, ValueError) as e:  # no checkpoint, or other settings
             print(f"parahaptic optimize: {e}", file=sys.stderr)
             return 2
-    paths = write_outputs(result, args.out)
+    paths = write_optimize_outputs(result, args.out)
     b, p, t = result.best, result.paper, result.timing
     print(
         f"best KCDI {b.kcdi:.6f} (Table 2 design: {p.kcdi:.6f}) after {result.generations} "

@@ -1,0 +1,226 @@
+"""The run loop of §IV.3: the GA on KCDI or NSGA-II on (V, Σ_i, Σ_F), with an atomic checkpoint
+every generation.
+
+Each generation is pymoo's ask → evaluate (:class:`~.evaluation.DesignProblem` inside pymoo's
+``Evaluator``) → tell; the loop records the history and writes the checkpoint. pymoo draws every
+random number from one seeded ``numpy.random.Generator`` held by the algorithm, so a run repeats
+exactly and a pickled algorithm resumes exactly.
+
+References: eq (46), (47); model.md §8.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pymoo.core.algorithm import Algorithm
+
+from ..._core import Design
+from ..kcdi import IndexBounds, design_rows, estimate_bounds, raw_indices
+from .encoding import decode
+from .evaluation import CachedEvaluator, DesignProblem
+from .operators import make_algorithm
+from .results import OptimizeResult, dominating, non_dominated, scores
+from .settings import GaSettings
+
+CHECKPOINT = "checkpoint.pkl"
+CHECKPOINT_VERSION = 2
+
+
+def atomic_pickle(obj: Any, path: Path) -> None:
+    """Pickle ``obj`` to ``path`` through a temporary file and a rename (never half written)."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump(obj, f, protocol=pickle.HIGHEST_PROTOCOL)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _problem(algorithm: Algorithm) -> DesignProblem:
+    problem = algorithm.problem
+    assert isinstance(problem, DesignProblem)
+    return problem
+
+
+def _evaluator(algorithm: Algorithm) -> CachedEvaluator:
+    ev = _problem(algorithm).evaluator
+    assert ev is not None
+    return ev
+
+
+def optimize(
+    settings: GaSettings | None = None,
+    out_dir: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    client: Any = None,
+    chunks: int | None = None,
+    progress: bool = False,
+    stop_after: int | None = None,
+    bounds: IndexBounds | None = None,
+) -> OptimizeResult:
+    """Run the GA (``objective="kcdi"``) or NSGA-II (``"pareto"``) of ``settings``.
+
+    ``out_dir``: where ``checkpoint.pkl`` is written atomically after every generation (a killed
+    run loses at most the generation in progress); ``resume=True`` continues from it and gives
+    the same result as an uninterrupted run (the checkpoint must come from the same settings).
+    ``client``: a ``dask.distributed.Client`` to evaluate on. ``stop_after``: return after that
+    many generations of this call (as a kill would; for tests). ``bounds``: normalisation bounds
+    (default: :func:`estimate_bounds` with ``norm_sample``, ``norm_seed``).
+    """
+    s = settings or GaSettings()
+    ck = Path(out_dir) / CHECKPOINT if out_dir is not None else None
+    if ck is not None:
+        ck.parent.mkdir(parents=True, exist_ok=True)
+    history: list[dict[str, Any]] = []
+    if resume:
+        if ck is None or not ck.exists():
+            raise FileNotFoundError(f"--resume: no checkpoint at {ck}")
+        with open(ck, "rb") as f:
+            state = pickle.load(f)
+        if state.get("version") != CHECKPOINT_VERSION or state["settings"] != s.to_dict():
+            diff = {
+                k: (v, state["settings"].get(k))
+                for k, v in s.to_dict().items()
+                if state["settings"].get(k) != v
+            }
+            raise ValueError(
+                f"checkpoint {ck} was written with other settings or version (now, then): {diff}"
+            )
+        algorithm: Algorithm = state["algorithm"]
+        history = state["history"]
+        wall0 = float(state["wall"])
+        ev = _evaluator(algorithm)
+        ev.client, ev.chunks = client, chunks
+        bounds = _problem(algorithm).bounds
+        assert bounds is not None
+    else:
+        bounds = bounds or estimate_bounds(s.norm_sample, s.norm_seed, s.workspace)
+        ev = CachedEvaluator(s.workspace, client, chunks)
+        algorithm = make_algorithm(s)
+        algorithm.setup(
+            DesignProblem(s.n_bits, s.objective, bounds, ev),
+            termination=("n_gen", s.generations),
+            seed=s.seed,
+            verbose=False,
+        )
+        wall0 = 0.0
+    t_start = time.perf_counter()
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(
+            total=s.generations,
+            initial=len(history),
+            unit="gen",
+            desc=f"{s.objective} ({s.population}×{s.generations})",
+        )
+    done_now = 0
+    try:
+        while algorithm.has_next():
+            if stop_after is not None and done_now >= stop_after:
+                break
+            infills = algorithm.ask()
+            algorithm.evaluator.eval(algorithm.problem, infills, algorithm=algorithm)
+            algorithm.tell(infills=infills)
+            k = np.asarray(infills.get("kcdi"), dtype=float)
+            # the population after survival (elitism): its best is the best found so far
+            kp = np.asarray(algorithm.pop.get("kcdi"), dtype=float)
+            history.append(
+                {
+                    "generation": len(history) + 1,
+                    "best_kcdi": float(max(kp.max(), history[-1]["best_kcdi"] if history else 0.0)),
+                    "population_best_kcdi": float(kp.max()),
+                    "mean_kcdi": float(kp.mean()),
+                    "offspring_mean_kcdi": float(k.mean()),
+                    "offspring_feasible": int(np.sum(infills.get("feasible_design"))),
+                    "distinct_evaluated": int(ev.n_evaluated),
+                }
+            )
+            done_now += 1
+            if ck is not None:
+                atomic_pickle(
+                    {
+                        "version": CHECKPOINT_VERSION,
+                        "settings": s.to_dict(),
+                        "algorithm": algorithm,
+                        "history": history,
+                        "wall": wall0 + time.perf_counter() - t_start,
+                    },
+                    ck,
+                )
+            if bar is not None:
+                bar.set_postfix(
+                    best=f"{history[-1]['best_kcdi']:.4f}", mean=f"{history[-1]['mean_kcdi']:.4f}"
+                )
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = wall0 + time.perf_counter() - t_start
+    return _result(algorithm, s, ev, bounds, history, wall)
+
+
+def _result(
+    algorithm: Algorithm,
+    s: GaSettings,
+    ev: CachedEvaluator,
+    bounds: IndexBounds,
+    history: list[dict[str, Any]],
+    wall: float,
+) -> OptimizeResult:
+    # every design evaluated, in first-evaluated order (deterministic)
+    all_rows = np.array(list(ev.cache))
+    all_raw = ev(all_rows)
+    all_scores = scores(all_rows, all_raw, bounds)
+    front = [all_scores[i] for i in non_dominated(all_raw)]
+    if s.objective == "kcdi":
+        x = decode(algorithm.pop.get("X"), s.bits)
+        pop_scores = scores(x, ev(x), bounds)
+        best = max(pop_scores, key=lambda d: d.kcdi)  # first of the ties: the elite
+    else:
+        # a dominated design never has a larger KCDI, so the front holds the KCDI optimum
+        best = max(front or all_scores, key=lambda d: d.kcdi)
+    t0 = time.perf_counter()
+    paper_rows = design_rows(Design.paper())
+    paper_score = scores(paper_rows, raw_indices(paper_rows, s.workspace), bounds)[0]
+    t_paper = time.perf_counter() - t0
+    n_gen = len(history)
+    placement = {
+        "paper_dominated_by": dominating(front, paper_score),
+        "best_dominated_by": dominating(front, best),
+    }
+    timing = {
+        "wall_seconds": wall,
+        "evaluation_seconds": ev.seconds,
+        "distinct_designs_evaluated": ev.n_evaluated,
+        "designs_requested": n_gen * s.population,
+        "seconds_per_design": ev.seconds / ev.n_evaluated if ev.n_evaluated else float("nan"),
+        "paper_design_seconds": t_paper,
+    }
+    return OptimizeResult(
+        objective=s.objective,
+        seed=s.seed,
+        generations=n_gen,
+        settings=s.to_dict(),
+        bounds=bounds,
+        best=best,
+        paper=paper_score,
+        history=history,
+        pareto_front=front,
+        placement=placement,
+        timing=timing,
+    )

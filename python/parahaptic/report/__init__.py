@@ -1,0 +1,93 @@
+"""The report layer: the reproduction report (the paper's §III-V analysis of a design, side by
+side with the paper) and the outputs of an optimisation run.
+
+:func:`build_report` writes into ``out``:
+
+- ``report.html``: self-contained (PNG figures embedded as base64, plotly.js inline), opens
+  offline;
+- ``results.json``: every number shown in the report (SI, with mm/deg copies where shown so);
+- the figures as PNG: ``design.png``, ``fig10a_workspace.png``, ``fig10_maps.png``,
+  ``fig9_gosselin_maps.png``, ``fig9_gosselin_workspace.png``, ``table4_sizing.png``.
+
+The modules: :mod:`.compute` (the numbers, as data), :mod:`.figures` (matplotlib, plotly),
+:mod:`.render` (the Jinja2 template ``templates/report.html.j2``), :mod:`.optimization` (the
+files of ``parahaptic optimize``). :mod:`.optimization` needs pymoo and is not imported here.
+
+References: the paper's Tables 2-4, Figs 9-10, eq (35)-(51); model.md §7, §9.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from .._core import Design
+from ..device import LowerMotor
+from .compute import STEPS, ReportData, ReportSettings, compute_report, jsonable
+from .figures import report_figures
+from .render import render_html
+
+__all__ = ["Report", "ReportData", "ReportSettings", "build_report", "compute_report"]
+
+
+@dataclass
+class Report:
+    """What :func:`build_report` produced: the output paths, the results dict and timings."""
+
+    out: Path
+    html: Path
+    json: Path
+    figures: dict[str, Path]
+    results: dict[str, Any]
+    seconds: float
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def build_report(
+    out: str | Path,
+    design: Design | None = None,
+    lower_motor: LowerMotor = "vertical",
+    name: str | None = None,
+    settings: ReportSettings | None = None,
+) -> Report:
+    """Analyse ``design`` (default Table 2) and write the report into ``out`` (see module doc)."""
+    settings = settings or ReportSettings()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    bar = tqdm(total=len(STEPS), desc="report", disable=not settings.progress, unit="step")
+
+    def done(step: str, seconds: float) -> None:
+        bar.set_postfix_str(f"{step} {seconds:.1f} s")
+        bar.update(1)
+
+    data: ReportData = compute_report(design, lower_motor, name, settings, on_step=done)
+    timings = data.timings
+
+    t0 = time.perf_counter()
+    pngs, plotly_html = report_figures(data)
+    figures: dict[str, Path] = {}
+    for k, png in pngs.items():
+        path = out / f"{k}.png"
+        path.write_bytes(png)
+        figures[k] = path
+    timings["figures"] = time.perf_counter() - t0
+    done("figures", timings["figures"])
+
+    t0 = time.perf_counter()
+    timings["total_before_html_s"] = time.perf_counter() - t_start
+    html_path = out / "report.html"
+    html_path.write_text(render_html(data.results, pngs, plotly_html), encoding="utf-8")
+    timings["html"] = time.perf_counter() - t0
+    done("html", timings["html"])
+    bar.close()
+    seconds = time.perf_counter() - t_start
+    timings["total_s"] = seconds
+    json_path = out / "results.json"
+    json_path.write_text(json.dumps(jsonable(data.results), indent=2, allow_nan=False))
+    return Report(out, html_path, json_path, figures, data.results, seconds, timings)

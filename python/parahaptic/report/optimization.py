@@ -1,0 +1,53 @@
+"""The outputs of an optimisation run: ``result.json`` (SI), ``best.toml`` (a design file, mm)
+and the convergence and Pareto figures."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+from .._core import Design
+from ..design.file import dumps_design
+from ..design.optimize.results import OptimizeResult
+from .figures import convergence, pareto
+
+
+def atomic_text(text: str, path: Path) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename (never half written)."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def write_design_toml(
+    design: Design, path: Path, name: str = "", lower_motor: str = "vertical"
+) -> None:
+    """Write ``design`` as a design file (:mod:`parahaptic.design.file`, mm), atomically."""
+    atomic_text(dumps_design(design, lower_motor, name or None), path)
+
+
+def write_optimize_outputs(
+    result: OptimizeResult, out_dir: str | os.PathLike[str]
+) -> dict[str, Path]:
+    """``result.json``, ``best.toml``, ``convergence.png`` and ``pareto.png`` in ``out_dir``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {
+        "result": out / "result.json",
+        "best": out / "best.toml",
+        "convergence": out / "convergence.png",
+        "pareto": out / "pareto.png",
+    }
+    atomic_text(json.dumps(result.to_dict(), indent=2, allow_nan=True) + "\n", paths["result"])
+    write_design_toml(
+        result.best_design(),
+        paths["best"],
+        f"{result.objective} optimum, KCDI {result.best_kcdi:.6f}, seed {result.seed}",
+        result.bounds.settings.lower_motor,
+    )
+    convergence(result, paths["convergence"])
+    pareto(result, paths["pareto"])
+    return paths
