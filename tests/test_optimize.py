@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import json
 import os
+import pickle
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import distributed
@@ -250,20 +250,40 @@ def _cli(out: Path, *extra: str) -> list[str]:
     ]
 
 
+#: Runs the CLI in a child process that SIGKILLs itself right after writing the checkpoint of
+#: generation KILL_AFTER: a real kill at a known point, so the test never depends on timing.
+KILL_AFTER = 3
+_KILLING_CLI = """
+import os, signal, sys
+import parahaptic.design.optimize.run as run
+from parahaptic.cli import main
+
+written = 0
+write = run.atomic_pickle
+
+def write_then_die(obj, path):
+    global written
+    write(obj, path)
+    written += 1
+    if written == int(os.environ["PARAHAPTIC_KILL_AFTER"]):
+        os.kill(os.getpid(), signal.SIGKILL)
+
+run.atomic_pickle = write_then_die
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def test_killed_cli_run_resumes_to_the_uninterrupted_result(tmp_path):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     ref = subprocess.run(_cli(tmp_path / "ref"), capture_output=True, text=True, env=env)
     assert ref.returncode == 0, ref.stderr
+    env["PARAHAPTIC_KILL_AFTER"] = str(KILL_AFTER)
     out = tmp_path / "killed"
-    proc = subprocess.Popen(_cli(out), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
-    ck = out / CHECKPOINT
-    deadline = time.monotonic() + 60
-    while not ck.exists() and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.005)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    if proc.returncode != -signal.SIGKILL:
-        pytest.skip("the run finished before it could be killed")
+    cmd = [sys.executable, "-c", _KILLING_CLI, *_cli(out)[3:]]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == -signal.SIGKILL, (proc.returncode, proc.stderr[-2000:])
+    with open(out / CHECKPOINT, "rb") as f:
+        assert len(pickle.load(f)["history"]) == KILL_AFTER  # the run died mid-way
     assert not (out / "result.json").exists()
     res = subprocess.run(_cli(out, "--resume"), capture_output=True, text=True, env=env)
     assert res.returncode == 0, res.stderr
@@ -298,8 +318,18 @@ def test_dask_local_cluster_equals_local_run(bounds):
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
-        remote = optimize(_small(5), bounds=bounds, client=client)
-        assert len(client.scheduler_info()["workers"]) == 2
+        with distributed.get_task_stream(client) as stream:
+            remote = optimize(_small(5), bounds=bounds, client=client)
+        workers = set(client.scheduler_info()["workers"])
+        assert len(workers) == 2
+        worker_pids = set(client.run(os.getpid).values())
+    # the evaluation ran on the workers, not silently in this process: every generation sent
+    # evaluate_chunk tasks (one per worker while there were designs to spread), and both
+    # worker processes (not this one) ran some
+    tasks = [t for t in stream.data if "evaluate_chunk" in str(t["key"])]
+    assert len(tasks) >= remote.generations
+    assert {t["worker"] for t in tasks} == workers
+    assert os.getpid() not in worker_pids
     assert _comparable(remote) == _comparable(local)
 
 

@@ -12,12 +12,14 @@ import json
 import re
 import shutil
 import subprocess
+from html import unescape
 
 import numpy as np
 import pytest
 
 from parahaptic.cli import main
 from parahaptic.report import ReportSettings, build_report
+from parahaptic.report.compute import STEPS
 
 pytestmark = pytest.mark.slow
 
@@ -43,10 +45,31 @@ def report(tmp_path_factory):
 
 def test_report_writes_html_json_and_figures(report):
     assert report.html.exists() and report.json.exists()
-    for name in ("design", "fig10a_workspace", "fig10_maps", "fig9_gosselin_maps", "table4_sizing"):
+    for name in (
+        "design",
+        "fig10a_workspace",
+        "fig10_maps",
+        "fig9_gosselin_maps",
+        "fig9_gosselin_workspace",
+        "table4_sizing",
+    ):
         png = report.figures[name]
         assert png.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert report.seconds < 60
+    # every step of the report timed (speed itself is measured by `make bench`, not here)
+    assert set(STEPS) <= set(report.timings)
+    assert report.timings["total_s"] == pytest.approx(report.seconds)
+
+
+def _table_after(html: str, heading: str) -> list[list[str]]:
+    """The cells of the first <table> after ``heading`` (text, unescaped)."""
+    start = html.index(heading)
+    table = html[html.index("<table>", start) : html.index("</table>", start)]
+    rows = re.findall(r"<tr>(.*?)</tr>", table)
+    return [[unescape(c) for c in re.findall(r"<t[dh]>(.*?)</t[dh]>", r)] for r in rows]
+
+
+#: Table 4 of the paper (N·m), from the paper's text (not from the code): payload -> T_A1, T_A2.
+PAPER_TABLE_4_TEXT = {"force": (2.88, 12.03), "moment": (3.79, 6.79), "both": (4.53, 13.82)}
 
 
 def test_results_json_holds_the_numbers_shown(report):
@@ -54,21 +77,85 @@ def test_results_json_holds_the_numbers_shown(report):
     ws = r["workspace"]
     assert ws["step_m"] == 0.02 and ws["nodes"] > 0
     assert ws["volume_m3"] == pytest.approx(ws["nodes"] * 0.02**3)
+    # model.md §10 vectors (independent of the code)
     assert r["home"]["isotropy"] == pytest.approx(0.084144, abs=1e-6)
     assert r["home"]["det_g_u_a"] == pytest.approx(23.1256, abs=1e-3)
-    assert r["paper"]["table4_Nm"]["both"] == [4.53, 13.82]
+    # model.md §7: the paper's full box is not singularity-free, so `strict` finds nothing
     assert r["strict"]["full_box"]["nodes"] == 0
+    # regression pin (the code's own output), checked independently in test_workspace.py
+    # (test_largest_orientation_box_at_home: just above the scale the strict criterion fails)
     assert r["strict"]["largest_box_at_home"]["scale"] == pytest.approx(0.578, abs=3e-3)
     for case in ("force", "moment", "both"):
         assert r["sizing"]["nominal"][case]["lower_Nm"] > 0
     # the Gosselin variant's isotropy collapses on its singular planes
     g = r["gosselin_singular_planes"]
     assert g["isotropy_on_planes_max"] < 1e-3 < g["isotropy_off_planes_median"]
-    assert len(r["differences"]) >= 8
+
+
+def test_html_tables_show_the_results_and_the_paper(report):
+    r = json.loads(report.json.read_text())
     html = report.html.read_text()
-    # every headline number appears in the page
-    assert f"{ws['max_width_mm']:.0f}" in html
-    assert f"{r['sizing']['nominal']['both']['lower_Nm']:.2f}" in html
+    ws = r["workspace"]
+    # Table 3 rows, computed column against results.json, paper column against the paper
+    t3 = {row[0]: row[1:] for row in _table_after(html, "2. Dexterous workspace")}
+    assert t3["max width (mm)"] == [f"{ws['max_width_mm']:.0f}", "200"]
+    assert t3["max height (mm)"] == [f"{ws['max_height_mm']:.0f}", "100"]
+    assert t3["dexterous nodes"][0] == str(ws["nodes"])
+    # the width shown is the larger x/y span of the nodes (brute force over the node list is
+    # what Extent does; here: from the ranges in results.json)
+    spans = [ws["x_mm"][1] - ws["x_mm"][0], ws["y_mm"][1] - ws["y_mm"][0]]
+    assert ws["max_width_mm"] == pytest.approx(max(spans))
+    # Table 4: the paper's column is the paper's Table 4, ours the computed sizing
+    t4 = _table_after(html, "6. Actuator sizing")
+    assert t4[0][:3] == ["payload", "motor", "Table 4 (N·m)"]
+    rows = {(row[0], row[1][:5]): row for row in t4[1:]}
+    assert len(rows) == 6
+    for case, (upper, lower) in PAPER_TABLE_4_TEXT.items():
+        for motor, paper_value in (("upper", upper), ("lower", lower)):
+            row = rows[(case, motor)]
+            assert row[2] == f"{paper_value:.2f}"
+            assert row[3] == f"{r['sizing']['nominal'][case][f'{motor}_Nm']:.2f}"
+            assert row[5] == f"{r['sizing']['home'][case][f'{motor}_Nm']:.2f}"
+    # the design table: Table 2 of the paper next to this design (the paper's design here)
+    t2 = {row[0]: row[1:] for row in _table_after(html, "1. Design (Table 2)")}
+    assert t2["l1"] == ["89.3", "89.3"] and t2["l2"] == ["160.7", "160.7"]
+
+
+def test_differences_name_each_model_choice_with_its_measured_effect(report):
+    r = json.loads(report.json.read_text())
+    diffs = {d["choice"]: d["effect"] for d in r["differences"]}
+    ws, st = r["workspace"], r["strict"]
+    home = r["home"]["samples_paper_box"]
+    expected_starts = [
+        "Straight lever",
+        "Branches",
+        "Criterion `paper`",
+        "`strict` vs `paper`",
+        "Orientation sampling",
+        "σ_min = 1e-3",
+        "Grid step and box",
+        "Nominal length",
+        "FK with the θ5 sensors",
+        "Sizing:",
+        "Normalisation sample",
+        "Leg 1 on +x",
+    ]
+    for choice, start in zip(diffs, expected_starts, strict=True):
+        assert choice.startswith(start), (choice, start)
+    effects = list(diffs.values())
+    # each effect quotes the numbers it is about, as results.json has them
+    assert f"{ws['max_width_mm']:.0f} mm wide × {ws['max_height_mm']:.0f} mm high" in effects[0]
+    assert f"{home['min_isotropy']:.2e}" in effects[2]
+    assert f"gives {st['full_box']['nodes']} nodes" in effects[3]
+    assert f"s = {st['largest_box_at_home']['scale']:.3f}" in effects[3]
+    assert effects[4] == effects[5] == "Not measured in --quick mode."  # the fixture is quick
+    assert f"Σ_i = {ws['global_indices']['isotropy']:.4f}" in effects[7]
+    sz = r["sizing"]["nominal"]
+    assert f"{sz['both']['upper_Nm']:.2f} / {sz['both']['lower_Nm']:.2f} N·m" in effects[9]
+    assert "Table 4's 2.88 / 12.03, 3.79 / 6.79, 4.53 / 13.82" in effects[9]
+    # and the page shows them all
+    shown = _table_after(report.html.read_text(), "8. Differences from the paper")[1:]
+    assert [row[0] for row in shown] == list(diffs)
 
 
 def test_html_is_self_contained(report):

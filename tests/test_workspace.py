@@ -11,6 +11,8 @@ import pytest
 import parahaptic as ph
 from parahaptic.workspace import _dexterous_at
 
+import numpy_model as npm
+
 SMALL_BOX = ((-0.1, 0.1), (-0.1, 0.1), (0.1, 0.2))
 
 
@@ -91,17 +93,44 @@ def test_dexterity_is_invariant_under_the_120_degree_symmetry(paper):
             assert _dexterous_at(paper, q, ob, "paper", 1e-3, 0.15) is expected, (p, turn)
 
 
-def test_workspace_point_set_maps_onto_itself_on_a_symmetric_grid(paper):
-    # A 120° turn maps the grid node (x, y) to a node only on special grids; compare the sets
-    # up to the turn by testing the turned points one by one instead.
+def _turn(points: np.ndarray, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    x, y = points[:, 0], points[:, 1]
+    return np.column_stack([c * x - s * y, s * x + c * y, points[:, 2]])
+
+
+def test_workspace_point_set_maps_onto_itself_under_the_120_degree_turns_and_the_mirror(paper):
+    # With no tilt the orientation samples (pure twists, symmetric in ±θz) map onto themselves
+    # under Rz and under the mirror y -> -y, so the dexterous set must too. A turned grid node is
+    # not a grid node, so each turned point is tested by itself (brute force, per point).
     ob = ph.OrientationBox(0.0, radians(90), 1, 5)
     ws = _quiet_ws(paper, step=0.02, orientations=ob)
-    ys = ws.points[:, 1]
-    # mirror symmetry y -> -y (leg 1 on +x is a symmetry plane of the twist-only sample set)
-    mirrored = ws.points * np.array([1, -1, 1])
-    key = {tuple(np.round(p, 6)) for p in ws.points}
-    assert all(tuple(np.round(p, 6)) in key for p in mirrored)
-    assert ys.min() < 0 < ys.max()
+    pts = ws.points
+    assert 50 < len(pts) and not ws.touches_box
+    # mirror y -> -y (leg 1 on +x is a symmetry plane): a grid node again, compare the sets
+    key = {tuple(np.round(p, 6)) for p in pts}
+    assert all(tuple(np.round(p, 6)) in key for p in pts * np.array([1, -1, 1]))
+    assert pts[:, 1].min() < 0 < pts[:, 1].max()
+    # every dexterous node, turned by ±120°, is dexterous ...
+    for turn in (2 * np.pi / 3, 4 * np.pi / 3):
+        for q in _turn(pts, turn):
+            assert _dexterous_at(paper, q, ob, "paper", 1e-3, 0.15), (q, turn)
+    # ... and the grid nodes around the set that are not dexterous stay not dexterous
+    # (both directions: the set maps onto itself, not into a larger one)
+    inside = np.zeros(ws.grid_shape, dtype=bool)
+    inside[tuple(ws.nodes.T)] = True
+    near = inside.copy()
+    for axis in range(3):
+        for shift in (-2, -1, 1, 2):
+            near |= np.roll(inside, shift, axis=axis)  # the set is far from the box's faces
+    idx = np.argwhere(near & ~inside)
+    outside = np.array(ws.box)[:, 0] + idx * ws.step
+    for q in outside:  # the premise: these grid nodes are not dexterous
+        assert not _dexterous_at(paper, q, ob, "paper", 1e-3, 0.15), q
+    assert len(outside) > 50
+    for turn in (2 * np.pi / 3, 4 * np.pi / 3):
+        for q in _turn(outside, turn):
+            assert not _dexterous_at(paper, q, ob, "paper", 1e-3, 0.15), (q, turn)
 
 
 def test_strict_is_a_subset_of_paper(paper):
@@ -119,7 +148,32 @@ def test_strict_full_box_is_empty_as_model_md_says(paper):
     assert len(s.points) == 0 and s.volume == 0.0
 
 
+def _oracle_dexterous(points: np.ndarray, min_isotropy: float = 1e-3) -> tuple[np.ndarray, ...]:
+    """Criterion `paper` (model.md §7) by the independent NumPy model: every one of the
+    3 × 3 × 5 samples of the box (eq 36, corners included) reaches and has σ_i ≥ σ_min.
+    Returns (dexterous per point, mean σ_i per point, mean σ_F per point)."""
+    tilt, twist = np.radians(45.0), np.radians(90.0)
+    samples = np.array(
+        [
+            (ax, ay, az)
+            for ax in np.linspace(-tilt, tilt, 3)
+            for ay in np.linspace(-tilt, tilt, 3)
+            for az in np.linspace(-twist, twist, 5)
+        ]
+    )
+    n, m = len(points), len(samples)
+    poses = np.column_stack([np.repeat(points, m, axis=0), np.tile(samples, (n, 1))])
+    d = npm.NpDesign()
+    ik = npm.ik(d, poses)
+    ix = npm.indices(npm.jacobian(d, poses))
+    iso = np.where(ik.reachable, ix.isotropy, np.nan).reshape(n, m)
+    ok = np.all(np.nan_to_num(iso, nan=-1.0) >= min_isotropy, axis=1)
+    return ok, iso.mean(axis=1), ix.force_ratio.reshape(n, m).mean(axis=1)
+
+
 def test_default_workspace_pins_the_current_numbers(paper):
+    # Regression pins: the code's own output at the defaults (model.md §7), so a change shows.
+    # The independent check is the test below (the NumPy oracle on the set and its boundary).
     ws = ph.dexterous_workspace(paper)
     assert len(ws.points) == 650
     assert ws.volume == pytest.approx(6.5e-4)
@@ -128,6 +182,28 @@ def test_default_workspace_pins_the_current_numbers(paper):
     assert ws.global_indices.isotropy == pytest.approx(0.0219, abs=5e-5)
     assert ws.global_indices.force_ratio == pytest.approx(4.88, abs=0.01)
     assert not ws.touches_box
+
+
+def test_default_workspace_agrees_with_the_numpy_oracle_on_the_set_and_its_boundary(paper):
+    # Brute force with the NumPy model (benches/numpy_model.py, written from model.md alone):
+    # every dexterous node is dexterous for it, every grid node next to the set is not, and the
+    # global indices (eq 40, 42) are the means of its local ones.
+    ws = ph.dexterous_workspace(paper)
+    ok, iso, sf = _oracle_dexterous(ws.points)
+    assert ok.all(), ws.points[~ok]
+    assert ws.global_indices.isotropy == pytest.approx(iso.mean(), rel=1e-9)
+    assert ws.global_indices.force_ratio == pytest.approx(sf.mean(), rel=1e-9)
+    assert ws.volume == pytest.approx(len(ws.points) * ws.step**3, rel=1e-12)  # eq 35
+    inside = np.zeros(ws.grid_shape, dtype=bool)
+    inside[tuple(ws.nodes.T)] = True
+    near = inside.copy()
+    for axis in range(3):
+        for shift in (-1, 1):
+            near |= np.roll(inside, shift, axis=axis)  # the set does not touch the box
+    shell = np.array(ws.box)[:, 0] + np.argwhere(near & ~inside) * ws.step
+    assert len(shell) > 300
+    ok_shell, _, _ = _oracle_dexterous(shell)
+    assert not ok_shell.any(), shell[ok_shell]
 
 
 def test_home_position_is_dexterous_for_the_paper_design(paper):
@@ -144,7 +220,11 @@ def test_home_fails_the_default_threshold_by_a_near_singular_sample(paper):
     s = ph.OrientationBox().samples()
     poses = np.column_stack([np.zeros((45, 2)), np.full(45, 0.15), s])
     iso = paper.indices(poses).isotropy
-    assert iso.min() == pytest.approx(7.2534e-4, rel=1e-3)
+    assert iso.min() == pytest.approx(7.2534e-4, rel=1e-3)  # regression pin
+    # independent: the NumPy model on the same 45 samples (eq 36 box, corners included)
+    ok, _, _ = _oracle_dexterous(np.array([[0.0, 0.0, 0.15]]))
+    oracle = npm.indices(npm.jacobian(npm.NpDesign(), poses)).isotropy
+    assert oracle.min() == pytest.approx(iso.min(), rel=1e-9) and not ok[0]
     assert not _dexterous_at(paper, (0, 0, 0.15), ph.OrientationBox(), "paper", 1e-3, 0.15)
 
 
@@ -165,6 +245,7 @@ def test_box_too_small_warns(paper):
 def test_largest_orientation_box_at_home(paper):
     lim = ph.largest_orientation_box(paper, (0.0, 0.0, 0.15), tolerance=1e-3)
     assert lim.dexterous_at_nominal
+    # regression pins (the code's own output); the independent check follows
     assert lim.scale == pytest.approx(0.578, abs=2e-3)
     assert np.degrees(lim.tilt) == pytest.approx(33.8, abs=0.2)
     assert np.degrees(lim.twist) == pytest.approx(80.8, abs=0.2)
@@ -172,6 +253,22 @@ def test_largest_orientation_box_at_home(paper):
     base = lim.base
     above = ph.OrientationBox((lim.scale + 3e-3) * base.tilt, (lim.scale + 3e-3) * base.twist)
     assert not _dexterous_at(paper, (0, 0, 0.15), above, "strict", 1e-3, 0.15)
+    # independent, by the NumPy model: on the box's samples at the scale found every pose
+    # reaches with σ_i ≥ 1e-3 and det G_u^A of the home sign; 3e-3 above, some sample fails
+    d = npm.NpDesign()
+    home_det = np.linalg.det(npm.jacobian(d, np.array([[0, 0, 0.15, 0, 0, 0]])))[0]
+
+    def strict_ok(box: ph.OrientationBox) -> bool:
+        s = box.samples()
+        poses = np.column_stack([np.zeros((len(s), 2)), np.full(len(s), 0.15), s])
+        g = npm.jacobian(d, poses)
+        iso = npm.indices(g).isotropy
+        det = np.linalg.det(g)
+        reach = npm.ik(d, poses).reachable
+        return bool(np.all(reach & (iso >= 1e-3) & (np.sign(det) == np.sign(home_det))))
+
+    assert strict_ok(lim.box)
+    assert not strict_ok(above)
 
 
 def test_largest_orientation_box_outside_reach_is_zero(paper):

@@ -10,7 +10,6 @@ References: eq (43)-(47); model.md §8.
 
 from __future__ import annotations
 
-import os
 import time
 from typing import Any
 
@@ -34,21 +33,15 @@ from .settings import Objective
 CacheEntry = tuple[float, float, float, int, str | None]
 
 
-def evaluate_chunk(
-    rows: NDArray[np.float64], settings: WorkspaceSettings
-) -> tuple[RawIndices, int]:
-    """Worker task: one Rust batch (picklable, module level for Dask), and the id of the process
-    that ran it (so a caller can prove where it ran)."""
-    return _raw_indices(rows, settings), os.getpid()
+def evaluate_chunk(rows: NDArray[np.float64], settings: WorkspaceSettings) -> RawIndices:
+    """Worker task: one Rust batch (picklable, module level for Dask)."""
+    return _raw_indices(rows, settings)
 
 
 class CachedEvaluator:
     """V, Σ_i, Σ_F of design rows, each distinct design evaluated once; locally in one Rust batch
     or on a Dask ``client`` in ``chunks`` gathered in order. The cache is plain data and pickles
-    (with the checkpoint); the client does not (it is dropped and re-attached on resume).
-
-    ``worker_pids``: the process ids that evaluated chunks (empty for local evaluation), the
-    proof that a Dask run did not silently run locally."""
+    (with the checkpoint); the client does not (it is dropped and re-attached on resume)."""
 
     def __init__(
         self, settings: WorkspaceSettings, client: Any = None, chunks: int | None = None
@@ -59,7 +52,6 @@ class CachedEvaluator:
         self.cache: dict[tuple[float, ...], CacheEntry] = {}
         self.n_evaluated = 0
         self.seconds = 0.0
-        self.worker_pids: set[int] = set()
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
@@ -72,9 +64,7 @@ class CachedEvaluator:
         n = self.chunks or max(1, len(self.client.scheduler_info().get("workers", {})))
         parts = [p for p in np.array_split(rows, min(n, len(rows))) if len(p)]
         futures = [self.client.submit(evaluate_chunk, p, self.settings, pure=False) for p in parts]
-        done: list[tuple[RawIndices, int]] = self.client.gather(futures)
-        got = [g for g, _ in done]
-        self.worker_pids.update(pid for _, pid in done)
+        got: list[RawIndices] = self.client.gather(futures)
         return RawIndices(
             np.concatenate([g.volume for g in got]),
             np.concatenate([g.global_isotropy for g in got]),
