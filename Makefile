@@ -32,10 +32,24 @@ browser:
 dev: setup
 	$(VENV)/bin/maturin develop --release --quiet
 
-lint: setup
+# rustdoc with warnings as errors. TEMPORARY: two link lints allowed until the Rust part of issue 9
+# escapes the matrix brackets of its doc comments ([G_u^A], [S], ... read as links; 18 sites) and
+# stops linking private items from public docs; then this is just "-D warnings".
+RUSTDOCFLAGS_LINT ?= -D warnings -A rustdoc::broken-intra-doc-links -A rustdoc::private-intra-doc-links
+PY_SOURCES := python tests benches examples
+
+# stubtest imports the compiled module, so lint builds it first (dev).
+lint: dev
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	$(VENV)/bin/ruff check python tests benches examples
+	# the ffi crate's lib is also named `parahaptic`: documented on its own (same output path)
+	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc --no-deps --workspace --exclude parahaptic-ffi
+	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc --no-deps -p parahaptic-ffi
+	$(VENV)/bin/ruff check $(PY_SOURCES)
+	$(VENV)/bin/ruff format --check $(PY_SOURCES)
+	$(VENV)/bin/mypy
+	$(PY) -m mypy.stubtest parahaptic._core --allowlist stubtest-allowlist.txt
+	$(VENV)/bin/lint-imports
 
 test-rust:
 	cargo test $(CARGO_TEST_FLAGS)
