@@ -1,4 +1,4 @@
-"""Command-line interface: ``parahaptic report`` and ``parahaptic optimize`` (the top layer).
+"""Command-line interface: ``parahaptic report`` and ``parahaptic optimize``.
 
 Lengths are shown in mm and angles in degrees, labelled; the library underneath is SI.
 """
