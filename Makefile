@@ -42,8 +42,11 @@ PY_SOURCES := python tests benches examples
 lint: dev
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	# the ffi crate's lib is also named `parahaptic`: documented on its own (same output path)
-	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc --no-deps --workspace --exclude parahaptic-ffi
+	# One crate per call: the ffi crate's lib is also named `parahaptic` (the same output path).
+	# Not parahaptic-py: rustdoc 1.95 ICEs on it ("no resolution for ToPyArray::to_pyarray
+	# MacroNS" in collect_intra_doc_links, the class of rust-lang/rust#114290), and it is a
+	# cdylib with no Rust API to document.
+	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc --no-deps -p parahaptic
 	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc --no-deps -p parahaptic-ffi
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)

@@ -138,7 +138,9 @@ def loads_design(
     return design_from_dict(data, where, check_bounds)
 
 
-def load_design(path: str | Path, check_bounds: bool = True) -> tuple[Design, LowerMotor, str | None]:
+def load_design(
+    path: str | Path, check_bounds: bool = True
+) -> tuple[Design, LowerMotor, str | None]:
     """Read a design file; returns (design, lower_motor, name). See the module doc for the
     format. Raises :class:`DesignFileError` (a ``ValueError``) naming the file and key."""
     p = Path(path)
