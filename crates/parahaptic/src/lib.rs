@@ -20,10 +20,14 @@
 //!
 //! Modules, one concept each: [`design`] (Table 1-2, the device), [`pose`] (eq 1-2), [`leg`]
 //! (one leg's chains), [`ik`] (§II.2), [`fk`] (eq 3-7), [`jacobian`] (eq 16-34), [`indices`]
-//! (eq 37-41), [`batch`] (parallel evaluation), [`lanes`] (the batch kernel: four poses per
-//! SIMD lane group, tested against the one-pose functions), [`gravity`] (mass model, T^G), [`runtime`]
-//! (motor-only FK and the servo step), [`sizing`] (actuator sizing, eq 48-51),
-//! [`mechanism`] (joint points for drawing).
+//! (eq 37-41), [`batch`] (parallel evaluation), [`lanes`] (four poses per SIMD lane group),
+//! [`gravity`] (mass model, T^G), [`runtime`] (motor-only FK and the servo step), [`sizing`]
+//! (actuator sizing, eq 48-51), [`mechanism`] (joint points for drawing).
+//!
+//! One kernel: leg IK ([`leg`]), the influence coefficients and [G_u^A] ([`jacobian`]), the
+//! rotation ([`pose`]), the indices ([`indices`]) and their eigenvalue extremes are each written
+//! once over the lane type of [`lane`] (`f64` or four lanes); the one-pose methods of [`Device`]
+//! are that kernel at `f64`, [`lanes`] runs it four poses at a time.
 
 // `!(x >= limit)` is written on purpose throughout: a NaN must fail every admissibility test.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
