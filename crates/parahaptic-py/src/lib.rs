@@ -1,20 +1,20 @@
 //! PyO3 bindings of the parahaptic core: thin wrappers only.
 //!
-//! Each binding borrows numpy arrays, converts them to core types while holding the GIL, runs the
-//! core's batch function (`parahaptic::batch`, which writes every pose's results into the output
-//! rows in parallel) with the GIL released, and hands the output buffers to numpy without a
-//! copy. Core errors map to Python exceptions in one place ([`CoreError`]); shape problems raise
-//! `ValueError`. Settings are the frozen classes of [`settings`], with the core's defaults. The
+//! Each binding borrows numpy arrays, converts them to core types while holding the GIL, and runs
+//! the core's batch function (`parahaptic::batch`) with the GIL released, which writes every
+//! pose's results in parallel into the rows of new numpy arrays (no per-pose allocation, no
+//! copy). Nothing is composed here. Core errors map to Python exceptions in one place ([`CoreError`]); shape problems raise
+//! `ValueError`. Settings are the frozen classes of `settings`, with the core's defaults. The
 //! public, documented API is the Python package `parahaptic`; this module (`parahaptic._core`)
 //! is private.
 //!
 //! | module | what |
 //! |--------|------|
 //! | this | errors, conversions, `Design`, `Device` (every per-pose batch call) |
-//! | [`settings`] | `OrientationBox`, `WorkspaceSettings`, `MassModel`, `SizingSettings`, `SingularityTolerance`, `MotorFkSettings`, `ServoSettings` |
-//! | [`workspace`] | the dexterous workspace, `dexterous_at`, `design_indices` |
-//! | [`sizing`] | eq (50-51) and the actuator sizing |
-//! | [`runtime`] | the servo loop, its status names and flag bits |
+//! | `settings` | `OrientationBox`, `WorkspaceSettings`, `MassModel`, `SizingSettings`, `SingularityTolerance`, `MotorFkSettings`, `ServoSettings` |
+//! | `workspace` | the dexterous workspace, `dexterous_at`, `design_indices` |
+//! | `sizing` | eq (50-51) and the actuator sizing |
+//! | `runtime` | the servo loop, its status names and flag bits |
 
 mod runtime;
 mod settings;
