@@ -22,13 +22,15 @@ mod sizing;
 mod workspace;
 
 use numpy::ndarray::Dimension;
-use numpy::ndarray::{Array1, Array2, Array3, Array4};
+use numpy::ndarray::{Array2, Array3};
 use numpy::{
-    Element, IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2,
+    Element, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray2,
     PyReadwriteArray, PyReadwriteArray1, PyReadwriteArray2, PyReadwriteArray3,
     PyUntypedArrayMethods,
 };
-use parahaptic::batch::{self, EvaluationOut, FkOut, IkOut, MotorFkOut, SingularitiesOut};
+use parahaptic::batch::{
+    self, EvaluationOut, FkOut, IkOut, LegPointsOut, MotorFkOut, SingularitiesOut,
+};
 use parahaptic::{Design, Device, Error, LowerMotor, Pose, NOMINAL_LENGTH};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -649,25 +651,18 @@ impl PyDevice {
         poses_in: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<(Bound<'py, PyArray4<f64>>, Arr1<'py, bool>)> {
         let ps = poses(&poses_in)?;
-        let dev = self.inner;
-        let out =
-            py.allow_threads(|| batch::map(&ps, |p| dev.ik(p).ok().map(|s| dev.leg_points(&s))));
-        let n = out.len();
-        let mut pts = Array4::from_elem((n, 3, 6, 3), f64::NAN);
-        let mut ok = Array1::from_elem(n, false);
-        for (k, r) in out.iter().enumerate() {
-            if let Some(legs) = r {
-                ok[k] = true;
-                for (m, leg) in legs.iter().enumerate() {
-                    for (j, v) in leg.iter().enumerate() {
-                        for a in 0..3 {
-                            pts[(k, m, j, a)] = v[a];
-                        }
-                    }
-                }
-            }
+        let n = ps.len();
+        let pts = PyArray4::zeros(py, [n, 3, 6, 3], false);
+        let ok = PyArray1::zeros(py, [n], false);
+        {
+            let (mut a, mut b) = (pts.readwrite(), ok.readwrite());
+            let out = LegPointsOut {
+                points: chunks(chunks(chunks(flat(&mut a)))),
+                reachable: rows1(&mut b),
+            };
+            py.allow_threads(|| batch::leg_points_into(&self.inner, &ps, out));
         }
-        Ok((pts.into_pyarray(py), ok.into_pyarray(py)))
+        Ok((pts, ok))
     }
 }
 

@@ -11,7 +11,7 @@ use crate::settings::PyWorkspaceSettings;
 use crate::{array2, rows, CoreError, PyDevice};
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
-use parahaptic::{batch, Design, LowerMotor};
+use parahaptic::{batch, LowerMotor};
 use pyo3::prelude::*;
 
 /// A dexterous workspace (eq 35, 40, 42): `points` (K, 3) m and `nodes` (K, 3) grid indices
@@ -112,12 +112,7 @@ fn design_indices<'py>(
     let lm: LowerMotor = lower_motor.parse().map_err(CoreError)?;
     let rows9 = rows::<9>(&designs, "designs")?;
     let st = settings.inner;
-    let out = py.allow_threads(|| {
-        batch::map_chunked(&rows9, 1, |v| {
-            Design::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8])
-                .and_then(|d| parahaptic::design_indices(&d, lm, &st))
-        })
-    });
+    let out = py.allow_threads(|| batch::design_indices(&rows9, lm, &st));
     let mut values = Vec::with_capacity(out.len());
     let mut errors = Vec::with_capacity(out.len());
     for r in out {

@@ -18,6 +18,8 @@
 //! | [`singularities_into`] | serial and parallel singularities (model.md §6) | SIMD lanes ([`PoseSummary`]: margins, det, σ_i) |
 //! | [`evaluate_into`] | q_A, [G_u^A], det, indices (eq 37-41) | SIMD lanes |
 //! | [`indices_into`] | local indices (eq 37-41) | SIMD lanes |
+//! | [`leg_points_into`] | the joint points (for drawing) | one-pose IK, [`Device::leg_points`] |
+//! | [`design_indices`] | V, Σ_i, Σ_F of many designs (eq 35, 40, 42) | one design per task |
 //!
 //! Work is split in chunks of at least [`MIN_CHUNK`] poses (a multiple of the lane width) so
 //! that tiny batches stay on one thread.
@@ -26,7 +28,7 @@
 //! The `*_into` functions panic if an output slice does not have one row per input (a caller's
 //! bug, not an input error).
 
-use crate::design::Device;
+use crate::design::{Design, Device, LowerMotor};
 use crate::error::Result;
 use crate::fk::FkSolution;
 use crate::gravity::MassModel;
@@ -36,6 +38,7 @@ use crate::jacobian::SingularityTolerance;
 use crate::lanes;
 use crate::pose::Pose;
 use crate::runtime::MotorFkSettings;
+use crate::workspace::{DesignIndices, WorkspaceSettings};
 use nalgebra::{Matrix6, Vector6};
 
 /// Smallest number of items handed to one rayon task (a multiple of [`lanes::LANES`]).
@@ -192,6 +195,14 @@ pub struct ValuesOut<'a> {
     pub ok: &'a mut [bool],
 }
 out_rows!(ValuesOut { values, ok });
+
+/// Rows of [`leg_points_into`].
+pub struct LegPointsOut<'a> {
+    /// Per leg, the joint points A, B, C, D, E, F ([`crate::LegPoints`]), m; NaN if unreachable.
+    pub points: &'a mut [[[[f64; 3]; 6]; 3]],
+    pub reachable: &'a mut [bool],
+}
+out_rows!(LegPointsOut { points, reachable });
 
 /// Run `fill(start, rows)` over the rows of `out` (row k of `out` is input `start + k`), in
 /// parallel chunks of at least [`MIN_CHUNK`] rows when the `rayon` feature is on.
@@ -499,6 +510,39 @@ pub fn fk_motors_into(
             o.residual[k] = m.residual;
         }
     });
+}
+
+/// The joint points of every pose (IK, then [`Device::leg_points`]), for drawing.
+pub fn leg_points_into(dev: &Device, poses: &[Pose], out: LegPointsOut<'_>) {
+    out.check(poses.len());
+    fill_rows(out, |start, o| {
+        for (k, p) in poses[start..start + o.reachable.len()].iter().enumerate() {
+            match dev.ik(p) {
+                Ok(s) => {
+                    o.points[k] = dev.leg_points(&s).map(|leg| leg.map(Into::into));
+                    o.reachable[k] = true;
+                }
+                Err(_) => {
+                    o.points[k] = [[[f64::NAN; 3]; 6]; 3];
+                    o.reachable[k] = false;
+                }
+            }
+        }
+    });
+}
+
+/// V, Σ_i, Σ_F and the dexterous node count ([`crate::design_indices`]) of many designs, each a
+/// row in [`Design::new`] order (l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12; m), one design per
+/// task: an invalid design is its row's error.
+pub fn design_indices(
+    designs: &[[f64; 9]],
+    lower_motor: LowerMotor,
+    settings: &WorkspaceSettings,
+) -> Vec<Result<DesignIndices>> {
+    map_chunked(designs, 1, |v| {
+        Design::new(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8])
+            .and_then(|d| crate::design_indices(&d, lower_motor, settings))
+    })
 }
 
 /// Inverse kinematics and per-chain reachability of every pose.

@@ -468,3 +468,68 @@ fn an_output_of_the_wrong_length_is_a_panic() {
         },
     );
 }
+
+#[test]
+fn leg_points_into_is_the_one_pose_leg_points() {
+    let dev = Device::paper();
+    let ps = poses(9);
+    let n = ps.len();
+    let (mut pts, mut ok) = (vec![[[[0.0; 3]; 6]; 3]; n], vec![false; n]);
+    batch::leg_points_into(
+        &dev,
+        &ps,
+        batch::LegPointsOut {
+            points: &mut pts,
+            reachable: &mut ok,
+        },
+    );
+    for (k, p) in ps.iter().enumerate() {
+        match dev.ik(p) {
+            Ok(s) => {
+                assert!(ok[k]);
+                let r = dev.leg_points(&s);
+                for (leg, rl) in pts[k].iter().zip(&r) {
+                    for (v, rv) in leg.iter().zip(rl) {
+                        assert_eq!(*v, <[f64; 3]>::from(*rv), "pose {k}");
+                    }
+                }
+                // Independent: the plate contact points C are a triangle of side √3 r_t.
+                let c = |m: usize| nalgebra::Vector3::from(pts[k][m][2]);
+                let side = 3f64.sqrt() * dev.design().r_t;
+                for (a, b) in [(0, 1), (1, 2), (2, 0)] {
+                    assert!(((c(a) - c(b)).norm() - side).abs() < 1e-12, "pose {k}");
+                }
+            }
+            Err(_) => assert!(
+                !ok[k]
+                    && pts[k]
+                        .as_flattened()
+                        .as_flattened()
+                        .iter()
+                        .all(|v| v.is_nan())
+            ),
+        }
+    }
+}
+
+#[test]
+fn design_indices_is_the_one_design_call_with_invalid_rows_as_errors() {
+    let settings = parahaptic::WorkspaceSettings {
+        step: 0.04,
+        ..Default::default()
+    };
+    let p = Device::paper().design().named().map(|(_, v)| v);
+    let mut bad = p;
+    bad[0] = 0.3; // l1 > l12: l2 < 0
+    let rows = [p, bad, p];
+    let out = batch::design_indices(&rows, LowerMotor::Vertical, &settings);
+    let one = parahaptic::design_indices(Device::paper().design(), LowerMotor::Vertical, &settings)
+        .unwrap();
+    assert_eq!(out[0].as_ref().unwrap(), &one);
+    assert_eq!(out[2].as_ref().unwrap(), &one);
+    assert!(matches!(
+        out[1],
+        Err(parahaptic::Error::InvalidDesign { .. })
+    ));
+    assert!(one.dexterous_nodes > 0 && one.volume > 0.0);
+}
