@@ -5,9 +5,10 @@ Timed, each on the same poses: ``ik``, ``jacobian``, ``fk`` (θ5 from the IK of 
 ``statics``, ``torques``, ``gravity_torques`` and ``evaluate`` (IK + G_u^A + indices); the NumPy
 baseline of ``evaluate``'s work (IK + Jacobian + indices); and the dexterous workspace of
 Table 2 at the defaults. Each figure is the best of ``--repeat`` timed runs after one untimed
-warm-up run at full size: the first use of the ~80 MB of output pages in a fresh process costs
-the OS's page faults (0.07-0.46 s seen on a 2-core VM), which is neither implementation's work;
-the cold first call of ``evaluate`` is printed too.
+warm-up run at full size, the calls taking turns (:func:`best_of`). The warm-up matters: the
+first use of the ~80 MB of output pages in a fresh process costs the OS's page faults
+(0.07-0.46 s seen on a 2-core VM), which is neither implementation's work; the cold first call
+of ``evaluate`` is printed too.
 
 Run with ``make bench`` (writes ``benches/results.md``, with the criterion figures) or
 ``.venv/bin/python benches/bench_python.py [--n N] [--out FILE] [--criterion DIR]``.
@@ -45,15 +46,21 @@ def poses_in_box(n: int, seed: int = 0) -> np.ndarray:
     return rng.uniform(lo, hi, size=(n, 6))
 
 
-def best_of(f: Callable[[], object], repeat: int) -> float:
-    """Seconds of the fastest of ``repeat`` timed runs of ``f`` after one untimed one."""
-    f()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
+def best_of(calls: dict[str, Callable[[], object]], repeat: int) -> dict[str, tuple[float, float]]:
+    """(wall, CPU) seconds of the fastest of ``repeat`` timed runs of each call, after one untimed
+    run of each. The calls take turns (round robin), so that a change in the machine's load
+    during the run affects them alike. The CPU time is the process's, summed over its threads:
+    on a shared VM, where other work steals the cores, it is the steadier measure of the work
+    done (wall ≈ CPU / cores on an idle machine)."""
+    for f in calls.values():
         f()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+    times: dict[str, list[tuple[float, float]]] = {name: [] for name in calls}
+    for _ in range(repeat):
+        for name, f in calls.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            f()
+            times[name].append((time.perf_counter() - t0, time.process_time() - c0))
+    return {name: (min(w for w, _ in t), min(c for _, c in t)) for name, t in times.items()}
 
 
 def machine_line() -> str:
@@ -117,9 +124,10 @@ def main() -> None:
         "gravity_torques": lambda: runtime.gravity_torques(dev, poses, MASSES),
         "evaluate": lambda: dev.evaluate(poses),
     }
-    times = {name: best_of(f, repeat) for name, f in calls.items()}
-    t_np = best_of(lambda: npm.indices(npm.jacobian(nd, poses)), max(1, repeat - 1))
-    t_ws = best_of(lambda: ph.dexterous_workspace(dev), max(repeat, 5))
+    calls["numpy"] = lambda: npm.indices(npm.jacobian(nd, poses))
+    calls["workspace"] = lambda: ph.dexterous_workspace(dev)
+    times = best_of(calls, repeat)
+    t_numpy, t_workspace = times.pop("numpy"), times.pop("workspace")
 
     ev = dev.evaluate(poses)
     ix = npm.indices(npm.jacobian(nd, poses))
@@ -127,25 +135,30 @@ def main() -> None:
     assert np.allclose(ev.indices.isotropy[ok], ix.isotropy[ok], rtol=1e-6)
     # The cores the Rust batch runs on: rayon's pool, RAYON_NUM_THREADS if set.
     cores = int(os.environ.get("RAYON_NUM_THREADS") or 0) or os.cpu_count() or 1
-    t_ev = times["evaluate"]
+    (t_ev, c_ev), (t_np, c_np), (t_ws, c_ws) = times["evaluate"], t_numpy, t_workspace
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
 
     lines = [
-        f"poses: {n} ({ok.mean():.1%} reachable), cores: {cores}, best of {repeat} runs",
+        f"poses: {n} ({ok.mean():.1%} reachable), cores: {cores}, best of {repeat} runs, "
+        f"load average at the end: {load:.1f}",
         "",
-        "| call (200 000 poses unless stated) | time | ns per pose per core | / evaluate |",
-        "|---|---:|---:|---:|",
+        f"| call ({n} poses unless stated) | wall | CPU (all threads) | wall / evaluate "
+        "| CPU / evaluate |",
+        "|---|---:|---:|---:|---:|",
     ]
-    for name, t in times.items():
+    for name, (t, c) in times.items():
         lines.append(
-            f"| `Device.{name}` | {t * 1e3:.1f} ms | {t / n * 1e9 * cores:.0f} | {t / t_ev:.2f} |"
+            f"| `Device.{name}` | {t * 1e3:.1f} ms | {c * 1e3:.1f} ms | {t / t_ev:.2f} "
+            f"| {c / c_ev:.2f} |"
         )
     lines += [
-        f"| NumPy baseline (IK + G_u^A + indices) | {t_np * 1e3:.1f} ms | "
-        f"{t_np / n * 1e9:.0f} (1 core) | {t_np / t_ev:.2f} |",
-        f"| `dexterous_workspace` of Table 2 at the defaults | {t_ws * 1e3:.1f} ms | | |",
+        f"| NumPy baseline (IK + G_u^A + indices) | {t_np * 1e3:.1f} ms | {c_np * 1e3:.1f} ms "
+        f"| {t_np / t_ev:.2f} | {c_np / c_ev:.2f} |",
+        f"| `dexterous_workspace` of Table 2 at the defaults | {t_ws * 1e3:.1f} ms "
+        f"| {c_ws * 1e3:.1f} ms | | |",
         "",
-        f"ratio NumPy / `evaluate`: **{t_np / t_ev:.1f}×**; "
-        f"cold first `evaluate` in this process: {t_cold * 1e3:.1f} ms",
+        f"ratio NumPy / `evaluate`: **{t_np / t_ev:.1f}×** wall; cold first `evaluate` in this "
+        f"process: {t_cold * 1e3:.1f} ms",
     ]
     print("\n".join(lines))
     if args.out is None:
