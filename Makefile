@@ -32,10 +32,8 @@ browser:
 dev: setup
 	$(VENV)/bin/maturin develop --release --quiet
 
-# rustdoc with warnings as errors. TEMPORARY: two link lints allowed until the Rust part of issue 9
-# escapes the matrix brackets of its doc comments ([G_u^A], [S], ... read as links; 18 sites) and
-# stops linking private items from public docs; then this is just "-D warnings".
-RUSTDOCFLAGS_LINT ?= -D warnings -A rustdoc::broken-intra-doc-links -A rustdoc::private-intra-doc-links
+# rustdoc with warnings as errors (broken links, private links from public docs).
+RUSTDOCFLAGS_LINT ?= -D warnings
 PY_SOURCES := python tests benches examples
 
 # stubtest imports the compiled module, so lint builds it first (dev).

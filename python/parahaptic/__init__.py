@@ -24,7 +24,6 @@ from .design.file import DesignFileError, load_design, save_design
 from .design.kcdi import (
     IndexBounds,
     KcdiResult,
-    WorkspaceSettings,
     estimate_bounds,
     kcdi,
 )
@@ -57,6 +56,7 @@ from .workspace import (
     Extent,
     OrientationBox,
     OrientationLimit,
+    WorkspaceSettings,
     design_indices,
     dexterous_at,
     dexterous_workspace,

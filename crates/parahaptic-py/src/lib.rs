@@ -31,7 +31,7 @@ use numpy::{
 use parahaptic::batch::{
     self, EvaluationOut, FkOut, IkOut, LegPointsOut, MotorFkOut, SingularitiesOut,
 };
-use parahaptic::{Design, Device, Error, LowerMotor, Pose, NOMINAL_LENGTH};
+use parahaptic::{Design, Device, Error, LocalIndices, LowerMotor, Pose, NOMINAL_LENGTH};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -475,7 +475,7 @@ impl PyDevice {
         Ok(g)
     }
 
-    /// Local indices (N, 6) in `INDEX_NAMES` order; NaN rows where unreachable.
+    /// Local indices (N, 6) in `LocalIndices::NAMES` order; NaN rows where unreachable.
     #[pyo3(signature = (poses_in, nominal_length=NOMINAL_LENGTH))]
     fn indices<'py>(
         &self,
@@ -495,7 +495,7 @@ impl PyDevice {
     }
 
     /// IK + G_u^A + indices in one pass -> (q_a (N, 6), g_u_a (N, 6, 6), det (N,), indices
-    /// (N, 6) in `INDEX_NAMES` order); NaN rows where unreachable.
+    /// (N, 6) in `LocalIndices::NAMES` order); NaN rows where unreachable.
     #[pyo3(signature = (poses_in, nominal_length=NOMINAL_LENGTH))]
     #[allow(clippy::type_complexity)]
     fn evaluate<'py>(
@@ -672,7 +672,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyDevice>()?;
     m.add("DesignError", m.py().get_type::<DesignError>())?;
     m.add("NOMINAL_LENGTH", NOMINAL_LENGTH)?;
-    m.add("INDEX_NAMES", PyTuple::new(m.py(), INDEX_NAMES)?)?;
+    m.add("INDEX_NAMES", PyTuple::new(m.py(), LocalIndices::NAMES)?)?;
     settings::register(m)?;
     workspace::register(m)?;
     sizing::register(m)?;
@@ -680,14 +680,3 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
-
-/// Names of the local indices (eq 37-41) in the order of the `indices` columns
-/// (`LocalIndices::to_array`).
-pub const INDEX_NAMES: [&str; 6] = [
-    "isotropy",
-    "isotropy_t",
-    "isotropy_r",
-    "force_ratio",
-    "force_ratio_t",
-    "force_ratio_r",
-];

@@ -8,7 +8,7 @@
 use crate::CoreResult;
 use numpy::{IntoPyArray, PyArray2};
 use parahaptic::{
-    Criterion, IsotropyEstimate, MassModel, MotorFkSettings, OrientationBox, Over, ServoSettings,
+    IsotropyEstimate, MassModel, MotorFkSettings, OrientationBox, ServoSettings,
     SingularityTolerance, SizingSettings, WorkspaceSettings,
 };
 use pyo3::prelude::*;
@@ -119,20 +119,6 @@ macro_rules! settings_class {
     };
 }
 
-fn criterion_name(c: Criterion) -> &'static str {
-    match c {
-        Criterion::Paper => "paper",
-        Criterion::Strict => "strict",
-    }
-}
-
-fn over_name(o: Over) -> &'static str {
-    match o {
-        Over::Nominal => "nominal",
-        Over::All => "all",
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 
 /// The orientation box of eq (36): |θx|, |θy| ≤ `tilt` and |θz| ≤ `twist` (rad), sampled on an
@@ -234,7 +220,7 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", {
         box_max = WorkspaceSettings::default().box_max,
         orientations = PyOrientationBox { inner: WorkspaceSettings::default().orientations },
         min_isotropy = WorkspaceSettings::default().min_isotropy,
-        criterion = criterion_name(WorkspaceSettings::default().criterion),
+        criterion = WorkspaceSettings::default().criterion.name(),
         nominal_length = WorkspaceSettings::default().nominal_length,
         serial_margin = WorkspaceSettings::default().serial_margin,
     ))]
@@ -292,7 +278,7 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", {
     }
     #[getter]
     fn criterion(&self) -> &'static str {
-        criterion_name(self.inner.criterion)
+        self.inner.criterion.name()
     }
     #[getter]
     fn nominal_length(&self) -> f64 {
@@ -436,7 +422,7 @@ settings_class!(PySizingSettings, "SizingSettings", {
         force = SizingSettings::default().force,
         moment = SizingSettings::default().moment,
         mass = PyMassModel { inner: SizingSettings::default().mass },
-        over = over_name(SizingSettings::default().over),
+        over = SizingSettings::default().over.name(),
     ))]
     fn new(force: f64, moment: f64, mass: PyMassModel, over: &str) -> CoreResult<Self> {
         let inner = SizingSettings {
@@ -464,7 +450,7 @@ settings_class!(PySizingSettings, "SizingSettings", {
     }
     #[getter]
     fn over(&self) -> &'static str {
-        over_name(self.inner.over)
+        self.inner.over.name()
     }
 });
 

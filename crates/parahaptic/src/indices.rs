@@ -43,6 +43,16 @@ pub struct LocalIndices {
 }
 
 impl LocalIndices {
+    /// The names of the six indices (eq 37-41) in [`LocalIndices::to_array`] order.
+    pub const NAMES: [&'static str; 6] = [
+        "isotropy",
+        "isotropy_t",
+        "isotropy_r",
+        "force_ratio",
+        "force_ratio_t",
+        "force_ratio_r",
+    ];
+
     /// The six indices in a fixed order: isotropy, isotropy_t, isotropy_r, force_ratio,
     /// force_ratio_t, force_ratio_r.
     pub fn to_array(&self) -> [f64; 6] {

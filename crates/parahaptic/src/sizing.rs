@@ -74,6 +74,16 @@ pub enum Over {
     All,
 }
 
+impl Over {
+    /// The name [`Over::from_str`](std::str::FromStr) reads: "nominal" or "all".
+    pub fn name(self) -> &'static str {
+        match self {
+            Over::Nominal => "nominal",
+            Over::All => "all",
+        }
+    }
+}
+
 impl std::str::FromStr for Over {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {

@@ -104,6 +104,16 @@ pub enum Criterion {
     Strict,
 }
 
+impl Criterion {
+    /// The name [`Criterion::from_str`](std::str::FromStr) reads: "paper" or "strict".
+    pub fn name(self) -> &'static str {
+        match self {
+            Criterion::Paper => "paper",
+            Criterion::Strict => "strict",
+        }
+    }
+}
+
 impl std::str::FromStr for Criterion {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {

@@ -79,9 +79,9 @@ def _client(spec: str, stack: ExitStack) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..design.kcdi import WorkspaceSettings
     from ..design.optimize import GaSettings, optimize
     from ..report.optimization import write_optimize_outputs
+    from ..workspace import WorkspaceSettings
 
     try:
         ws = WorkspaceSettings() if args.step is None else WorkspaceSettings(step=args.step)

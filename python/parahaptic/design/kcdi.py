@@ -28,14 +28,14 @@ References: eq (43), (44), (45), (46); model.md §8.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from .._core import Design
-from ..device import NOMINAL_LENGTH, LowerMotor
-from ..workspace import DEFAULT_BOX, Box, OrientationBox, WorkspaceCriterion, design_indices
+from ..device import LowerMotor
+from ..workspace import OrientationBox, WorkspaceSettings, design_indices
 
 #: The seven design variables of Table 1, in Design constructor order.
 VARIABLES = ("l1", "l3", "l4", "l5", "r_t", "r_b2", "h_b")
@@ -44,61 +44,12 @@ VARIABLES = ("l1", "l3", "l4", "l5", "r_t", "r_b2", "h_b")
 EMPTY_WORKSPACE = "empty dexterous workspace"
 
 
-@dataclass(frozen=True)
-class WorkspaceSettings:
-    """How each design's V, Σ_i, Σ_F are evaluated during optimisation (model.md §7).
-
-    Defaults are those of model.md §7 (10 mm grid): the paper's budget of 20 × 100 evaluations
-    takes about 105 s on two cores (≈ 0.06 s per distinct design, many designs of a GA repeat).
-    ``step=0.02`` is ~8× faster for exploration.
-    """
-
-    step: float = 0.01
-    box: Box = DEFAULT_BOX
-    orientations: OrientationBox = field(default_factory=OrientationBox)
-    min_isotropy: float = 1e-3
-    criterion: WorkspaceCriterion = "paper"
-    nominal_length: float = NOMINAL_LENGTH
-    lower_motor: LowerMotor = "vertical"
-
-    def __post_init__(self) -> None:
-        if not (np.isfinite(self.step) and self.step > 0):
-            raise ValueError(f"step must be a positive length in m, got {self.step!r}")
-        b = np.asarray(self.box, dtype=float)
-        if b.shape != (3, 2) or not np.all(b[:, 1] > b[:, 0]):
-            raise ValueError(
-                f"box must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)), got {self.box}"
-            )
-        if self.lower_motor not in ("vertical", "horizontal"):
-            raise ValueError(
-                f"lower_motor must be 'vertical' or 'horizontal', got {self.lower_motor!r}"
-            )
-        object.__setattr__(self, "box", tuple(tuple(float(v) for v in r) for r in self.box))
-
-    def kwargs(self) -> dict[str, Any]:
-        """Keyword arguments of :func:`parahaptic.design_indices`."""
-        return dict(
-            lower_motor=self.lower_motor,
-            step=self.step,
-            box=self.box,
-            orientations=self.orientations,
-            min_isotropy=self.min_isotropy,
-            criterion=self.criterion,
-            nominal_length=self.nominal_length,
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["box"] = [list(r) for r in self.box]
-        d["orientations"] = self.orientations.to_dict()
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> WorkspaceSettings:
-        d = dict(d)
-        d["orientations"] = OrientationBox(**d["orientations"])
-        d["box"] = tuple(tuple(r) for r in d["box"])
-        return cls(**d)
+def workspace_from_dict(d: dict[str, Any]) -> WorkspaceSettings:
+    """The inverse of ``WorkspaceSettings.to_dict`` (for JSON round trips of results and
+    checkpoints)."""
+    d = dict(d)
+    d["orientations"] = OrientationBox(**d["orientations"])
+    return WorkspaceSettings(**d)
 
 
 def table1_bounds() -> tuple[np.ndarray, np.ndarray]:
@@ -147,10 +98,12 @@ class RawIndices:
         return np.array([r is None for r in self.reasons], dtype=bool)
 
 
-def raw_indices(rows: np.ndarray, settings: WorkspaceSettings) -> RawIndices:
+def raw_indices(
+    rows: np.ndarray, settings: WorkspaceSettings, lower_motor: LowerMotor = "vertical"
+) -> RawIndices:
     """Evaluate (M, 9) design rows in one Rust batch; never raises for a bad design."""
     rows = design_rows(rows)
-    b = design_indices(rows, **settings.kwargs())
+    b = design_indices(rows, lower_motor, settings=settings)
     reasons: list[str | None] = []
     vol = np.array(b.volume, dtype=float)
     si = np.array(b.global_isotropy, dtype=float)
@@ -183,6 +136,7 @@ class IndexBounds:
     n_draws: int
     seed: int
     settings: WorkspaceSettings
+    lower_motor: LowerMotor = "vertical"
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -194,7 +148,7 @@ class IndexBounds:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> IndexBounds:
         d = dict(d)
-        d["settings"] = WorkspaceSettings.from_dict(d["settings"])
+        d["settings"] = workspace_from_dict(d["settings"])
         for k in ("volume", "global_isotropy", "global_force_ratio"):
             d[k] = tuple(float(v) for v in d[k])
         return cls(**d)
@@ -206,6 +160,7 @@ def estimate_bounds(
     settings: WorkspaceSettings | None = None,
     batch: int = 64,
     max_draws: int = 20_000,
+    lower_motor: LowerMotor = "vertical",
 ) -> IndexBounds:
     """Normalisation bounds from a seeded uniform sample inside Table 1, drawn in batches of
     ``batch`` until it holds ``n_feasible`` feasible designs (the first ``n_feasible`` in draw
@@ -229,7 +184,7 @@ def estimate_bounds(
                 f"n_feasible={n_feasible} is too many for these workspace settings"
             )
         x = lo + rng.random((batch, len(VARIABLES))) * (hi - lo)
-        r = raw_indices(x, settings)
+        r = raw_indices(x, settings, lower_motor)
         for k in range(batch):
             draws += 1
             if r.reasons[k] is None:
@@ -246,6 +201,7 @@ def estimate_bounds(
         n_draws=draws,
         seed=seed,
         settings=settings,
+        lower_motor=lower_motor,
     )
 
 
@@ -319,7 +275,7 @@ def kcdi(
     """
     settings = settings or bounds.settings
     t0 = time.perf_counter()
-    raw = raw_indices(design_rows(designs), settings)
+    raw = raw_indices(design_rows(designs), settings, bounds.lower_motor)
     k, vt, st, ft = kcdi_from_indices(
         raw.volume, raw.global_isotropy, raw.global_force_ratio, bounds, raw.feasible
     )

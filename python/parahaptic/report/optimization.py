@@ -46,7 +46,7 @@ def write_optimize_outputs(
         result.best_design(),
         paths["best"],
         f"{result.objective} optimum, KCDI {result.best_kcdi:.6f}, seed {result.seed}",
-        result.bounds.settings.lower_motor,
+        result.bounds.lower_motor,
     )
     convergence(result, paths["convergence"])
     pareto(result, paths["pareto"])

@@ -17,11 +17,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pymoo.core.problem import Problem
 
+from ...workspace import WorkspaceSettings
 from ..kcdi import (
     VARIABLES,
     IndexBounds,
     RawIndices,
-    WorkspaceSettings,
     design_rows,
     kcdi_from_indices,
 )

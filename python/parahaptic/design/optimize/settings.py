@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any, Literal
 
-from ..kcdi import VARIABLES, WorkspaceSettings
+from ...workspace import WorkspaceSettings
+from ..kcdi import VARIABLES
 
 Objective = Literal["kcdi", "pareto"]
 
