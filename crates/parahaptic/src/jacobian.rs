@@ -235,9 +235,10 @@ impl Device {
         let margin = ik.legs.map(|l| [l.upper_margin, l.lower_margin]);
         let serial = margin.map(|m| m.map(|x| x < tol.serial_margin));
         let (det, parallel) = match self.g_u_a(pose, ik) {
+            // det and σ_i by the kernel's route (Householder QR, as the batch lanes).
             Ok(g) => {
-                let iso = crate::indices::inverse_isotropy(&g, nominal_length);
-                (g.determinant(), iso < tol.parallel_isotropy)
+                let (ix, det) = crate::indices::indices_and_det(&g, nominal_length);
+                (det, ix.isotropy < tol.parallel_isotropy)
             }
             // G_u^A itself is unbounded: a serial singularity, reported in `serial`.
             Err(_) => (f64::NAN, false),
