@@ -274,3 +274,31 @@ def test_largest_orientation_box_at_home(paper):
 def test_largest_orientation_box_outside_reach_is_zero(paper):
     lim = ph.largest_orientation_box(paper, (0.0, 0.0, 0.4))
     assert not lim.dexterous_at_nominal and lim.scale == 0.0
+
+
+def test_orientation_schemes_axes_explicit_and_grid_inclusion() -> None:
+    """The axes scheme is each angle alone (checked against the grid's samples with at most one
+    non-zero angle); explicit samples equal to it give the same workspace; every axes sample is
+    a grid sample, so the grid workspace lies inside the axes workspace."""
+    grid, axes = ph.OrientationBox(), ph.OrientationBox(scheme="axes")
+    g = grid.samples()
+    want = {tuple(np.round(r, 12)) for r in g if np.count_nonzero(r) <= 1}
+    assert {tuple(np.round(r, 12)) for r in axes.samples()} == want
+    assert len(axes.samples()) == 9 and axes.scheme == "axes" and grid.scheme == "grid"
+    explicit = ph.OrientationBox(samples=axes.samples())
+    assert explicit.scheme == "explicit" and explicit == ph.OrientationBox(**explicit.to_dict())
+    paper = ph.Device(ph.Design.paper())
+    wg = ph.dexterous_workspace(paper, step=0.02, orientations=grid)
+    wa = ph.dexterous_workspace(paper, step=0.02, orientations=axes)
+    we = ph.dexterous_workspace(paper, step=0.02, orientations=explicit)
+    assert len(wa.points) > len(wg.points) > 0
+    assert {tuple(n) for n in wg.nodes} <= {tuple(n) for n in wa.nodes}
+    np.testing.assert_array_equal(we.nodes, wa.nodes)
+    for bad, word in [
+        (lambda: ph.OrientationBox(scheme="diagonal"), "scheme"),
+        (lambda: ph.OrientationBox(scheme="axes", samples=[[0, 0, 0]]), "scheme"),
+        (lambda: ph.OrientationBox(scheme="explicit"), "samples"),
+        (lambda: ph.OrientationBox(samples=[[np.nan, 0, 0]]), "samples"),
+    ]:
+        with pytest.raises(ValueError, match=word):
+            bad()

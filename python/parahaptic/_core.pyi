@@ -7,7 +7,7 @@ Settings classes are frozen, compare by value, hash, pickle, and have ``to_dict(
 from typing import Any, Final, TypeAlias, final
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from typing_extensions import Self
 
 __all__ = [
@@ -102,7 +102,13 @@ class Design:
 @final
 class OrientationBox:
     def __new__(
-        cls, tilt: float = ..., twist: float = ..., n_tilt: int = ..., n_twist: int = ...
+        cls,
+        tilt: float = ...,
+        twist: float = ...,
+        n_tilt: int = ...,
+        n_twist: int = ...,
+        scheme: str | None = ...,
+        samples: ArrayLike | None = ...,
     ) -> Self: ...
     @property
     def tilt(self) -> float: ...
@@ -112,6 +118,8 @@ class OrientationBox:
     def n_tilt(self) -> int: ...
     @property
     def n_twist(self) -> int: ...
+    @property
+    def scheme(self) -> str: ...
     def as_tuple(self) -> tuple[float, float, int, int]: ...
     def samples(self) -> _F64: ...
     def to_dict(self) -> dict[str, Any]: ...

@@ -23,9 +23,11 @@ from .device import INDEX_NAMES, NOMINAL_LENGTH, Device, Indices
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
 WorkspaceCriterion = Literal["paper", "strict"]
 
-#: The orientation box of eq (36): |θx|, |θy| ≤ ``tilt`` and |θz| ≤ ``twist`` (rad), sampled on
-#: an ``n_tilt × n_tilt × n_twist`` grid, corners included (1 means the 0 angle only); frozen,
-#: defaults from the core (the paper's ±45°, ±45°, ±90°, 3 × 3 × 5).
+#: The orientation box of eq (36): |θx|, |θy| ≤ ``tilt`` and |θz| ≤ ``twist`` (rad), ``n_tilt``
+#: and ``n_twist`` samples per axis (1 means the 0 angle only) combined by ``scheme``:
+#: ``"grid"`` (every combination, corners included; the default) or ``"axes"`` (each angle
+#: alone, the others 0, and the zero orientation); or explicit ``samples`` (M, 3) rad. Frozen,
+#: defaults from the core (the paper's ±45°, ±45°, ±90°, 3 × 3 × 5 on the grid).
 OrientationBox = _core.OrientationBox
 
 #: How the dexterous workspace is evaluated (``parahaptic::WorkspaceSettings``, model.md §7):
@@ -54,7 +56,7 @@ class Extent:
     max_height: float
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class DexterousWorkspace:
     """Result of :func:`dexterous_workspace`.
 
@@ -90,6 +92,15 @@ class DexterousWorkspace:
             max_height=float(span[2]),
         )
         object.__setattr__(self, "extent", ext)
+
+    def __repr__(self) -> str:
+        e = self.extent
+        return (
+            f"DexterousWorkspace({len(self.points)} nodes, V={self.volume:.3e} m³, "
+            f"{e.max_width * 1e3:.0f} × {e.max_height * 1e3:.0f} mm, step={self.step} m, "
+            f"orientations={self.orientations.scheme} ({len(self.orientations.samples())} "
+            f"samples), criterion={self.criterion!r})"
+        )
 
 
 def _scalars(values: np.ndarray) -> Indices:
@@ -336,7 +347,9 @@ def largest_orientation_box(
         return _dexterous_at(device, pos3, box, criterion, min_isotropy, nominal_length)
 
     def full(s: float) -> OrientationBox:
-        return OrientationBox(s * base.tilt, s * base.twist, base.n_tilt, base.n_twist)
+        if base.scheme == "explicit":
+            raise ValueError("largest_orientation_box needs a grid or axes base, not samples")
+        return OrientationBox(s * base.tilt, s * base.twist, base.n_tilt, base.n_twist, base.scheme)
 
     nominal = at(OrientationBox(0.0, 0.0, 1, 1))
     if not nominal:

@@ -8,8 +8,8 @@
 use crate::CoreResult;
 use numpy::{IntoPyArray, PyArray2};
 use parahaptic::{
-    Criterion, IsotropyEstimate, MassModel, MotorFkSettings, OrientationBox, Over, ServoSettings,
-    SingularityTolerance, SizingSettings, WorkspaceSettings,
+    Criterion, IsotropyEstimate, MassModel, MotorFkSettings, OrientationBox, Over, Scheme,
+    ServoSettings, SingularityTolerance, SizingSettings, WorkspaceSettings,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -135,8 +135,12 @@ fn over_name(o: Over) -> &'static str {
 
 // ---------------------------------------------------------------------------------------------
 
-/// The orientation box of eq (36): |θx|, |θy| ≤ `tilt` and |θz| ≤ `twist` (rad), sampled on an
-/// `n_tilt × n_tilt × n_twist` grid, corners included (1 means the 0 angle only).
+/// The orientation box of eq (36): |θx|, |θy| ≤ `tilt` and |θz| ≤ `twist` (rad), `n_tilt`
+/// samples per tilt axis and `n_twist` over the twist (1 means the 0 angle only), combined by
+/// `scheme`: "grid" (every combination, corners included; the default) or "axes" (each angle
+/// alone, the others 0, and the zero orientation). `samples`, an (M, 3) array of (θx, θy, θz)
+/// in rad, gives the samples explicitly instead (scheme "explicit"; tilt and twist are then
+/// the samples' largest angles).
 #[pyclass(name = "OrientationBox", module = "parahaptic._core", frozen)]
 #[derive(Clone)]
 pub struct PyOrientationBox {
@@ -150,13 +154,42 @@ settings_class!(PyOrientationBox, "OrientationBox", {
         twist = OrientationBox::default().twist,
         n_tilt = OrientationBox::default().n_tilt,
         n_twist = OrientationBox::default().n_twist,
+        scheme = None,
+        samples = None,
     ))]
-    fn new(tilt: f64, twist: f64, n_tilt: usize, n_twist: usize) -> CoreResult<Self> {
-        let inner = OrientationBox {
-            tilt,
-            twist,
-            n_tilt,
-            n_twist,
+    fn new(
+        tilt: f64,
+        twist: f64,
+        n_tilt: usize,
+        n_twist: usize,
+        scheme: Option<&str>,
+        samples: Option<Vec<[f64; 3]>>,
+    ) -> CoreResult<Self> {
+        let inner = match (scheme, samples) {
+            (None | Some("explicit"), Some(rows)) => OrientationBox::explicit(rows),
+            (Some("explicit"), None) => {
+                return Err(parahaptic::Error::InvalidOption {
+                    name: "samples",
+                    value: "None".to_string(),
+                    expected: "an (M, 3) array of samples with scheme \"explicit\"",
+                }
+                .into())
+            }
+            (Some(other), Some(_)) => {
+                return Err(parahaptic::Error::InvalidOption {
+                    name: "scheme",
+                    value: other.to_string(),
+                    expected: "no scheme (or \"explicit\") with explicit samples",
+                }
+                .into())
+            }
+            (name, None) => OrientationBox {
+                tilt,
+                twist,
+                n_tilt,
+                n_twist,
+                scheme: name.unwrap_or("grid").parse::<Scheme>()?,
+            },
         };
         inner.validate()?;
         Ok(PyOrientationBox { inner })
@@ -177,12 +210,17 @@ settings_class!(PyOrientationBox, "OrientationBox", {
     fn n_twist(&self) -> usize {
         self.inner.n_twist
     }
+    /// "grid", "axes" or "explicit".
+    #[getter]
+    fn scheme(&self) -> &'static str {
+        self.inner.scheme.name()
+    }
     /// (tilt, twist, n_tilt, n_twist).
     fn as_tuple(&self) -> (f64, f64, usize, usize) {
-        let b = self.inner;
+        let b = &self.inner;
         (b.tilt, b.twist, b.n_tilt, b.n_twist)
     }
-    /// The samples (θx, θy, θz), shape (n_tilt² · n_twist, 3), rad.
+    /// The samples (θx, θy, θz), shape (M, 3), rad: n_tilt² · n_twist on the grid.
     fn samples<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let data = self
             .inner
@@ -201,16 +239,30 @@ impl PyOrientationBox {
         d.set_item("twist", self.inner.twist)?;
         d.set_item("n_tilt", self.inner.n_tilt)?;
         d.set_item("n_twist", self.inner.n_twist)?;
+        d.set_item("scheme", self.scheme())?;
+        match &self.inner.scheme {
+            Scheme::Explicit(rows) => d.set_item("samples", rows.to_vec())?,
+            _ => d.set_item("samples", py.None())?,
+        }
         Ok(d)
     }
     fn hash_key(&self) -> u64 {
-        let b = self.inner;
-        hash_bits(&[
+        let b = &self.inner;
+        let mut v = vec![
             b.tilt.to_bits(),
             b.twist.to_bits(),
             b.n_tilt as u64,
             b.n_twist as u64,
-        ])
+        ];
+        match &b.scheme {
+            Scheme::Grid => v.push(0),
+            Scheme::Axes => v.push(1),
+            Scheme::Explicit(rows) => {
+                v.push(2);
+                v.extend(rows.iter().flatten().map(|x| x.to_bits()));
+            }
+        }
+        hash_bits(&v)
     }
 }
 
@@ -283,7 +335,7 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", {
     #[getter]
     fn orientations(&self) -> PyOrientationBox {
         PyOrientationBox {
-            inner: self.inner.orientations,
+            inner: self.inner.orientations.clone(),
         }
     }
     #[getter]
@@ -323,7 +375,7 @@ impl PyWorkspaceSettings {
         Ok(d)
     }
     fn hash_key(&self) -> u64 {
-        let s = self.inner;
+        let s = &self.inner;
         let mut v = vec![s.step.to_bits(), s.min_isotropy.to_bits()];
         v.extend(s.box_min.iter().chain(&s.box_max).map(|x| x.to_bits()));
         v.extend([

@@ -63,7 +63,7 @@ impl PyWorkspace {
     #[getter]
     fn settings(&self) -> PyWorkspaceSettings {
         PyWorkspaceSettings {
-            inner: self.inner.settings,
+            inner: self.inner.settings.clone(),
         }
     }
 }

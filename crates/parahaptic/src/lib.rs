@@ -62,5 +62,5 @@ pub use runtime::{
 };
 pub use sizing::{ActuatorTorques, CaseSizing, MotorMax, Over, Payload, Sizing, SizingSettings};
 pub use workspace::{
-    design_indices, Criterion, DesignIndices, OrientationBox, Workspace, WorkspaceSettings,
+    design_indices, Criterion, DesignIndices, OrientationBox, Scheme, Workspace, WorkspaceSettings,
 };

@@ -2,7 +2,7 @@
 //!
 //! | symbol | here | meaning |
 //! |--------|------|---------|
-//! | eq (36) | [`OrientationBox`] | \|θx\|, \|θy\| ≤ tilt, \|θz\| ≤ twist, sampled on a grid, corners included |
+//! | eq (36) | [`OrientationBox`] | \|θx\|, \|θy\| ≤ tilt, \|θz\| ≤ twist, sampled by a [`Scheme`] |
 //! | V (eq 35) | [`Workspace::volume`] | (number of dexterous grid nodes) × step³, m³ |
 //! | Σ_i (eq 40) | `global.isotropy` | mean over dexterous nodes of the node's mean σ_i over the samples |
 //! | Σ_F (eq 42) | `global.force_ratio` | the same for σ_F, m |
@@ -20,8 +20,48 @@ use crate::indices::LocalIndices;
 use crate::pose::Pose;
 use nalgebra::Vector3;
 
+/// How the orientation box of eq (36) is sampled. The paper does not say; the dexterous
+/// workspace depends strongly on it (the report's reading study, model.md §7).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Scheme {
+    /// Every combination of the per-axis samples (n_tilt × n_tilt × n_twist), corners included.
+    #[default]
+    Grid,
+    /// Each angle alone over its samples, the other two 0, and the zero orientation
+    /// (2·(n_tilt − 1) + (n_twist − 1) + 1 samples for odd counts).
+    Axes,
+    /// These samples (θx, θy, θz), rad, as given; `tilt`, `twist` and the counts are ignored.
+    Explicit(std::sync::Arc<[[f64; 3]]>),
+}
+
+impl Scheme {
+    /// "grid", "axes" or "explicit".
+    pub fn name(&self) -> &'static str {
+        match self {
+            Scheme::Grid => "grid",
+            Scheme::Axes => "axes",
+            Scheme::Explicit(_) => "explicit",
+        }
+    }
+}
+
+impl std::str::FromStr for Scheme {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "grid" => Ok(Scheme::Grid),
+            "axes" => Ok(Scheme::Axes),
+            other => Err(Error::InvalidOption {
+                name: "scheme",
+                value: other.to_string(),
+                expected: "\"grid\" or \"axes\" (or explicit samples)",
+            }),
+        }
+    }
+}
+
 /// The orientation box of eq (36) and its sampling.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct OrientationBox {
     /// Largest |θx| and |θy|, rad.
     pub tilt: f64,
@@ -31,16 +71,19 @@ pub struct OrientationBox {
     pub n_tilt: usize,
     /// Samples over [-twist, twist] (1 means only 0).
     pub n_twist: usize,
+    /// How the per-axis samples are combined (default [`Scheme::Grid`]).
+    pub scheme: Scheme,
 }
 
 impl Default for OrientationBox {
-    /// The paper's box: ±45°, ±45°, ±90°, sampled 3 × 3 × 5 (45 samples).
+    /// The paper's box: ±45°, ±45°, ±90°, sampled 3 × 3 × 5 on the grid (45 samples).
     fn default() -> Self {
         OrientationBox {
             tilt: 45f64.to_radians(),
             twist: 90f64.to_radians(),
             n_tilt: 3,
             n_twist: 5,
+            scheme: Scheme::Grid,
         }
     }
 }
@@ -55,7 +98,21 @@ fn linspace(half: f64, n: usize) -> Vec<f64> {
 }
 
 impl OrientationBox {
-    /// Check the box: finite non-negative half-widths, at least one sample per axis.
+    /// The box sampled by explicit (θx, θy, θz) samples, rad; `tilt` and `twist` are set to
+    /// the largest |θx|, |θy| and |θz| of the samples (for labels only).
+    pub fn explicit(samples: Vec<[f64; 3]>) -> Self {
+        let max = |k: usize| samples.iter().map(|s| s[k].abs()).fold(0.0, f64::max);
+        OrientationBox {
+            tilt: max(0).max(max(1)),
+            twist: max(2),
+            n_tilt: 1,
+            n_twist: 1,
+            scheme: Scheme::Explicit(samples.into()),
+        }
+    }
+
+    /// Check the box: finite non-negative half-widths, at least one sample per axis; explicit
+    /// samples finite and at least one.
     pub fn validate(&self) -> Result<()> {
         for (name, v) in [("tilt", self.tilt), ("twist", self.twist)] {
             if !(v.is_finite() && v >= 0.0) {
@@ -75,22 +132,52 @@ impl OrientationBox {
                 });
             }
         }
+        if let Scheme::Explicit(s) = &self.scheme {
+            if s.is_empty() {
+                return Err(Error::InvalidOption {
+                    name: "samples",
+                    value: "0 rows".to_string(),
+                    expected: "at least one (θx, θy, θz) sample",
+                });
+            }
+            if let Some(bad) = s.iter().find(|r| r.iter().any(|v| !v.is_finite())) {
+                return Err(Error::InvalidOption {
+                    name: "samples",
+                    value: format!("{bad:?}"),
+                    expected: "finite angles, rad",
+                });
+            }
+        }
         Ok(())
     }
 
-    /// The samples (θx, θy, θz) in grid order: θx slowest, θz fastest.
+    /// The samples (θx, θy, θz): for [`Scheme::Grid`] in grid order (θx slowest, θz fastest);
+    /// for [`Scheme::Axes`] the zero orientation, then θx, θy and θz alone in turn.
     pub fn samples(&self) -> Vec<Vector3<f64>> {
         let t = linspace(self.tilt, self.n_tilt);
         let z = linspace(self.twist, self.n_twist);
-        let mut out = Vec::with_capacity(t.len() * t.len() * z.len());
-        for &ax in &t {
-            for &ay in &t {
-                for &az in &z {
-                    out.push(Vector3::new(ax, ay, az));
+        match &self.scheme {
+            Scheme::Grid => {
+                let mut out = Vec::with_capacity(t.len() * t.len() * z.len());
+                for &ax in &t {
+                    for &ay in &t {
+                        for &az in &z {
+                            out.push(Vector3::new(ax, ay, az));
+                        }
+                    }
                 }
+                out
             }
+            Scheme::Axes => {
+                let mut out = vec![Vector3::zeros()];
+                let nonzero = |v: &&f64| **v != 0.0;
+                out.extend(t.iter().filter(nonzero).map(|&a| Vector3::new(a, 0.0, 0.0)));
+                out.extend(t.iter().filter(nonzero).map(|&a| Vector3::new(0.0, a, 0.0)));
+                out.extend(z.iter().filter(nonzero).map(|&a| Vector3::new(0.0, 0.0, a)));
+                out
+            }
+            Scheme::Explicit(s) => s.iter().map(|r| Vector3::from(*r)).collect(),
         }
-        out
     }
 }
 
@@ -120,7 +207,7 @@ impl std::str::FromStr for Criterion {
 }
 
 /// Settings of the dexterous-workspace evaluation, with the defaults of model.md §7.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct WorkspaceSettings {
     /// Grid step, m (default 0.010).
     pub step: f64,
@@ -340,7 +427,7 @@ impl Device {
             global,
             grid_shape: shape,
             touches_box,
-            settings: *settings,
+            settings: settings.clone(),
         })
     }
 }
