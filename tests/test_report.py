@@ -137,6 +137,8 @@ def test_differences_name_each_model_choice_with_its_measured_effect(report):
         "Nominal length",
         "FK with the θ5 sensors",
         "Sizing:",
+        "Reading of eq (36)",
+        "Table 4's lower-motor force row",
         "Normalisation sample",
         "Leg 1 on +x",
     ]
@@ -154,8 +156,58 @@ def test_differences_name_each_model_choice_with_its_measured_effect(report):
     assert f"{sz['both']['upper_Nm']:.2f} / {sz['both']['lower_Nm']:.2f} N·m" in effects[9]
     assert "Table 4's 2.88 / 12.03, 3.79 / 6.79, 4.53 / 13.82" in effects[9]
     # and the page shows them all
-    shown = _table_after(report.html.read_text(), "8. Differences from the paper")[1:]
+    shown = _table_after(report.html.read_text(), "9. Differences from the paper")[1:]
     assert [row[0] for row in shown] == list(diffs)
+
+
+def test_reading_study_rows_marked_row_and_both_readings(report):
+    """The reading study: its rows as results.json has them, the marked row the closest by the
+    stated score, and its paper-matching row against a workspace sampled by hand (θx = ±45°,
+    θy = ±45°, θz = ±45°, ±90° alone, and 0: explicit samples, not the axes scheme)."""
+    import parahaptic as ph
+    from parahaptic.report.reading import PAPER_READING, distance_to_paper
+
+    r = json.loads(report.json.read_text())
+    rd = r["reading"]
+    rows = rd["rows"]
+    assert {(row["scheme"], row["min_isotropy"]) for row in rows} >= {
+        (s, m) for s in ("grid", "axes") for m in (1e-3, 2e-3, 5e-3, 1e-2)
+    }
+    scores = [
+        distance_to_paper(
+            row["max_width_mm"], row["max_height_mm"], tuple(row["z_mm"]), row["table4_Nm"]
+        )
+        if row["nodes"]
+        else np.inf
+        for row in rows
+    ]
+    assert rd["closest"] == int(np.argmin(scores))
+    html = report.html.read_text()
+    shown = _table_after(html, "7. Reading study")
+    assert len(shown) == len(rows) + 1
+    assert shown[1 + rd["closest"]][0].startswith("▶")
+    assert sum(row[0].startswith("▶") for row in shown) == 1
+    # the paper-matching row, recomputed with hand-written samples
+    d45, d90 = np.radians(45), np.radians(90)
+    hand = [[0, 0, 0], [-d45, 0, 0], [d45, 0, 0], [0, -d45, 0], [0, d45, 0]]
+    hand += [[0, 0, a] for a in (-d90, -d45, d45, d90)]
+    ws = ph.dexterous_workspace(
+        ph.Device(ph.Design.paper()),
+        step=r["settings"]["step_m"],
+        orientations=ph.OrientationBox(samples=hand),
+        min_isotropy=PAPER_READING["min_isotropy"],
+    )
+    p = next(
+        row
+        for row in rows
+        if row["scheme"] == PAPER_READING["scheme"]
+        and row["min_isotropy"] == PAPER_READING["min_isotropy"]
+    )
+    assert p["nodes"] == len(ws.points) and p["samples"] == len(hand)
+    assert p["max_width_mm"] == pytest.approx(ws.extent.max_width * 1e3)
+    both = {row[0]: row[1:] for row in _table_after(html, "Table 3 and Table 4 under both")}
+    assert both["max width (mm)"][1] == f"{p['max_width_mm']:.0f}"
+    assert both["max width (mm)"][2] == "200"
 
 
 def test_html_is_self_contained(report):

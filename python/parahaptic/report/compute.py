@@ -29,6 +29,7 @@ from ..workspace import (
     dexterous_workspace,
     index_map,
     largest_orientation_box,
+    workspace_settings,
 )
 
 #: Table 3 of the paper: max width, max height (m), rotation box (deg), payload.
@@ -53,6 +54,7 @@ STEPS = (
     "strict",
     "index maps",
     "sizing",
+    "reading study",
     "sensitivity",
     "figures",
     "html",
@@ -61,18 +63,26 @@ STEPS = (
 
 @dataclass
 class ReportSettings:
-    """Settings of :func:`build_report`. ``quick`` coarsens the index maps (10 mm instead of
-    5 mm) and skips the sensitivity runs (finer orientation sampling)."""
+    """Settings of :func:`build_report`. ``orientations`` ("grid" or "axes") and
+    ``min_isotropy`` are the reading of eq (36) the report's workspace and sizing use (the
+    reading study shows both). ``quick`` coarsens the index maps (10 mm instead of 5 mm) and
+    skips the sensitivity runs (finer orientation sampling)."""
 
     step: float = 0.01
     map_step: float = 0.005
     map_z: float = 0.15
+    orientations: str = "grid"
+    min_isotropy: float = 1e-3
     quick: bool = False
     progress: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.step) and self.step > 0):
             raise ValueError(f"step must be a finite length > 0 m, got {self.step}")
+        if self.orientations not in ("grid", "axes"):
+            raise ValueError(f"orientations must be 'grid' or 'axes', got {self.orientations!r}")
+        if not (math.isfinite(self.min_isotropy) and 0 <= self.min_isotropy <= 1):
+            raise ValueError(f"min_isotropy must be in [0, 1], got {self.min_isotropy}")
         if self.quick:
             self.map_step = max(self.map_step, 0.01)
 
@@ -135,6 +145,8 @@ def _ws_summary(ws: DexterousWorkspace) -> dict[str, Any]:
         "step_m": ws.step,
         "box_m": ws.box,
         "orientations": {
+            "scheme": ws.orientations.scheme,
+            "samples": int(len(ws.orientations.samples())),
             "tilt_deg": math.degrees(ws.orientations.tilt),
             "twist_deg": math.degrees(ws.orientations.twist),
             "n_tilt": ws.orientations.n_tilt,
@@ -242,6 +254,8 @@ def compute_report(
             "step_m": settings.step,
             "map_step_m": settings.map_step,
             "map_z_m": settings.map_z,
+            "orientations": settings.orientations,
+            "min_isotropy": settings.min_isotropy,
             "quick": settings.quick,
         },
         "paper": {"table3": PAPER_TABLE_3, "table4_Nm": PAPER_TABLE_4},
@@ -260,8 +274,13 @@ def compute_report(
     results["home"]["samples_paper_box"] = _home_samples(device, OrientationBox())
     done("home", t0)
 
+    reading = workspace_settings(
+        step=settings.step,
+        orientations=OrientationBox(scheme=settings.orientations),
+        min_isotropy=settings.min_isotropy,
+    )
     t0 = time.perf_counter()
-    ws = dexterous_workspace(device, step=settings.step)
+    ws = dexterous_workspace(device, settings=reading)
     timings["dexterous_workspace_s"] = time.perf_counter() - t0
     results["workspace"] = _ws_summary(ws)
     results["workspace"]["seconds"] = timings["dexterous_workspace_s"]
@@ -271,7 +290,7 @@ def compute_report(
     done("workspace", t0)
 
     t0 = time.perf_counter()
-    ws_v = dexterous_workspace(variant, step=settings.step)
+    ws_v = dexterous_workspace(variant, settings=reading)
     results["variant_workspace"] = _ws_summary(ws_v)
     results["variant_workspace"]["lower_motor"] = other
     done("variant workspace", t0)
@@ -394,7 +413,12 @@ def compute_report(
         )
         sizing["table3_box"] = size_actuators(device, t3_ws, over="nominal")
         results["sizing"]["table3_box"] = _sizing_summary(sizing["table3_box"])
+    results["sizing"]["nominal"]["at_edge"] = _maxima_at_edge(ws, sizing["nominal"])
     done("sizing", t0)
+
+    t0 = time.perf_counter()
+    results["reading"] = _reading(device, design, settings.step)
+    done("reading study", t0)
 
     t0 = time.perf_counter()
     sens: dict[str, Any] = {}
@@ -434,6 +458,51 @@ def compute_report(
     )
 
 
+def _maxima_at_edge(ws: DexterousWorkspace, s: ActuatorSizing) -> bool | None:
+    """Whether every maximum of ``s`` sits at a node of ``ws`` with a grid neighbour outside the
+    workspace (None for an empty workspace)."""
+    if not len(ws.nodes):
+        return None
+    nodes = {tuple(int(v) for v in n) for n in ws.nodes}
+    steps = [np.eye(3, dtype=int)[a] * d for a in range(3) for d in (-1, 1)]
+
+    def edge(p: ArrayLike) -> bool:
+        k = np.rint((np.asarray(p, dtype=float)[:3] - np.array(ws.box)[:, 0]) / ws.step)
+        n = tuple(int(v) for v in k)
+        return any(tuple(int(v) for v in np.add(n, d)) not in nodes for d in steps)
+
+    return all(edge(c.upper.pose) and edge(c.lower.pose) for c in s.cases())
+
+
+def _reading(device: Device, design: Design, step: float) -> dict[str, Any]:
+    """The reading study of :mod:`.reading` for the design reported, and where the design stands
+    in the stored GA study under the paper-matching reading."""
+    from . import reading as rd
+
+    rows = rd.study(device, step)
+    closest = int(np.argmin([r.distance for r in rows]))
+    out: dict[str, Any] = {
+        "rows": [asdict(r) for r in rows],
+        "closest": closest,
+        "paper_reading": rd.PAPER_READING,
+        "default_reading": {"scheme": "grid", "min_isotropy": 1e-3},
+        "lower_motor": rd.lower_motor_candidates(device, step),
+    }
+    ga = rd.load_ga_study()
+    if ga is not None:
+        out["ga"] = {
+            "design": rd.place_design(design, ga),
+            "table2": rd.place_design(Design.paper(), ga),
+            "best_design_mm": {k: v * 1e3 for k, v in ga["best"]["design"].items()},
+            "generations": ga["ga"]["generations"],
+            "population": ga["ga"]["population"],
+            "seed": ga["ga"]["seed"],
+            "random_draws": ga["random_draws"],
+            "command": ga["command"],
+        }
+    return out
+
+
 def jsonable(x: Any) -> Any:
     """``x`` with numpy scalars as Python numbers, non-finite floats as None, dataclasses as
     dicts: what ``json.dumps(allow_nan=False)`` accepts."""
@@ -462,6 +531,7 @@ def differences(r: dict[str, Any]) -> list[Difference]:
     home = r["home"]["samples_paper_box"]
     sens = r.get("sensitivity", {})
     t4 = PAPER_TABLE_4
+    ws_min = r["settings"]["min_isotropy"]
     items = [
         {
             "choice": "Straight lever E–C–D and the leg geometry of model.md §3 (the paper gives "
@@ -473,12 +543,14 @@ def differences(r: dict[str, Any]) -> list[Difference]:
         },
         {
             "choice": "Branches: upper elbow outward, lower elbow down (θ6 ∈ (0, π))",
-            "effect": "Fixes θ1 = 14.977° and θ4 = 0 at home and which side of the lower arm "
-            "plane F lies; the other branches give another workspace (not computed here).",
+            "effect": f"Fixes θ1 = {r['home']['q_a_deg'][0]:.3f}° and θ4 = "
+            f"{r['home']['q_a_deg'][1]:.3f}° at home and which side of the lower arm plane F "
+            "lies; the other branches give another workspace (not computed here).",
         },
         {
-            "choice": "Criterion `paper` with σ_min = 1e-3 at every one of the 3 × 3 × 5 "
-            "orientation samples (corners included)",
+            "choice": f"Criterion `paper` with σ_min = {ws_min:g} at every one of the "
+            f"{ws['orientations']['samples']} orientation samples ({ws['orientations']['scheme']}"
+            " scheme)",
             "effect": f"The workspace is not a solid: nodes where a sample passes close to a "
             f"parallel singularity drop out. Even the home position fails: min σ_i over its "
             f"samples is {home['min_isotropy']:.2e} at θ = "
@@ -538,8 +610,8 @@ def differences(r: dict[str, Any]) -> list[Difference]:
             "choice": "Sizing: maximised over the dexterous nodes at θ = 0, zero masses "
             "(model.md §9)",
             "effect": "force {:.2f} / {:.2f}, moment {:.2f} / {:.2f}, both {:.2f} / {:.2f} N·m "
-            "(upper / lower) against Table 4's {} / {}, {} / {}, {} / {}. The maxima sit at the "
-            "workspace's edge; over all 45 samples they are {:.0f} / {:.0f} N·m (both).".format(
+            "(upper / lower) against Table 4's {} / {}, {} / {}, {} / {}. {}; over all {} "
+            "orientation samples they are {:.0f} / {:.0f} N·m (both).".format(
                 sz["force"]["upper_Nm"],
                 sz["force"]["lower_Nm"],
                 sz["moment"]["upper_Nm"],
@@ -549,10 +621,17 @@ def differences(r: dict[str, Any]) -> list[Difference]:
                 *t4["force"],
                 *t4["moment"],
                 *t4["both"],
+                {
+                    True: "Every maximum sits at the workspace's edge",
+                    False: "Not every maximum sits at the workspace's edge",
+                    None: "The workspace is empty",
+                }[sz.get("at_edge")],
+                ws["orientations"]["samples"],
                 r["sizing"]["all"]["both"]["upper_Nm"],
                 r["sizing"]["all"]["both"]["lower_Nm"],
             ),
         },
+        *_reading_differences(r),
         {
             "choice": "Normalisation sample of the composite index (eq 43-45)",
             "effect": "Not used here: the report analyses the given design; it is not "
@@ -565,3 +644,46 @@ def differences(r: dict[str, Any]) -> list[Difference]:
         },
     ]
     return [Difference(**i) for i in items]
+
+
+def _reading_differences(r: dict[str, Any]) -> list[dict[str, str]]:
+    """The reading of eq (36) and the lower-motor force row, as differences."""
+    rd = r.get("reading")
+    if not rd:
+        return []
+    rows = rd["rows"]
+    c = rows[rd["closest"]]
+    items = [
+        {
+            "choice": "Reading of eq (36): how the orientation box is sampled and which σ_min "
+            "(the paper says neither)",
+            "effect": f"The row closest to Tables 3-4 is {c['scheme']}, σ_min = "
+            f"{c['min_isotropy']:g}: {c['max_width_mm']:.0f} × {c['max_height_mm']:.0f} mm, "
+            f"z {c['z_mm'][0]:.0f}..{c['z_mm'][1]:.0f} mm (see the reading study).",
+        }
+    ]
+    lm = rd.get("lower_motor")
+    if lm:
+        n, t4 = lm["nominal"], PAPER_TABLE_4
+        items.append(
+            {
+                "choice": "Table 4's lower-motor force row (paper 12.03 N·m)",
+                "effect": "Not found. Under the paper-matching reading ours is "
+                f"{n['force'][1]:.2f} N·m (upper {n['force'][0]:.2f}). Candidates, force row "
+                "upper / lower: gravity of eq 51 with a plate of 0.3 / 1 / 2 kg (links 1/10 of "
+                "it) "
+                + ", ".join(
+                    f"{lm[k]['force'][0]:.2f} / {lm[k]['force'][1]:.2f}"
+                    for k in ("mass_0.3kg", "mass_1kg", "mass_2kg")
+                )
+                + f"; force bounded per component (L∞ box, not the ball of eq 48) "
+                f"{lm['force_box']['force'][0]:.2f} / {lm['force_box']['force'][1]:.2f}; "
+                f"the maximum over all orientation samples {lm['all_samples']['force'][0]:.1f} / "
+                f"{lm['all_samples']['force'][1]:.1f}; a 2:1 bevel stage (Fig 5) on the lower "
+                f"motors doubles the lower row: force {lm['bevel_x2']['force'][1]:.2f} but "
+                f"moment {lm['bevel_x2']['moment'][1]:.2f} against Table 4's "
+                f"{t4['moment'][1]}. None brings the lower force near 12 N·m while keeping the "
+                "upper force and the lower moment rows near the paper's.",
+            }
+        )
+    return items

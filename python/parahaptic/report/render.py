@@ -13,6 +13,7 @@ import math
 from typing import Any
 
 import jinja2
+from markupsafe import Markup
 
 #: Table 2 of the paper (mm), the column the design is shown against.
 PAPER_TABLE_2_MM = {
@@ -67,8 +68,17 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
         ["volume V (m³)", fmt(ws["volume_m3"], ".3e"), "—"],
         [
             "rotation box (criterion paper)",
-            "±45° / ±45° / ±90° (3×3×5 samples)",
+            f"±{ws['orientations']['tilt_deg']:.0f}° / ±{ws['orientations']['tilt_deg']:.0f}° / "
+            f"±{ws['orientations']['twist_deg']:.0f}° ({ws['orientations']['samples']} samples, "
+            f"{ws['orientations']['scheme']}; σ_min = {r['settings']['min_isotropy']:g})",
             "±45° / ±45° / ±90°",
+        ],
+        [
+            "base triangle through the lower motors, side × height (mm)",
+            f"{math.sqrt(3) * pm['r_b1']:.0f} × {1.5 * pm['r_b1']:.0f} "
+            f"(R_B1 = {pm['r_b1']:.0f}); upper motors {math.sqrt(3) * pm['r_b2']:.0f} × "
+            f"{1.5 * pm['r_b2']:.0f} (R_B2 = {pm['r_b2']:.0f})",
+            "120 × 120 (equilateral triangle width & height)",
         ],
         [
             "largest singularity-free box at home (strict)",
@@ -119,6 +129,7 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
                 ]
             )
     differences = [[_get(d, "choice"), _get(d, "effect")] for d in r["differences"]]
+    reading, both3, both4 = reading_rows(r)
     timings = [[k, f"{v:.2f}"] for k, v in r["timings_s"].items()]
     return {
         "design": design,
@@ -127,7 +138,84 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
         "table4": table4,
         "differences": differences,
         "timings": timings,
+        "reading": reading,
+        "table3_both": both3,
+        "table4_both": both4,
     }
+
+
+def _reading_label(row: dict[str, Any]) -> str:
+    return f"{row['scheme']}, σ_min = {row['min_isotropy']:g}"
+
+
+def reading_rows(r: dict[str, Any]) -> tuple[list[list[Any]], list[list[Any]], list[list[Any]]]:
+    """The reading study's table, and Tables 3 and 4 under the default and the paper-matching
+    readings beside the paper."""
+    rd = r.get("reading")
+    if not rd:
+        return [], [], []
+    rows = rd["rows"]
+    out = []
+    for k, row in enumerate(rows):
+        t4 = row["table4_Nm"] or {}
+        out.append(
+            [
+                ("▶ " if k == rd["closest"] else "") + _reading_label(row),
+                row["samples"],
+                row["nodes"],
+                fmt(row["max_width_mm"], ".0f"),
+                fmt(row["max_height_mm"], ".0f"),
+                f"{fmt(row['z_mm'][0], '.0f')} .. {fmt(row['z_mm'][1], '.0f')}"
+                if row["nodes"]
+                else "—",
+                fmt(row["volume_m3"], ".2e"),
+                fmt(row["global_isotropy"], ".4f"),
+                fmt(row["global_force_ratio_m"], ".3f"),
+                *[
+                    " / ".join(fmt(v, ".2f") for v in t4[c]) if c in t4 else "—"
+                    for c in ("force", "moment", "both")
+                ],
+                fmt(row["distance"], ".2f"),
+            ]
+        )
+
+    def pick(reading: dict[str, Any]) -> dict[str, Any]:
+        return next(
+            row
+            for row in rows
+            if row["scheme"] == reading["scheme"]
+            and math.isclose(row["min_isotropy"], reading["min_isotropy"])
+        )
+
+    d, p = pick(rd["default_reading"]), pick(rd["paper_reading"])
+    t3 = r["paper"]["table3"]
+    both3 = [
+        ["max width (mm)", fmt(d["max_width_mm"], ".0f"), fmt(p["max_width_mm"], ".0f")]
+        + [fmt(t3["max_width_m"] * 1e3, ".0f")],
+        ["max height (mm)", fmt(d["max_height_mm"], ".0f"), fmt(p["max_height_mm"], ".0f")]
+        + [fmt(t3["max_height_m"] * 1e3, ".0f")],
+        [
+            "z range (mm)",
+            f"{fmt(d['z_mm'][0], '.0f')} .. {fmt(d['z_mm'][1], '.0f')}",
+            f"{fmt(p['z_mm'][0], '.0f')} .. {fmt(p['z_mm'][1], '.0f')}",
+            "centred at 150",
+        ],
+        ["dexterous nodes", d["nodes"], p["nodes"], "—"],
+    ]
+    t4p = r["paper"]["table4_Nm"]
+    both4 = []
+    for case in ("force", "moment", "both"):
+        for m, motor in ((0, Markup("upper θ<sub>1</sub>")), (1, Markup("lower θ<sub>4</sub>"))):
+            both4.append(
+                [
+                    case,
+                    motor,
+                    fmt((d["table4_Nm"] or {}).get(case, (None, None))[m], ".2f"),
+                    fmt((p["table4_Nm"] or {}).get(case, (None, None))[m], ".2f"),
+                    fmt(t4p[case][m], ".2f"),
+                ]
+            )
+    return out, both3, both4
 
 
 def _get(d: Any, key: str) -> Any:
