@@ -10,7 +10,7 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 CARGO_TEST_FLAGS ?= --release --workspace
 
-.PHONY: all setup browser dev lint test test-rust test-python report bench clean
+.PHONY: all setup browser dev lint test test-rust test-python report reading-ga bench clean
 
 all: test
 
@@ -64,6 +64,10 @@ test: lint test-rust test-python
 
 report: dev
 	$(VENV)/bin/parahaptic report --out out/report
+
+# The GA under the paper-matching reading of eq (36), stored for the report (a few minutes).
+reading-ga: dev
+	$(PY) -m parahaptic.report.reading
 
 # Criterion, then the Python bench (every batch call on the same 200 000 poses, the NumPy
 # baseline, the dexterous workspace); both sets of figures go to benches/results.md.

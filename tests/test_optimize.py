@@ -238,7 +238,7 @@ def _cli(out: Path, *extra: str) -> list[str]:
         "--bits",
         "6",
         "--step",
-        "0.04",
+        "40",
         "--norm-sample",
         "10",
         "--seed",

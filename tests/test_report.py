@@ -220,10 +220,21 @@ def test_html_is_self_contained(report):
 
 def test_cli_report_end_to_end(tmp_path, capsys):
     out = tmp_path / "cli"
-    assert main(["report", "--out", str(out), "--step", "0.02", "--quick"]) == 0
+    argv = ["report", "--out", str(out), "--step", "20", "--quick"]
+    assert main([*argv, "--orientations", "axes", "--min-isotropy", "0.005"]) == 0
     text = capsys.readouterr().out
     assert "dexterous workspace:" in text and "sizing both" in text
     assert (out / "report.html").exists() and (out / "results.json").exists()
+    r = json.loads((out / "results.json").read_text())
+    # --step in mm reaches the library in m; the reading options reach the workspace
+    assert r["workspace"]["step_m"] == pytest.approx(0.02)
+    assert r["workspace"]["orientations"]["scheme"] == "axes"
+    assert r["workspace"]["orientations"]["samples"] == 9
+    assert r["settings"]["min_isotropy"] == 0.005
+    # a step in metres is caught, naming the unit
+    with pytest.raises(SystemExit):
+        main([*argv[:3], "--step", "0.02"])
+    assert "--step is in mm" in capsys.readouterr().err
 
 
 def _chromium() -> str | None:

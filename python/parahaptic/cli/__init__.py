@@ -1,6 +1,6 @@
 """Command-line interface: ``parahaptic report`` and ``parahaptic optimize``.
 
-Lengths are shown in mm and angles in degrees, labelled; the library underneath is SI.
+Lengths are given and shown in mm and angles in degrees, labelled; the library underneath is SI.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from .. import HOME
 from .._core import Design
 from ..device import Device, LowerMotor
 from . import optimize as optimize_cli
+from .common import DESCRIPTION, EPILOG, add_reading_options, step_mm
 
 
 def home_analysis(device: Device) -> str:
@@ -52,7 +53,12 @@ def _report(args: argparse.Namespace) -> int:
     device = Device(design, lower_motor)
     print(home_analysis(device))
     try:
-        settings = ReportSettings(step=args.step, quick=args.quick)
+        settings = ReportSettings(
+            step=args.step,
+            quick=args.quick,
+            orientations=args.orientations,
+            min_isotropy=args.min_isotropy,
+        )
     except ValueError as e:
         print(f"parahaptic report: {e}", file=sys.stderr)
         return 2
@@ -71,14 +77,25 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="parahaptic", description=__doc__)
+    parser = argparse.ArgumentParser(prog="parahaptic", description=DESCRIPTION, epilog=EPILOG)
     sub = parser.add_subparsers(dest="command", required=True)
-    rep = sub.add_parser("report", help="analyse a design and write the reproduction report")
-    rep.add_argument("--design", help="design file (TOML, explicit units); default Table 2")
-    rep.add_argument("--out", default="out/report", help="output directory")
-    rep.add_argument(
-        "--step", type=float, default=0.01, help="workspace grid step in m (default 0.01)"
+    rep = sub.add_parser(
+        "report",
+        help="analyse a design and write the reproduction report",
+        description="Analyse a design (Table 2 by default) and write DIR/report.html, "
+        "DIR/results.json and the figures.",
+        epilog=EPILOG,
     )
+    rep.add_argument("--design", help="design file (TOML, explicit units) (default: Table 2)")
+    rep.add_argument("--out", default="out/report", help="output directory (default: %(default)s)")
+    rep.add_argument(
+        "--step",
+        type=step_mm,
+        default=0.01,
+        metavar="MM",
+        help="workspace grid step in mm (default: 10)",
+    )
+    add_reading_options(rep)
     rep.add_argument("--quick", action="store_true", help="coarser index maps, no sensitivity runs")
     rep.set_defaults(func=_report)
     optimize_cli.add_parser(sub)

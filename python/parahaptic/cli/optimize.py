@@ -1,8 +1,8 @@
 """``parahaptic optimize``: the §IV.3 GA or NSGA-II from the command line.
 
 Registered by :mod:`parahaptic.cli`; pymoo and Dask (the ``optimize`` extra) are imported only
-when the command runs. Lengths on the command line are in m (``--step``) as in the library;
-``result.json`` is SI, ``best.toml`` is in mm with explicit units.
+when the command runs. Lengths on the command line are in mm (``--step``); ``result.json`` is SI,
+``best.toml`` is in mm with explicit units.
 """
 
 from __future__ import annotations
@@ -12,12 +12,22 @@ import sys
 from contextlib import ExitStack
 from typing import Any
 
+from .common import EPILOG, add_reading_options, step_mm
+
+#: What ``parahaptic optimize --help`` says (plain text).
+DESCRIPTION = (
+    "Find the optimum design of §IV.3: maximise KCDI (eq 46) with the paper's GA, or a Pareto "
+    "front of (V, Σ_i, Σ_F) with NSGA-II. Lengths are in mm. Writes DIR/result.json (SI), "
+    "DIR/best.toml (mm) and DIR/checkpoint.pkl after every generation."
+)
+
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "optimize",
         help="optimum design: maximise KCDI with the paper's GA, or a Pareto front (NSGA-II)",
-        description=__doc__,
+        description=DESCRIPTION,
+        epilog=EPILOG,
     )
     p.add_argument("--population", type=int, default=20, help="population size (default 20)")
     p.add_argument("--generations", type=int, default=100, help="generations (default 100)")
@@ -27,7 +37,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         "--objective",
         choices=("kcdi", "pareto"),
         default="kcdi",
-        help="kcdi: GA on KCDI (eq 46); pareto: NSGA-II on (V, Σ_i, Σ_F)",
+        help="kcdi: GA on KCDI (eq 46); pareto: NSGA-II on (V, Σ_i, Σ_F) (default: kcdi)",
     )
     p.add_argument("--out", default="out/optimize", help="output directory (default out/optimize)")
     p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
@@ -38,10 +48,12 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--step",
-        type=float,
-        default=None,
-        help="workspace grid step in m (default 0.01, model.md §7; 0.02 is ~8x faster)",
+        type=step_mm,
+        default=0.01,
+        metavar="MM",
+        help="workspace grid step in mm (default: 10, model.md §7; 20 is ~8x faster)",
     )
+    add_reading_options(p)
     p.add_argument(
         "--norm-sample",
         type=int,
@@ -82,9 +94,14 @@ def run(args: argparse.Namespace) -> int:
     from ..design.kcdi import WorkspaceSettings
     from ..design.optimize import GaSettings, optimize
     from ..report.optimization import write_optimize_outputs
+    from ..workspace import OrientationBox
 
     try:
-        ws = WorkspaceSettings() if args.step is None else WorkspaceSettings(step=args.step)
+        ws = WorkspaceSettings(
+            step=args.step,
+            orientations=OrientationBox(scheme=args.orientations),
+            min_isotropy=args.min_isotropy,
+        )
         s = GaSettings(
             population=args.population,
             generations=args.generations,

@@ -1,0 +1,49 @@
+"""What the CLI's commands share: the description, the pointer to the model, ``--step`` in mm and
+the reading options of eq (36)."""
+
+from __future__ import annotations
+
+import argparse
+
+#: The CLI's description and the pointer to the model (plain text: argparse shows it as is).
+DESCRIPTION = (
+    "Analyse and optimise the 6-DOF parallel haptic device of Lee, Kim, Yi and Suh. Lengths "
+    "are in mm and angles in degrees on the command line and in what it prints."
+)
+EPILOG = (
+    "The model every number follows: docs/model.md in the repository; the paper's equations: "
+    "docs/equations.md."
+)
+
+
+def step_mm(text: str) -> float:
+    """``--step`` in mm, returned in m (the library's unit)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a length in mm, got {text!r}") from None
+    if not v >= 1.0:
+        raise argparse.ArgumentTypeError(
+            f"--step is in mm and must be >= 1 mm, got {text} (e.g. 10 for the default grid)"
+        )
+    return v * 1e-3
+
+
+def add_reading_options(p: argparse.ArgumentParser) -> None:
+    """``--orientations`` and ``--min-isotropy``: the reading of eq (36) (model.md §7)."""
+    p.add_argument(
+        "--orientations",
+        choices=("grid", "axes"),
+        default="grid",
+        help="how the orientation box of eq (36) is sampled: grid = every combination of "
+        "±45°, ±45°, ±90° (45 samples), axes = each angle alone, the others 0 (9 samples; the "
+        "reading that matches the paper's Table 3) (default: %(default)s)",
+    )
+    p.add_argument(
+        "--min-isotropy",
+        type=float,
+        default=1e-3,
+        metavar="SIGMA",
+        help="smallest admissible local isotropy σ_min; the paper-matching reading is axes "
+        "with 0.005 (default: %(default)s)",
+    )
