@@ -132,7 +132,7 @@ def test_differences_name_each_model_choice_with_its_measured_effect(report):
         "Criterion `paper`",
         "`strict` vs `paper`",
         "Orientation sampling",
-        "σ_min = 1e-3",
+        "σ_min = ",
         "Grid step and box",
         "Nominal length",
         "FK with the θ5 sensors",

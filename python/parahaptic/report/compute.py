@@ -371,6 +371,15 @@ def compute_report(
         "isotropy_on_planes_max": float(on.max()) if on.size else None,
         "isotropy_off_planes_median": float(np.median(off)) if off.size else None,
     }
+    results["claims"] = {
+        "fig10": [
+            _centre_claim(maps, "isotropy_t", True),
+            _centre_claim(maps, "isotropy_r", True),
+            _centre_claim(maps, "force_ratio_t", False),
+            _centre_claim(maps, "force_ratio_r", False),
+        ],
+        "fig9": _plane_claim(results["gosselin_singular_planes"]),
+    }
     done("index maps", t0)
 
     t0 = time.perf_counter()
@@ -456,6 +465,48 @@ def compute_report(
         sizing=sizing,
         timings=timings,
     )
+
+
+#: A centre claim passes when the centre value is within this fraction of the map's extreme.
+CENTRE_TOLERANCE = 0.05
+
+
+def _centre_claim(m: dict[str, Any], key: str, largest: bool) -> dict[str, Any]:
+    """The paper's claim (Fig 10) that ``key`` is largest (or smallest) at the centre of the
+    plane, checked on the map: the centre value against the map's extreme and where it is."""
+    v = np.ma.masked_invalid(m[key])
+    ci, cj = int(np.argmin(np.abs(m["y"]))), int(np.argmin(np.abs(m["x"])))
+    centre = float(np.ma.filled(v[ci, cj], np.nan))
+    flat = v.filled(-np.inf if largest else np.inf)
+    k = np.unravel_index(int(np.argmax(flat) if largest else np.argmin(flat)), flat.shape)
+    extreme = float(flat[k])
+    ok = (
+        centre >= (1 - CENTRE_TOLERANCE) * extreme
+        if largest
+        else centre <= (1 + CENTRE_TOLERANCE) * extreme
+    )
+    return {
+        "index": key,
+        "claim": f"{key} {'largest' if largest else 'smallest'} at the centre",
+        "centre": centre,
+        "extreme": extreme,
+        "extreme_at_mm": [float(m["x"][k[1]] * 1e3), float(m["y"][k[0]] * 1e3)],
+        "pass": bool(math.isfinite(centre) and ok),
+    }
+
+
+def _plane_claim(g: dict[str, Any]) -> dict[str, Any]:
+    """The paper's claim (Fig 9) that the Gosselin type's isotropy is very low on the vertical
+    planes through its actuator axes: the largest σ_i on the planes below 1e-3 of the median
+    30 mm or more away."""
+    on, off = g["isotropy_on_planes_max"], g["isotropy_off_planes_median"]
+    ok = on is not None and off is not None and on < 1e-3 * off
+    return {
+        "claim": "isotropy very low on the planes through the actuator axes",
+        "on_planes_max": on,
+        "off_planes_median": off,
+        "pass": bool(ok),
+    }
 
 
 def _maxima_at_edge(ws: DexterousWorkspace, s: ActuatorSizing) -> bool | None:
@@ -567,7 +618,9 @@ def differences(r: dict[str, Any]) -> list[Difference]:
             f"box `strict` gives {r['strict']['largest_box_workspace']['nodes']} nodes.",
         },
         {
-            "choice": "Orientation sampling 3 × 3 × 5 (45 samples)",
+            "choice": f"Orientation sampling {ws['orientations']['n_tilt']} × "
+            f"{ws['orientations']['n_tilt']} × {ws['orientations']['n_twist']} "
+            f"({ws['orientations']['scheme']}, {ws['orientations']['samples']} samples)",
             "effect": (
                 f"With 5 × 5 × 9 samples: {sens['orientation_sampling_5x5x9']['nodes']} nodes "
                 f"instead of {ws['nodes']}."
@@ -576,7 +629,7 @@ def differences(r: dict[str, Any]) -> list[Difference]:
             ),
         },
         {
-            "choice": "σ_min = 1e-3",
+            "choice": f"σ_min = {ws_min:g}",
             "effect": (
                 f"With σ_min = 0 (reach and no serial singularity only): "
                 f"{sens['min_isotropy_0']['nodes']} nodes, "

@@ -38,12 +38,18 @@ LINKS = ((0, 4), (4, 2), (4, 3), (1, 5), (5, 3))
 LINK_NAMES = ("l1 (A–E)", "l2 (E–C)", "l5 (E–D)", "l3 (B–F)", "l4 (F–D)")
 LEG_COLOURS = ("tab:blue", "tab:orange", "tab:green")
 
+#: (index, panel title, colour-bar label with unit, log scale).
 MAP_PANELS = (
-    ("isotropy_t", "translational isotropy", False),
-    ("isotropy_r", "rotational isotropy", False),
-    ("force_ratio_t", "translational force ratio σ_max (m)", True),
-    ("force_ratio_r", "rotational force ratio σ_max", True),
+    ("isotropy_t", "translational isotropy", r"$\sigma_{i,t}$ (dimensionless)", False),
+    ("isotropy_r", "rotational isotropy", r"$\sigma_{i,r}$ (dimensionless)", False),
+    ("force_ratio_t", "translational force ratio", r"$\sigma_{F,t}$ (m)", True),
+    ("force_ratio_r", "rotational force ratio", r"$\sigma_{F,r}$ (dimensionless)", True),
 )
+#: Colour scale of the force-ratio maps: up to this percentile of the values away from the
+#: singular planes (the rest shown in the bar's "over" colour, not setting the scale).
+CLIP_PERCENTILE = 95.0
+#: Points closer than this to a singular plane (m) do not set the colour scale.
+PLANE_BAND = 0.01
 
 
 def design_figure(points: np.ndarray, design: dict[str, float], title: str) -> Figure:
@@ -70,6 +76,11 @@ def design_figure(points: np.ndarray, design: dict[str, float], title: str) -> F
         c = mm[:, 2, :]
         tri = np.vstack([c, c[:1]])
         ax.plot(tri[:, i], tri[:, j], "k-", lw=2.5, label="plate")
+        for col, name in ((0, "base: upper motors (A)"), (1, "base: lower motors (B)")):
+            base = np.vstack([mm[:, col, :], mm[:1, col, :]])
+            ax.plot(
+                base[:, i], base[:, j], ":", color="grey" if col else "dimgrey", lw=1.5, label=name
+            )
         ax.set_xlabel("x (mm)")
         ax.set_ylabel(f"{label} (mm)")
         ax.set_aspect("equal")
@@ -77,12 +88,12 @@ def design_figure(points: np.ndarray, design: dict[str, float], title: str) -> F
     ax_side.axhline(0, color="grey", lw=0.8)
     ax_side.set_title("side view (x–z)")
     ax_top.set_title("top view (x–y)")
-    ax_top.legend(fontsize=7, loc="upper right")
+    ax_top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     ax_tab.axis("off")
     rows = [[k, f"{v * 1e3:.1f}"] for k, v in design.items()]
     table = ax_tab.table(cellText=rows, colLabels=["parameter", "mm"], loc="center")
     table.scale(1, 1.3)
-    ax_tab.set_title("design (Table 2 layout)")
+    ax_tab.set_title("design (mm)")
     fig.suptitle(title)
     fig.tight_layout()
     return fig
@@ -101,7 +112,9 @@ def workspace_figure(
     mm = points * 1e3
     if len(mm):
         sc = ax3.scatter(mm[:, 0], mm[:, 1], mm[:, 2], c=isotropy, s=6, cmap="viridis")
-        fig.colorbar(sc, ax=ax3, shrink=0.6, pad=0.15, label="σ_i (mean over samples)")
+        fig.colorbar(
+            sc, ax=ax3, shrink=0.6, pad=0.15, label=r"$\sigma_i$ (mean over samples, dimensionless)"
+        )
     ax3.set_xlabel("x (mm)")
     ax3.set_ylabel("y (mm)")
     ax3.set_zlabel("z (mm)")
@@ -120,7 +133,7 @@ def workspace_figure(
         ax.set_ylabel(f"{name} (mm)")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2)
         ax.set_title(f"projection on x–{name}")
     fig.suptitle(title)
     fig.tight_layout()
@@ -137,28 +150,40 @@ def index_maps_figure(
     """Figs 9-10 (b)-(e): the four index maps on a plane (from :func:`index_map`), masked where
     unreachable; dexterous nodes of the slice as dots; dashed lines at ``singular_azimuths``
     (rad, the traces of the vertical planes through z that contain each r_m)."""
-    fig, axes = plt.subplots(2, 2, figsize=(10.5, 9))
+    fig, axes = plt.subplots(2, 2, figsize=(10.5, 9.6))
     x, y = maps["x"] * 1e3, maps["y"] * 1e3
-    for ax, (name, label, log), letter in zip(axes.ravel(), MAP_PANELS, letters, strict=False):
+    X, Y = np.meshgrid(maps["x"], maps["y"])
+    near_plane = np.zeros(X.shape, dtype=bool)
+    for phi in singular_azimuths:
+        near_plane |= np.abs(-X * np.sin(phi) + Y * np.cos(phi)) < PLANE_BAND
+    for ax, (name, label, unit, log), letter in zip(
+        axes.ravel(), MAP_PANELS, letters, strict=False
+    ):
         v = np.ma.masked_invalid(maps[name])
         if log:
-            good = v.compressed()
-            good = good[good > 0]
-            lo, hi = (np.percentile(good, 1), np.percentile(good, 99)) if good.size else (1, 10)
-            v = np.ma.masked_where(v <= 0, v).clip(lo, hi)  # type: ignore[assignment]
-            cs = ax.pcolormesh(x, y, v, shading="nearest", cmap="magma_r", norm=LogNorm(lo, hi))
+            scale = np.ma.masked_where(near_plane, v).compressed()
+            scale = scale[scale > 0]
+            lo, hi = (
+                (np.percentile(scale, 1), np.percentile(scale, CLIP_PERCENTILE))
+                if scale.size
+                else (1, 10)
+            )
+            v = np.ma.masked_where(v <= 0, v)
+            cmap = plt.get_cmap("magma_r").with_extremes(over="#3b0f70")
+            cs = ax.pcolormesh(x, y, v, shading="nearest", cmap=cmap, norm=LogNorm(lo, hi))
+            fig.colorbar(cs, ax=ax, shrink=0.85, extend="max", label=unit)
         else:
             cs = ax.pcolormesh(x, y, v, shading="nearest", cmap="viridis", vmin=0)
             if v.count() > 4 and np.ptp(v.compressed()) > 0:
                 ax.contour(x, y, v, levels=8, colors="white", linewidths=0.5, alpha=0.7)
-        fig.colorbar(cs, ax=ax, shrink=0.85)
+            fig.colorbar(cs, ax=ax, shrink=0.85, label=unit)
         if slice_points is not None and len(slice_points):
             ax.plot(
                 slice_points[:, 0] * 1e3,
                 slice_points[:, 1] * 1e3,
                 "k.",
                 ms=2.5,
-                label="dexterous nodes",
+                label="dexterous nodes of this slice",
             )
         reach = max(abs(x).max(), abs(y).max())
         for k, phi in enumerate(singular_azimuths):
@@ -176,10 +201,11 @@ def index_maps_figure(
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("y (mm)")
         ax.set_title(f"({letter}) {label}")
-        if _has_labels(ax):
-            ax.legend(fontsize=7, loc="lower right")
+    first = axes.ravel()[0]
+    if _has_labels(first):
+        fig.legend(*first.get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=8)
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     return fig
 
 
@@ -195,7 +221,11 @@ def sizing_figure(computed: dict[str, dict[str, tuple[float, float]]], paper: di
     series = {"paper (Table 4)": paper, **computed}
     width = 0.8 / len(series)
     for m, (ax, motor) in enumerate(
-        zip(axes, ("upper motor θ1 (T_A1)", "lower motor θ4 (T_A2)"), strict=True)
+        zip(
+            axes,
+            (r"upper motor $\theta_1$ ($T_{A1}$)", r"lower motor $\theta_4$ ($T_{A2}$)"),
+            strict=True,
+        )
     ):
         for k, (label, table) in enumerate(series.items()):
             vals = [table[c][m] for c in cases]
@@ -240,9 +270,28 @@ def mechanism_3d_html(
                     "color": cloud_values,
                     "colorscale": "Viridis",
                     "opacity": 0.45,
-                    "colorbar": {"title": "σ_i", "x": -0.02},
+                    "colorbar": {"title": "σ<sub>i</sub>", "x": -0.02},
                 },
                 name="dexterous workspace",
+            )
+        )
+    base = poses[0][1] * 1e3 if poses else np.zeros((3, 6, 3))
+    for col, (name, colour) in enumerate(
+        (("upper motors A", "dimgray"), ("lower motors B", "gray"))
+    ):
+        tri = base[:, col, :]
+        fig.add_trace(
+            go.Mesh3d(
+                x=tri[:, 0],
+                y=tri[:, 1],
+                z=tri[:, 2],
+                i=[0],
+                j=[1],
+                k=[2],
+                color=colour,
+                opacity=0.35,
+                name=f"base: {name}",
+                showlegend=True,
             )
         )
     for p_i, (label, pts) in enumerate(poses):
@@ -264,7 +313,7 @@ def mechanism_3d_html(
                     y=ys,
                     z=zs,
                     mode="lines+markers",
-                    line={"width": 6, "color": LEG_COLOURS[leg].replace("tab:", "")},
+                    line={"width": 10, "color": LEG_COLOURS[leg].replace("tab:", "")},
                     marker={"size": 3},
                     name=f"{label}: leg {leg + 1}",
                     legendgroup=label,
@@ -367,7 +416,7 @@ def pareto(result: OptimizeResult, path: Path) -> None:
 def png(fig: Figure) -> bytes:
     """``fig`` as PNG bytes (110 dpi); closes it."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")  # legends outside the axes
     plt.close(fig)
     return buf.getvalue()
 

@@ -112,7 +112,10 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
     t4 = r["paper"]["table4_Nm"]
     table4 = []
     for case in ("force", "moment", "both"):
-        for m, motor in ((0, "upper θ1 (T_A1)"), (1, "lower θ4 (T_A2)")):
+        for m, motor in (
+            (0, Markup("upper θ<sub>1</sub> (T<sub>A1</sub>)")),
+            (1, Markup("lower θ<sub>4</sub> (T<sub>A2</sub>)")),
+        ):
             key = "upper" if m == 0 else "lower"
             p = sz["nominal"][case][f"{key}_pose"]["position_mm"]
             table4.append(
