@@ -279,3 +279,28 @@ def test_html_loads_in_headless_chromium_without_console_errors(report, tmp_path
     assert img.shape[0] >= 2000 and img.std() > 10, img.std()
     # not one flat colour: many grey levels from text, tables and figures
     assert len(np.unique(img.astype(np.uint8))) > 50
+
+
+def test_sentences_follow_the_design_reported(tmp_path):
+    """A second design (not Table 2) under the axes reading: the heading, θ1 at home, the
+    sample count and the edge sentence are computed for it, not fixed text."""
+    from parahaptic import Design
+
+    d = Design(0.0909, 0.0977, 0.1022, 0.1255, 0.0788, 0.068, 0.0823)
+    rep = build_report(
+        tmp_path,
+        d,
+        "vertical",
+        "second design",
+        ReportSettings(step=0.02, quick=True, progress=False, orientations="axes"),
+    )
+    r = json.loads(rep.json.read_text())
+    html = rep.html.read_text()
+    assert "<h2>1. Design</h2>" in html and "1. Design (Table 2)" not in html
+    effects = {x["choice"][:8]: x["effect"] for x in r["differences"]}
+    theta1 = r["home"]["q_a_deg"][0]
+    assert abs(theta1 - 14.977) > 1  # another design: another θ1 at home
+    assert f"θ1 = {theta1:.3f}°" in effects["Branches"]
+    assert r["workspace"]["orientations"]["samples"] == 9
+    assert "over all 9 orientation samples" in effects["Sizing: "]
+    assert "ours: all 9 samples" in html
