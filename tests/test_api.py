@@ -294,3 +294,24 @@ def test_dexterous_at_is_one_node_of_the_dexterous_workspace(paper):
                 assert ph.dexterous_at(paper, pos, settings) is None, up
                 outside += 1
     assert outside > 0
+
+
+def test_evaluation_reachable_matches_ik_and_large_reprs_are_short():
+    """Evaluation.reachable against the separate IK call's flag (poses a third in reach); the
+    repr of a 20 000-pose result and of a dexterous workspace is one short line."""
+    dev = ph.Device.paper()
+    rng = np.random.default_rng(3)
+    n = 20_000
+    poses = np.column_stack(
+        [rng.uniform(-0.2, 0.2, (n, 2)), rng.uniform(0, 0.3, n), rng.uniform(-1, 1, (n, 3))]
+    )
+    ev = dev.evaluate(poses)
+    ik = dev.ik(poses)
+    np.testing.assert_array_equal(ev.reachable, ik.reachable)
+    assert 0.05 < ev.reachable.mean() < 0.95
+    assert np.all(np.isnan(ev.det[~ev.reachable]))
+    assert bool(dev.evaluate(ph.HOME).reachable)
+    for big in (ev, ik, ev.indices, dev.fk(ik.q_a, ik.theta5)):
+        assert len(repr(big)) < 400 and "\n" not in repr(big), repr(big)[:200]
+    ws = ph.dexterous_workspace(dev, step=0.02)
+    assert len(repr(ws)) < 300 and f"{len(ws.points)} nodes" in repr(ws)

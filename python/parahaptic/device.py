@@ -9,6 +9,7 @@ References: model.md §1-7; the paper's eq (1)-(41).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -66,8 +67,28 @@ def as_mass(mass: _core.MassModel | ArrayLike) -> _core.MassModel:
     return _core.MassModel(*(float(v) for v in arr))
 
 
-@dataclass(frozen=True)
-class IkResult:
+def _field_repr(v: object) -> str:
+    """A field in a short repr: arrays by shape and dtype (scalars and small ones as values)."""
+    if isinstance(v, np.ndarray) and v.size > 6:
+        return f"array{v.shape} {v.dtype}"
+    if dataclasses.is_dataclass(v):
+        return type(v).__name__ + "(…)"
+    return repr(v)
+
+
+class _ShortRepr:
+    """``repr`` naming each field, arrays by shape (a batch of 200 000 poses prints one line)."""
+
+    def __repr__(self) -> str:
+        fields = ", ".join(
+            f"{f.name}={_field_repr(getattr(self, f.name))}"
+            for f in dataclasses.fields(self)  # type: ignore[arg-type]
+        )
+        return f"{type(self).__name__}({fields})"
+
+
+@dataclass(frozen=True, repr=False)
+class IkResult(_ShortRepr):
     """Inverse kinematics of a batch (model.md §4).
 
     ============  ==========  ====================================================
@@ -91,8 +112,8 @@ class IkResult:
         return self.passive[..., 2]
 
 
-@dataclass(frozen=True)
-class FkResult:
+@dataclass(frozen=True, repr=False)
+class FkResult(_ShortRepr):
     """Forward kinematics with the θ5 sensors (eq 3-7, model.md §5).
 
     ``pose`` (N, 6); ``residual`` (N,) RMS plate side-length error in m (sensor consistency);
@@ -104,8 +125,8 @@ class FkResult:
     valid: np.ndarray
 
 
-@dataclass(frozen=True)
-class Indices:
+@dataclass(frozen=True, repr=False)
+class Indices(_ShortRepr):
     """Local indices (eq 37-41); NaN where the pose is unreachable.
 
     ``isotropy`` σ_i of the scaled forward Jacobian, ``force_ratio`` σ_F (m); the ``_t`` and
@@ -125,18 +146,21 @@ class Indices:
         return cls(**{name: table[..., k] for k, name in enumerate(INDEX_NAMES)})
 
 
-@dataclass(frozen=True)
-class Evaluation:
-    """IK, G_u^A, det G_u^A and the local indices of a batch, computed in one pass."""
+@dataclass(frozen=True, repr=False)
+class Evaluation(_ShortRepr):
+    """IK, G_u^A, det G_u^A and the local indices of a batch, computed in one pass;
+    ``reachable`` (N,): every chain of every leg reaches (``q_a`` finite), as :meth:`Device.ik`
+    says; the other fields are NaN where it is False."""
 
     q_a: np.ndarray
     g_u_a: np.ndarray
     det: np.ndarray
     indices: Indices
+    reachable: np.ndarray
 
 
-@dataclass(frozen=True)
-class Singularities:
+@dataclass(frozen=True, repr=False)
+class Singularities(_ShortRepr):
     """Singularity classification (model.md §6).
 
     ``serial`` (N, 3, 2): leg × [upper, lower] chain at its reach boundary (margin below
@@ -151,8 +175,8 @@ class Singularities:
     parallel: np.ndarray
 
 
-@dataclass(frozen=True)
-class MotorFk:
+@dataclass(frozen=True, repr=False)
+class MotorFk(_ShortRepr):
     """Forward kinematics from the six motor angles alone (Newton-Raphson on the closure
     equations, Jacobian G_u^A of eq 32).
 
@@ -252,7 +276,8 @@ class Device:
         """IK, G_u^A, its determinant and the local indices in one pass."""
         arr, single = as_rows(poses, 6, "poses")
         q, g, det, ix = _squeeze(single, *self._inner.evaluate(arr, float(nominal_length)))
-        return Evaluation(q, g, det, Indices.from_columns(ix))
+        reachable = np.all(np.isfinite(q), axis=-1)
+        return Evaluation(q, g, det, Indices.from_columns(ix), reachable)
 
     def singularities(
         self,
