@@ -8,7 +8,13 @@ VENV := .venv
 PY := $(VENV)/bin/python
 export VIRTUAL_ENV := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
-CARGO_TEST_FLAGS ?= --release --workspace
+# One cargo profile for everything `make test` compiles (clippy, doc, tests and the extension):
+# build scripts and proc-macros are then compiled once, in target/release. parahaptic-py has no
+# Rust tests (pytest tests it) and is not rebuilt without maturin's extension-module feature.
+CARGO_PROFILE ?= --release
+CARGO_TEST_FLAGS ?= $(CARGO_PROFILE) --workspace --exclude parahaptic-py
+# What the extension is built from: `make dev` rebuilds it only when one of these changed.
+RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 
 .PHONY: all setup browser dev lint test test-rust test-python report reading-ga bench clean
 
@@ -16,9 +22,11 @@ all: test
 
 # The virtualenv with the build tool and every Python dependency (re-made when pyproject changes).
 $(VENV)/.installed: pyproject.toml
+	@echo "make: creating $(VENV) and installing the Python dependencies (first run: a few minutes)"
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet "maturin>=1.5,<2"
+	@echo "make: building the Rust extension (release) and installing parahaptic[test] editable"
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $@
 
@@ -28,9 +36,13 @@ setup: $(VENV)/.installed
 browser:
 	command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
 
-# Rebuild the extension in place (a no-op build when the Rust code is unchanged).
-dev: setup
+# Rebuild the extension in place when the Rust code changed (silent when it did not).
+$(VENV)/.built: $(VENV)/.installed $(RUST_SOURCES)
+	@echo "make: building the Rust extension (release) into python/parahaptic/_core"
 	$(VENV)/bin/maturin develop --release --quiet
+	touch $@
+
+dev: $(VENV)/.built
 
 # rustdoc with warnings as errors. TEMPORARY: two link lints allowed until the Rust part of issue 9
 # escapes the matrix brackets of its doc comments ([G_u^A], [S], ... read as links; 18 sites) and
@@ -41,13 +53,13 @@ PY_SOURCES := python tests benches examples
 # stubtest imports the compiled module, so lint builds it first (dev).
 lint: dev
 	cargo fmt --all --check
-	cargo clippy --workspace --all-targets -- -D warnings
+	cargo clippy $(CARGO_PROFILE) --workspace --all-targets -- -D warnings
 	# One crate per call: the ffi crate's lib is also named `parahaptic` (the same output path).
 	# Not parahaptic-py: rustdoc 1.95 ICEs on it ("no resolution for ToPyArray::to_pyarray
 	# MacroNS" in collect_intra_doc_links, the class of rust-lang/rust#114290), and it is a
 	# cdylib with no Rust API to document.
-	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc --no-deps -p parahaptic
-	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc --no-deps -p parahaptic-ffi
+	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc $(CARGO_PROFILE) --no-deps -p parahaptic
+	RUSTDOCFLAGS="$(RUSTDOCFLAGS_LINT)" cargo doc $(CARGO_PROFILE) --no-deps -p parahaptic-ffi
 	$(VENV)/bin/ruff check $(PY_SOURCES)
 	$(VENV)/bin/ruff format --check $(PY_SOURCES)
 	$(VENV)/bin/mypy
@@ -63,7 +75,9 @@ test-python: dev browser
 test: lint test-rust test-python
 
 report: dev
+	@echo "make: running the report on the paper's design (out/report)"
 	$(VENV)/bin/parahaptic report --out out/report
+	@echo "make: the CLI is $(VENV)/bin/parahaptic (or: source $(VENV)/bin/activate; parahaptic --help)"
 
 # The GA under the paper-matching reading of eq (36), stored for the report (a few minutes).
 reading-ga: dev

@@ -69,6 +69,14 @@ def _report(args: argparse.Namespace) -> int:
         f"{ws['max_width_mm']:.0f} mm wide × {ws['max_height_mm']:.0f} mm high "
         f"({ws['seconds']:.2f} s)"
     )
+    rd = rep.results.get("reading")
+    if rd:
+        c = rd["rows"][rd["closest"]]
+        print(
+            f"reading closest to Tables 3-4: {c['scheme']}, σ_min = {c['min_isotropy']:g}: "
+            f"{c['max_width_mm']:.0f} mm wide × {c['max_height_mm']:.0f} mm high "
+            "(the report's reading study)"
+        )
     for case, v in rep.results["sizing"]["nominal"].items():
         if isinstance(v, dict):
             print(f"sizing {case:6s}: upper {v['upper_Nm']:.2f} N·m, lower {v['lower_Nm']:.2f} N·m")
