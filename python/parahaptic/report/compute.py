@@ -545,6 +545,10 @@ def _reading(device: Device, design: Design, step: float) -> dict[str, Any]:
             "design": rd.place_design(design, ga),
             "table2": rd.place_design(Design.paper(), ga),
             "best_design_mm": {k: v * 1e3 for k, v in ga["best"]["design"].items()},
+            # the optimum's workspace under the default (grid) reading
+            "best_grid_nodes": len(
+                dexterous_workspace(Device(Design(**ga["best"]["design"])), step=step).points
+            ),
             "generations": ga["ga"]["generations"],
             "population": ga["ga"]["population"],
             "seed": ga["ga"]["seed"],

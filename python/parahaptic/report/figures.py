@@ -239,9 +239,10 @@ def sizing_figure(computed: dict[str, dict[str, tuple[float, float]]], paper: di
         ax.set_ylabel("torque (N·m)")
         ax.set_title(motor)
         ax.grid(alpha=0.3, axis="y")
-    axes[0].legend(fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8)
     fig.suptitle("actuator sizing (eq 50-51): 20 N / 1 N·m payload")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return fig
 
 
