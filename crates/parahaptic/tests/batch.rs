@@ -307,9 +307,13 @@ fn singularities_into_matches_the_one_pose_classification() {
                     assert_eq!(parallel[k], r.parallel, "pose {k}");
                     let (m, rm) = (margin[k].as_flattened(), r.margin.as_flattened());
                     assert!(rel6(m, rm, 1e-3) < 1e-9, "pose {k}");
+                    // relative to |det|, with an absolute floor: at a singular pose (the
+                    // Gosselin type at home) both are rounding noise around 0 (~1e-31)
                     assert!(
-                        (det[k] - r.det).abs() <= LANES_TOL * r.det.abs(),
-                        "pose {k}"
+                        (det[k] - r.det).abs() <= LANES_TOL * r.det.abs().max(1e-12),
+                        "pose {k}: {} vs {}",
+                        det[k],
+                        r.det
                     );
                     flagged_serial += r.serial.iter().flatten().any(|s| *s) as usize;
                     flagged_parallel += r.parallel as usize;
