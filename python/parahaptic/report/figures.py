@@ -128,15 +128,17 @@ def workspace_figure(
             ax.add_patch(plt.Rectangle((-w / 2, -w / 2), w, w, fill=False, ls="--", color="r"))
         else:
             ax.add_patch(plt.Rectangle((-w / 2, zc - h / 2), w, h, fill=False, ls="--", color="r"))
-        ax.plot([], [], "r--", label=f"Table 3: {w:.0f} × {h:.0f} mm")
+        ax.plot([], [], "r--", label=f"Table 3: {w:.0f} mm wide, {h:.0f} mm high")
         ax.set_xlabel("x (mm)")
         ax.set_ylabel(f"{name} (mm)")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2)
         ax.set_title(f"projection on x–{name}")
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    # One legend for both projections, below the axes (an axes-relative offset lands on the
+    # short x-z axis' label).
+    fig.legend(*ax.get_legend_handles_labels(), loc="lower center", ncol=2, fontsize=8)
     return fig
 
 
