@@ -13,6 +13,14 @@
 //! [`Criterion::Strict`] also asks det G_u^A to keep its home-pose sign (no parallel singularity
 //! crossed). A node stops at its first failing sample; the samples are visited extreme
 //! orientations first, where failures are likeliest.
+//!
+//! Mirror symmetry (a model choice, README "Model choices"): the device is symmetric about the
+//! x-z plane (leg 1 on +x, legs 2 and 3 mirror images), so the pose (x, -y, z, -θx, θy, -θz)
+//! has the indices, reach and serial margins of (x, y, z, θx, θy, θz) to rounding. When the
+//! grid's y rows and the orientation samples map onto themselves under that mirror
+//! ([`Device::mirror_applies`]), only the rows y ≤ 0 are evaluated and each is copied to its
+//! mirror row: about half the work, the same node set, global indices equal to rounding
+//! (tests/mirror.rs against the full grid). Otherwise the full grid is evaluated.
 
 use crate::design::{Design, Device, LowerMotor};
 use crate::error::{Error, Result};
@@ -296,16 +304,55 @@ impl Device {
         }
     }
 
-    /// The dexterous workspace on the settings' grid, evaluated in parallel.
+    /// Whether the dexterous workspace on `settings`' grid with these orientation `samples` may
+    /// be evaluated on the rows y ≤ 0 and mirrored (model choice, module doc): the y range of
+    /// the grid is symmetric about 0 with its end on a node, every sample (θx, θy, θz) has its
+    /// mirror (-θx, θy, -θz) in the set (to [`MIRROR_TOLERANCE`]), and the criterion does not
+    /// read the sign of det [G_u^A] unless the variant keeps it under the mirror (the vertical
+    /// lower motors keep it; with horizontal ones it changes sign, checked in tests/mirror.rs).
+    pub fn mirror_applies(&self, settings: &WorkspaceSettings, samples: &[Vector3<f64>]) -> bool {
+        let (lo, hi) = (settings.box_min[1], settings.box_max[1]);
+        let ny = settings.grid_shape()[1];
+        let tol = MIRROR_TOLERANCE * (1.0 + hi.abs() + lo.abs());
+        let grid =
+            (lo + hi).abs() <= tol && ((ny - 1) as f64 * settings.step - (hi - lo)).abs() <= tol;
+        let det_sign_kept = self.lower_motor() == LowerMotor::Vertical;
+        let criterion = settings.criterion == Criterion::Paper || det_sign_kept;
+        grid && criterion && samples_mirror_symmetric(samples)
+    }
+
+    /// The dexterous workspace on the settings' grid, evaluated in parallel (on the rows y ≤ 0
+    /// and mirrored where [`Device::mirror_applies`]).
     pub fn dexterous_workspace(&self, settings: &WorkspaceSettings) -> Result<Workspace> {
+        self.workspace_on_grid(settings, true)
+    }
+
+    /// [`Device::dexterous_workspace`] on every node of the grid, without the mirror: the
+    /// reference the mirrored evaluation is tested against.
+    pub fn dexterous_workspace_full_grid(&self, settings: &WorkspaceSettings) -> Result<Workspace> {
+        self.workspace_on_grid(settings, false)
+    }
+
+    fn workspace_on_grid(
+        &self,
+        settings: &WorkspaceSettings,
+        use_mirror: bool,
+    ) -> Result<Workspace> {
         settings.validate()?;
         let shape = settings.grid_shape();
         let mut samples = settings.orientations.samples();
         // Extreme orientations first: a failing node is usually rejected by its first sample.
         samples.sort_by(|a, b| b.norm_squared().total_cmp(&a.norm_squared()));
         let home_sign = self.home_sign();
+        // Mirror symmetry (module doc): evaluate the rows y ≤ 0 only when it holds.
+        let mirror = use_mirror && self.mirror_applies(settings, &samples);
+        let ny_eval = if mirror {
+            shape[1].div_ceil(2)
+        } else {
+            shape[1]
+        };
         let idx: Vec<[usize; 3]> = (0..shape[0])
-            .flat_map(|i| (0..shape[1]).flat_map(move |j| (0..shape[2]).map(move |k| [i, j, k])))
+            .flat_map(|i| (0..ny_eval).flat_map(move |j| (0..shape[2]).map(move |k| [i, j, k])))
             .collect();
         let results = crate::batch::map_chunked(&idx, 4, |n| {
             self.dexterous_at(&settings.node(*n), &samples, settings, home_sign)
@@ -314,11 +361,20 @@ impl Device {
         let mut nodes = Vec::new();
         let mut local = Vec::new();
         let mut touches_box = false;
-        for (n, r) in idx.iter().zip(results) {
+        let full = (0..shape[0])
+            .flat_map(|i| (0..shape[1]).flat_map(move |j| (0..shape[2]).map(move |k| [i, j, k])));
+        for n in full {
+            // Row j of the full grid is row min(j, ny - 1 - j) of the evaluated half.
+            let j = n[1].min(shape[1] - 1 - n[1]);
+            let r = if mirror {
+                results[(n[0] * ny_eval + j) * shape[2] + n[2]]
+            } else {
+                results[(n[0] * shape[1] + n[1]) * shape[2] + n[2]]
+            };
             if let Some(ix) = r {
                 touches_box |= (0..3).any(|a| n[a] == 0 || n[a] + 1 == shape[a]);
-                points.push(settings.node(*n));
-                nodes.push(*n);
+                points.push(settings.node(n));
+                nodes.push(n);
                 local.push(ix);
             }
         }
@@ -343,6 +399,29 @@ impl Device {
             settings: *settings,
         })
     }
+}
+
+/// Largest difference (rad, and m relative to the box) accepted between a sample or grid row
+/// and the mirror of another in [`Device::mirror_applies`]: the linspace of a symmetric range
+/// is symmetric to a few ulp, not bit for bit.
+pub const MIRROR_TOLERANCE: f64 = 1e-12;
+
+/// Every sample (θx, θy, θz) has its mirror (-θx, θy, -θz) in `samples`, to
+/// [`MIRROR_TOLERANCE`]. Sorted by θx, so that each search looks at a narrow window.
+fn samples_mirror_symmetric(samples: &[Vector3<f64>]) -> bool {
+    let mut sorted: Vec<Vector3<f64>> = samples.to_vec();
+    sorted.sort_by(|a, b| a.x.total_cmp(&b.x));
+    samples.iter().all(|s| {
+        let m = Vector3::new(-s.x, s.y, -s.z);
+        if !(m.x.is_finite() && m.y.is_finite() && m.z.is_finite()) {
+            return false;
+        }
+        let from = sorted.partition_point(|t| t.x < m.x - MIRROR_TOLERANCE);
+        sorted[from..]
+            .iter()
+            .take_while(|t| t.x <= m.x + MIRROR_TOLERANCE)
+            .any(|t| (t - m).amax() <= MIRROR_TOLERANCE)
+    })
 }
 
 /// The three design indices of §IV (V, Σ_i, Σ_F) of one design, or why it has none.
