@@ -186,6 +186,17 @@ fn kinematics(c: &mut Criterion) {
         })
     });
     g.finish();
+    // The dexterous workspace of Table 2 at the defaults: as run (mirrored) and every node.
+    let settings = parahaptic::WorkspaceSettings::default();
+    let mut w = c.benchmark_group("workspace");
+    w.sample_size(10);
+    w.bench_function("table2_defaults", |b| {
+        b.iter(|| dev.dexterous_workspace(black_box(&settings)))
+    });
+    w.bench_function("table2_full_grid", |b| {
+        b.iter(|| dev.dexterous_workspace_full_grid(black_box(&settings)))
+    });
+    w.finish();
 }
 
 criterion_group!(benches, kinematics);

@@ -34,6 +34,7 @@ use crate::fk::FkSolution;
 use crate::gravity::MassModel;
 use crate::ik::{IkSolution, Reach};
 use crate::indices::{LocalIndices, PoseEvaluation, PoseSummary, NOMINAL_LENGTH};
+use crate::jacobian::matrix6;
 use crate::jacobian::SingularityTolerance;
 use crate::lanes;
 use crate::pose::Pose;
@@ -278,21 +279,47 @@ fn row_major(m: &Matrix6<f64>) -> Rows6 {
 pub fn ik_into(dev: &Device, poses: &[Pose], out: IkOut<'_>) {
     out.check(poses.len());
     fill_rows(out, |start, o| {
-        for (k, p) in poses[start..start + o.q_a.len()].iter().enumerate() {
-            match dev.ik(p) {
-                Ok(s) => {
-                    o.q_a[k] = s.q_a();
-                    o.passive[k] = s.passive();
+        let rows = &poses[start..start + o.q_a.len()];
+        // The IK stage of the lanes (the one-pose IK for lanes off the common path).
+        lanes::run::<true, { lanes::STAGE_IK }, false, _>(
+            dev,
+            rows,
+            NOMINAL_LENGTH,
+            &MassModel::default(),
+            lanes::lane_ik,
+            |p| dev.ik(p).map(|s| (s.q_a(), s.passive())),
+            |k, r| match r {
+                Ok((q, passive)) => {
+                    o.q_a[k] = q;
+                    o.passive[k] = passive;
                     o.reach[k] = [[true; 2]; 3];
                 }
                 Err(_) => {
                     o.q_a[k] = [f64::NAN; 6];
                     o.passive[k] = [[f64::NAN; 4]; 3];
-                    o.reach[k] = dev.reach(p);
+                    o.reach[k] = dev.reach(&rows[k]);
                 }
-            }
-        }
+            },
+        );
     });
+}
+
+/// [G_u^A] (row-major) of every pose in `poses`, four at a time (the kernel's IK and G stages
+/// only: no det or indices), to `sink(k, r)`.
+fn g_u_a_each(dev: &Device, poses: &[Pose], sink: impl FnMut(usize, Result<Rows6>)) {
+    lanes::run::<false, { lanes::STAGE_G }, false, _>(
+        dev,
+        poses,
+        NOMINAL_LENGTH,
+        &MassModel::default(),
+        lanes::lane_g_u_a,
+        |p| {
+            dev.ik(p)
+                .and_then(|ik| dev.g_u_a(p, &ik))
+                .map(|g| row_major(&g))
+        },
+        sink,
+    );
 }
 
 /// [`PoseSummary`] of every pose in `poses[start..start + n]`, four at a time, to `sink(k, r)`
@@ -312,9 +339,8 @@ fn summaries(
 pub fn g_u_a_into(dev: &Device, poses: &[Pose], out: &mut [Rows6]) {
     assert_eq!(out.len(), poses.len(), "g_u_a: one row per input");
     fill_rows(out, |start, o: &mut [Rows6]| {
-        // The nominal length only scales the indices, which are not kept.
-        summaries(dev, poses, start, o.len(), NOMINAL_LENGTH, |k, r| {
-            o[k] = r.map_or([[f64::NAN; 6]; 6], |s| row_major(&s.g_u_a))
+        g_u_a_each(dev, &poses[start..start + o.len()], |k, r| {
+            o[k] = r.unwrap_or([[f64::NAN; 6]; 6])
         });
     });
 }
@@ -329,10 +355,10 @@ pub fn statics_into(dev: &Device, poses: &[Pose], torques: &[[f64; 6]], out: &mu
     );
     assert_eq!(out.len(), poses.len(), "statics: one row per input");
     fill_rows(out, |start, o: &mut [[f64; 6]]| {
-        summaries(dev, poses, start, o.len(), NOMINAL_LENGTH, |k, r| {
-            o[k] = r.map_or([f64::NAN; 6], |s| {
+        g_u_a_each(dev, &poses[start..start + o.len()], |k, r| {
+            o[k] = r.map_or([f64::NAN; 6], |g| {
                 let t = Vector6::from(torques[start + k]);
-                Device::statics(&s.g_u_a, &t).into()
+                Device::statics(&matrix6(&g), &t).into()
             })
         });
     });
@@ -348,8 +374,8 @@ pub fn torques_into(dev: &Device, poses: &[Pose], wrenches: &[[f64; 6]], out: Va
     );
     out.check(poses.len());
     fill_rows(out, |start, o| {
-        summaries(dev, poses, start, o.ok.len(), NOMINAL_LENGTH, |k, r| {
-            let t = r.and_then(|s| Device::torques(&s.g_u_a, &wrenches[start + k].into()));
+        g_u_a_each(dev, &poses[start..start + o.ok.len()], |k, r| {
+            let t = r.and_then(|g| Device::torques(&matrix6(&g), &wrenches[start + k].into()));
             o.ok[k] = t.is_ok();
             o.values[k] = t.map_or([f64::NAN; 6], Into::into);
         });
@@ -362,14 +388,24 @@ pub fn torques_into(dev: &Device, poses: &[Pose], wrenches: &[[f64; 6]], out: Va
 pub fn gravity_torques_into(dev: &Device, poses: &[Pose], mass: &MassModel, out: ValuesOut<'_>) {
     out.check(poses.len());
     fill_rows(out, |start, o| {
-        for (k, p) in poses[start..start + o.ok.len()].iter().enumerate() {
-            let t = dev.ik(p).and_then(|ik| {
+        // [G_u^A] and T_u^G in lanes ([`crate::gravity`]'s kernel function), then the solve.
+        lanes::run::<true, { lanes::STAGE_G }, true, _>(
+            dev,
+            &poses[start..start + o.ok.len()],
+            NOMINAL_LENGTH,
+            mass,
+            |res, l| (lanes::lane_g_u_a(res, l), lanes::lane_wrench(res, l)),
+            |p| {
+                let ik = dev.ik(p)?;
                 let (g, w) = dev.g_u_a_and_gravity_wrench(p, &ik, mass)?;
-                Device::torques(&g, &w)
-            });
-            o.ok[k] = t.is_ok();
-            o.values[k] = t.map_or([f64::NAN; 6], Into::into);
-        }
+                Ok((row_major(&g), w.into()))
+            },
+            |k, r| {
+                let t = r.and_then(|(g, w)| Device::torques(&matrix6(&g), &Vector6::from(w)));
+                o.ok[k] = t.is_ok();
+                o.values[k] = t.map_or([f64::NAN; 6], Into::into);
+            },
+        );
     });
 }
 

@@ -22,9 +22,9 @@
 use crate::design::Device;
 use crate::error::{Error, Result};
 use crate::ik::IkSolution;
-use crate::jacobian::{matrix6, over_u};
-use crate::lane::V3;
-use crate::leg::LegState;
+use crate::jacobian::{matrix6, over_u, LegRates};
+use crate::lane::{Lane, V3};
+use crate::leg::{KernelConst, LegState};
 use crate::pose::Pose;
 use nalgebra::{Matrix6, Vector6};
 
@@ -100,6 +100,85 @@ impl MassModel {
     }
 }
 
+/// The masses of a [`MassModel`] in every lane, for [`gravity_wrench_of_rates`].
+#[derive(Clone, Copy)]
+pub(crate) struct MassLanes<T> {
+    pub plate: T,
+    pub l1: T,
+    pub l2: T,
+    pub l3: T,
+    pub l4: T,
+    pub l5: T,
+}
+
+impl<T: Lane> MassLanes<T> {
+    #[inline(always)]
+    pub(crate) fn splat(m: &MassModel) -> Self {
+        MassLanes {
+            plate: T::splat(m.plate),
+            l1: T::splat(m.l1),
+            l2: T::splat(m.l2),
+            l3: T::splat(m.l3),
+            l4: T::splat(m.l4),
+            l5: T::splat(m.l5),
+        }
+    }
+}
+
+/// T_u^G = -Σ m_k (∂p_k/∂u)ᵀ g (module doc) from the kernel's IK states and joint-rate maps
+/// (θ̇_upper = [G_θ^c]⁻¹ Ċ, θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper, eq 22-30), written once
+/// over [`Lane`]: the one-pose [`Device::gravity_wrench`] at `f64` and the batch
+/// ([`crate::batch::gravity_torques_into`]) four poses at a time. The states need the passive
+/// angles (θ5). Non-finite where a chain is serially singular.
+#[inline(always)]
+pub(crate) fn gravity_wrench_of_rates<T: Lane>(
+    k: &KernelConst<T>,
+    mass: &MassLanes<T>,
+    states: &[LegState<T>; 3],
+    rates: &[LegRates<T>; 3],
+    p: V3<T>,
+) -> [T; 6] {
+    // ∂z_plate/∂u = e_z on the translation.
+    let mut dz_du = [T::ZERO, T::ZERO, mass.plate, T::ZERO, T::ZERO, T::ZERO];
+    let ez = k.z;
+    let half = T::splat(0.5);
+    for (i, (leg, r)) in states.iter().zip(rates).enumerate() {
+        // The z rates over Ċ (rows over u̇ by eq 16-17 at the end): Ė = ∂E/∂θ1 θ̇1,
+        // Ḋ = [G_{u,θ}^D] θ̇_upper (eq 24), and θ̇4, θ̇5 of the lower chain (eq 25).
+        let [q0, q1, q2] = r.q;
+        let u = r.cols.upper_d;
+        let dz_e = q0.scale(r.cols.de.z);
+        let dz_d = q0.scale(u[0].z).add(q1.scale(u[1].z)).add(q2.scale(u[2].z));
+        let row5 = r.lower_inv[1];
+        let theta5_rate = q0
+            .scale(row5.dot(u[0]))
+            .add(q1.scale(row5.dot(u[1])))
+            .add(q2.scale(row5.dot(u[2])));
+        // F - B = l3 (cos θ5 h + sin θ5 n): F moves with θ4 (through h) and θ5.
+        let (s5, c5) = leg.theta[4].sin_cos();
+        let n = k.legs[i].n;
+        let df_dtheta4_z = k.l3 * c5 * r.cols.dh.z;
+        let df_dtheta5_z = k.l3 * (-s5 * leg.h.z + c5 * n.z);
+        let dz_f =
+            r.x4.scale(df_dtheta4_z)
+                .add(theta5_rate.scale(df_dtheta5_z));
+        // Midpoints: ∂z_mid = ½ (∂z_end1 + ∂z_end2); A and B are fixed.
+        let y = dz_e
+            .scale(mass.l1)
+            .add(dz_e.add(ez).scale(mass.l2))
+            .add(dz_e.add(dz_d).scale(mass.l5))
+            .add(dz_f.scale(mass.l3))
+            .add(dz_f.add(dz_d).scale(mass.l4))
+            .scale(half);
+        let row = over_u(y, leg.c.sub(p));
+        for (a, b) in dz_du.iter_mut().zip(row) {
+            *a += b;
+        }
+    }
+    let g = T::splat(GRAVITY);
+    dz_du.map(|x| g * x)
+}
+
 impl Device {
     /// U = g Σ m_k z_k, J: the potential energy of the mass model at a reached pose (datum: the
     /// base plane z = 0).
@@ -142,49 +221,14 @@ impl Device {
     ) -> Result<(Matrix6<f64>, Vector6<f64>)> {
         let states = ik.legs.map(|l| LegState::from_leg_ik(&l));
         let (g, rates) = self.g_u_a_rows(&pose.p, &states)?;
-        // ∂z_plate/∂u = e_z on the translation.
-        let mut dz_du = [0.0, 0.0, mass.plate, 0.0, 0.0, 0.0];
-        let l3 = self.design().l3;
-        let ez = V3 {
-            x: 0.0,
-            y: 0.0,
-            z: 1.0,
-        };
-        let p = V3::from_vector(&pose.p);
-        for (i, (leg, r)) in ik.legs.iter().zip(&rates).enumerate() {
-            // The z rates over Ċ (rows over u̇ by eq 16-17 at the end): Ė = ∂E/∂θ1 θ̇1,
-            // Ḋ = [G_{u,θ}^D] θ̇_upper (eq 24), and θ̇4, θ̇5 of the lower chain (eq 25).
-            let [q0, q1, q2] = r.q;
-            let u = r.cols.upper_d;
-            let dz_e = q0.scale(r.cols.de.z);
-            let dz_d = q0.scale(u[0].z).add(q1.scale(u[1].z)).add(q2.scale(u[2].z));
-            let row5 = r.lower_inv[1];
-            let theta5_rate = q0
-                .scale(row5.dot(u[0]))
-                .add(q1.scale(row5.dot(u[1])))
-                .add(q2.scale(row5.dot(u[2])));
-            // F - B = l3 (cos θ5 h + sin θ5 n): F moves with θ4 (through h) and θ5.
-            let (s5, c5) = leg.theta5.sin_cos();
-            let n = self.legs[i].n;
-            let df_dtheta4_z = l3 * c5 * r.cols.dh.z;
-            let df_dtheta5_z = l3 * (-s5 * leg.h.z + c5 * n.z);
-            let dz_f =
-                r.x4.scale(df_dtheta4_z)
-                    .add(theta5_rate.scale(df_dtheta5_z));
-            // Midpoints: ∂z_mid = ½ (∂z_end1 + ∂z_end2); A and B are fixed.
-            let y = dz_e
-                .scale(mass.l1)
-                .add(dz_e.add(ez).scale(mass.l2))
-                .add(dz_e.add(dz_d).scale(mass.l5))
-                .add(dz_f.scale(mass.l3))
-                .add(dz_f.add(dz_d).scale(mass.l4))
-                .scale(0.5);
-            let row = over_u(y, states[i].c.sub(p));
-            for (a, b) in dz_du.iter_mut().zip(row) {
-                *a += b;
-            }
-        }
-        let w = GRAVITY * Vector6::from(dz_du);
+        let masses = MassLanes::splat(mass);
+        let w = Vector6::from(gravity_wrench_of_rates(
+            &self.kernel,
+            &masses,
+            &states,
+            &rates,
+            V3::from_vector(&pose.p),
+        ));
         if w.iter().all(|x| x.is_finite()) {
             Ok((matrix6(&g), w))
         } else {

@@ -31,9 +31,10 @@
 use crate::design::Device;
 use crate::eigen::{iterate_together, Extremes};
 use crate::error::Result;
+use crate::gravity::{gravity_wrench_of_rates, MassLanes, MassModel};
 use crate::ik::IkSolution;
 use crate::indices::{from_extremes, grams, LocalIndices, PoseEvaluation, PoseSummary};
-use crate::jacobian::{leg_rates, leg_rows};
+use crate::jacobian::{leg_rates, leg_rows, LegRates};
 use crate::lane::V3;
 use crate::leg::{leg_ik, KernelConst, LegIk, LegState};
 use crate::pose::{plate_point, rotation, Pose};
@@ -52,21 +53,33 @@ pub const MAX_LANE_ANGLE: f64 = 64.0;
 /// Largest number of Laguerre steps per end in the eigenvalue iteration (`crate::eigen`).
 pub const MAX_STEPS: usize = crate::eigen::MAX_STEPS;
 
-/// Everything of one lane group: IK per leg, [G_u^A] (row-major), det and the indices.
-struct GroupResult {
-    legs: [LegState<F>; 3],
-    g: [[F; 6]; 6],
-    det: F,
-    indices: [F; 6],
-    ok: F,
+/// How far [`group`] runs the kernel: the IK only, to [G_u^A], or to the indices.
+pub(crate) const STAGE_IK: u8 = 0;
+/// IK and [G_u^A] (eq 32), no det or indices.
+pub(crate) const STAGE_G: u8 = 1;
+/// IK, [G_u^A], det and the local indices (eq 37-41).
+pub(crate) const STAGE_INDICES: u8 = 2;
+
+/// Everything of one lane group: IK per leg, [G_u^A] (row-major), det, the indices and the
+/// gravity wrench, as far as the stage computed them (zero beyond it).
+pub(crate) struct GroupResult {
+    pub legs: [LegState<F>; 3],
+    pub g: [[F; 6]; 6],
+    pub det: F,
+    pub indices: [F; 6],
+    /// T_u^G ([`crate::gravity`]) when asked for.
+    pub wrench: [F; 6],
+    pub ok: F,
 }
 
-/// The kernel on four poses.
+/// The kernel on four poses, up to `STAGE`, with the gravity wrench of `mass` when `GRAVITY`
+/// (which needs `PASSIVE`, for θ5, and `STAGE` ≥ [`STAGE_G`]).
 #[inline(always)]
-fn group<const PASSIVE: bool>(
+fn group<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool>(
     k: &KernelConst<F>,
     poses: &[Pose; LANES],
     nominal_length: f64,
+    mass: &MassLanes<F>,
 ) -> GroupResult {
     let col = |f: &dyn Fn(&Pose) -> f64| F::from(poses.each_ref().map(f));
     let p = V3 {
@@ -85,22 +98,44 @@ fn group<const PASSIVE: bool>(
     }
     let rot = rotation(ang);
     let mut legs = [LegState::<F>::default(); 3];
-    let mut g = [[F::ZERO; 6]; 6];
     for (i, lc) in k.legs.iter().enumerate() {
         let leg = leg_ik::<F, PASSIVE>(k, lc, plate_point(p, &rot, lc.c_local));
         ok &= leg.upper_ok & leg.lower_ok & leg.regular;
-        let rates = leg_rates(k, lc, &leg);
-        let rows = leg_rows(&rates, leg.c, p);
-        g[2 * i] = rows[0];
-        g[2 * i + 1] = rows[1];
         legs[i] = leg;
     }
-    for row in &g {
+    let mut res = GroupResult {
+        legs,
+        g: [[F::ZERO; 6]; 6],
+        det: F::ZERO,
+        indices: [F::ZERO; 6],
+        wrench: [F::ZERO; 6],
+        ok,
+    };
+    if STAGE < STAGE_G {
+        return res;
+    }
+    let rates: [LegRates<F>; 3] = std::array::from_fn(|i| leg_rates(k, &k.legs[i], &res.legs[i]));
+    for (i, r) in rates.iter().enumerate() {
+        let rows = leg_rows(r, res.legs[i].c, p);
+        res.g[2 * i] = rows[0];
+        res.g[2 * i + 1] = rows[1];
+    }
+    for row in &res.g {
         for x in row {
             ok &= x.is_finite();
         }
     }
-    let gr = grams(&g, nominal_length);
+    if GRAVITY {
+        res.wrench = gravity_wrench_of_rates(k, mass, &res.legs, &rates, p);
+        for x in &res.wrench {
+            ok &= x.is_finite();
+        }
+    }
+    if STAGE < STAGE_INDICES {
+        res.ok = ok;
+        return res;
+    }
+    let gr = grams(&res.g, nominal_length);
     let mut six = Extremes::new(&gr.six, &mut ok);
     let mut t3 = Extremes::new(&gr.t3, &mut ok);
     let mut r3 = Extremes::new(&gr.r3, &mut ok);
@@ -108,13 +143,10 @@ fn group<const PASSIVE: bool>(
     ok &= six.done() & t3.done() & r3.done();
     let (indices, admissible) = from_extremes(six.result(), t3.result(), r3.result());
     ok &= admissible;
-    GroupResult {
-        legs,
-        g,
-        det: gr.det,
-        indices,
-        ok,
-    }
+    res.det = gr.det;
+    res.indices = indices;
+    res.ok = ok;
+    res
 }
 
 /// Lane `l` of a group as the reference's [`PoseEvaluation`].
@@ -150,12 +182,14 @@ fn lane_result(res: &GroupResult, l: usize, normals: &[Vector3<f64>; 3]) -> Pose
 }
 
 /// Run `group` over every lane group of `poses` and hand each result to `sink(k, result)` in
-/// order: `lane(res, l)` for lanes on the common path, `reference(pose)` (the kernel at `f64`) otherwise (and for
-/// the last `poses.len() % 4`). Returns how many poses were computed in lanes.
-fn run<const PASSIVE: bool, T>(
+/// order: `lane(res, l)` for lanes on the common path, `reference(pose)` (the kernel at `f64`)
+/// otherwise (and for the last `poses.len() % 4`). Returns how many poses were computed in
+/// lanes. `mass` is read only with `GRAVITY`.
+pub(crate) fn run<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool, T>(
     dev: &Device,
     poses: &[Pose],
     nominal_length: f64,
+    mass: &MassModel,
     lane: impl Fn(&GroupResult, usize) -> T,
     reference: impl Fn(&Pose) -> Result<T>,
     sink: impl FnMut(usize, Result<T>),
@@ -167,11 +201,19 @@ fn run<const PASSIVE: bool, T>(
             // SAFETY: `run_avx2` only needs AVX2 and FMA, which this processor has (checked
             // just above); it is otherwise the same safe code as `run_impl`.
             return unsafe {
-                run_avx2::<PASSIVE, T>(dev, poses, nominal_length, lane, reference, sink)
+                run_avx2::<PASSIVE, STAGE, GRAVITY, T>(
+                    dev,
+                    poses,
+                    nominal_length,
+                    mass,
+                    lane,
+                    reference,
+                    sink,
+                )
             };
         }
     }
-    run_impl::<PASSIVE, T>(dev, poses, nominal_length, lane, reference, sink)
+    run_impl::<PASSIVE, STAGE, GRAVITY, T>(dev, poses, nominal_length, mass, lane, reference, sink)
 }
 
 /// [`run_impl`] compiled for AVX2 + FMA (the lane arithmetic of [`F`] becomes 256-bit).
@@ -180,34 +222,37 @@ fn run<const PASSIVE: bool, T>(
 /// The processor must support AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn run_avx2<const PASSIVE: bool, T>(
+unsafe fn run_avx2<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool, T>(
     dev: &Device,
     poses: &[Pose],
     nominal_length: f64,
+    mass: &MassModel,
     lane: impl Fn(&GroupResult, usize) -> T,
     reference: impl Fn(&Pose) -> Result<T>,
     sink: impl FnMut(usize, Result<T>),
 ) -> usize {
-    run_impl::<PASSIVE, T>(dev, poses, nominal_length, lane, reference, sink)
+    run_impl::<PASSIVE, STAGE, GRAVITY, T>(dev, poses, nominal_length, mass, lane, reference, sink)
 }
 
 /// The loop of [`run`], inlined into its dispatch targets.
 #[inline(always)]
-fn run_impl<const PASSIVE: bool, T>(
+fn run_impl<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool, T>(
     dev: &Device,
     poses: &[Pose],
     nominal_length: f64,
+    mass: &MassModel,
     lane: impl Fn(&GroupResult, usize) -> T,
     reference: impl Fn(&Pose) -> Result<T>,
     mut sink: impl FnMut(usize, Result<T>),
 ) -> usize {
     let k = KernelConst::<F>::splat(&dev.kernel);
+    let m = MassLanes::<F>::splat(mass);
     let mut chunks = poses.chunks_exact(LANES);
     let mut base = 0;
     let mut in_lanes = 0;
     for chunk in &mut chunks {
         let group_poses: &[Pose; LANES] = chunk.try_into().expect("chunks_exact gives LANES");
-        let res = group::<PASSIVE>(&k, group_poses, nominal_length);
+        let res = group::<PASSIVE, STAGE, GRAVITY>(&k, group_poses, nominal_length, &m);
         let ok = res.ok.move_mask();
         for (l, pose) in group_poses.iter().enumerate() {
             if ok & (1 << l) != 0 {
@@ -233,10 +278,11 @@ where
     S: FnMut(usize, Result<PoseEvaluation>),
 {
     let normals = [0, 1, 2].map(|i| dev.arm_normal(i));
-    run::<true, _>(
+    run::<true, STAGE_INDICES, false, _>(
         dev,
         poses,
         nominal_length,
+        &MassModel::default(),
         |res, l| lane_result(res, l, &normals),
         |p| dev.evaluate(p, nominal_length),
         sink,
@@ -249,10 +295,11 @@ pub fn summarize_each<S>(dev: &Device, poses: &[Pose], nominal_length: f64, sink
 where
     S: FnMut(usize, Result<PoseSummary>),
 {
-    run::<false, _>(
+    run::<false, STAGE_INDICES, false, _>(
         dev,
         poses,
         nominal_length,
+        &MassModel::default(),
         lane_summary,
         |p| {
             dev.evaluate(p, nominal_length)
@@ -262,8 +309,39 @@ where
     )
 }
 
+/// Lane `l` of a group as q_A and the passive angles (θ2, θ3, θ5, θ6 per leg, as
+/// [`IkSolution::passive`]).
+pub(crate) fn lane_ik(res: &GroupResult, l: usize) -> ([f64; 6], [[f64; 4]; 3]) {
+    let at = |x: &F| x.as_array_ref()[l];
+    let legs = &res.legs;
+    let q_a = [
+        at(&legs[0].theta[0]),
+        at(&legs[0].theta[3]),
+        at(&legs[1].theta[0]),
+        at(&legs[1].theta[3]),
+        at(&legs[2].theta[0]),
+        at(&legs[2].theta[3]),
+    ];
+    let passive = legs
+        .each_ref()
+        .map(|leg| [1, 2, 4, 5].map(|j| at(&leg.theta[j])));
+    (q_a, passive)
+}
+
+/// Lane `l` of a group's [G_u^A], rows.
+pub(crate) fn lane_g_u_a(res: &GroupResult, l: usize) -> [[f64; 6]; 6] {
+    res.g
+        .each_ref()
+        .map(|row| row.each_ref().map(|x| x.as_array_ref()[l]))
+}
+
+/// Lane `l` of a group's gravity wrench T_u^G.
+pub(crate) fn lane_wrench(res: &GroupResult, l: usize) -> [f64; 6] {
+    res.wrench.each_ref().map(|x| x.as_array_ref()[l])
+}
+
 /// Lane `l` of a group as a [`PoseSummary`].
-fn lane_summary(res: &GroupResult, l: usize) -> PoseSummary {
+pub(crate) fn lane_summary(res: &GroupResult, l: usize) -> PoseSummary {
     let at = |x: &F| x.as_array_ref()[l];
     let legs = &res.legs;
     PoseSummary {
@@ -311,10 +389,27 @@ mod tests {
             let mut out = Vec::new();
             let reference = |p: &Pose| dev.evaluate(p, 0.15).map(|e| PoseSummary::from(&e));
             let sink = |_: usize, r: Result<PoseSummary>| out.push(r);
+            let m = MassModel::default();
             let n = if dispatched {
-                run::<false, _>(&dev, &poses, 0.15, lane_summary, reference, sink)
+                run::<false, STAGE_INDICES, false, _>(
+                    &dev,
+                    &poses,
+                    0.15,
+                    &m,
+                    lane_summary,
+                    reference,
+                    sink,
+                )
             } else {
-                run_impl::<false, _>(&dev, &poses, 0.15, lane_summary, reference, sink)
+                run_impl::<false, STAGE_INDICES, false, _>(
+                    &dev,
+                    &poses,
+                    0.15,
+                    &m,
+                    lane_summary,
+                    reference,
+                    sink,
+                )
             };
             (n, out)
         };

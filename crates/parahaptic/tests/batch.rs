@@ -85,8 +85,10 @@ fn ik_into_is_the_one_pose_ik_with_reach_where_it_fails() {
             match dev.ik(p) {
                 Ok(s) => {
                     reached += 1;
-                    assert_eq!(q[k], s.q_a(), "pose {k}");
-                    assert_eq!(passive[k], s.passive(), "pose {k}");
+                    // The lanes (wide's atan2/acos) against the C library's: rounding.
+                    assert!(rel6(&q[k], &s.q_a(), 1.0) < LANES_TOL, "pose {k}");
+                    let (a, b) = (passive[k].as_flattened(), s.passive());
+                    assert!(rel6(a, b.as_flattened(), 1.0) < LANES_TOL, "pose {k}");
                     assert_eq!(reach[k], [[true; 2]; 3], "pose {k}");
                 }
                 Err(_) => {
@@ -307,9 +309,13 @@ fn singularities_into_matches_the_one_pose_classification() {
                     assert_eq!(parallel[k], r.parallel, "pose {k}");
                     let (m, rm) = (margin[k].as_flattened(), r.margin.as_flattened());
                     assert!(rel6(m, rm, 1e-3) < 1e-9, "pose {k}");
+                    // Relative, with an absolute floor far below any regular pose's det: at an
+                    // exactly singular pose det is rounding (1e-31 vs 3e-31 seen).
                     assert!(
-                        (det[k] - r.det).abs() <= LANES_TOL * r.det.abs(),
-                        "pose {k}"
+                        (det[k] - r.det).abs() <= LANES_TOL * r.det.abs() + 1e-12,
+                        "pose {k}: {} vs {}",
+                        det[k],
+                        r.det
                     );
                     flagged_serial += r.serial.iter().flatten().any(|s| *s) as usize;
                     flagged_parallel += r.parallel as usize;
