@@ -285,7 +285,7 @@ pub fn ik_into(dev: &Device, poses: &[Pose], out: IkOut<'_>) {
             dev,
             rows,
             NOMINAL_LENGTH,
-            &MassModel::default(),
+            &lanes::Job::default(),
             lanes::lane_ik,
             |p| dev.ik(p).map(|s| (s.q_a(), s.passive())),
             |k, r| match r {
@@ -311,7 +311,7 @@ fn g_u_a_each(dev: &Device, poses: &[Pose], sink: impl FnMut(usize, Result<Rows6
         dev,
         poses,
         NOMINAL_LENGTH,
-        &MassModel::default(),
+        &lanes::Job::default(),
         lanes::lane_g_u_a,
         |p| {
             dev.ik(p)
@@ -364,6 +364,13 @@ pub fn statics_into(dev: &Device, poses: &[Pose], torques: &[[f64; 6]], out: &mu
     });
 }
 
+/// A pose of [`torques_into`]: solved in lanes, or [G_u^A] from the one-pose route, solved
+/// by the caller with the pose's wrench.
+enum Solved {
+    Torques([f64; 6]),
+    OnePose(Box<Matrix6<f64>>),
+}
+
 /// Inverse statics (eq 33-34): the motor torques T_A = [G_A^u]ᵀ T_u that make the plate exert
 /// `wrenches[k]` at `poses[k]`; NaN and `ok = false` where unreachable or singular.
 pub fn torques_into(dev: &Device, poses: &[Pose], wrenches: &[[f64; 6]], out: ValuesOut<'_>) {
@@ -374,11 +381,35 @@ pub fn torques_into(dev: &Device, poses: &[Pose], wrenches: &[[f64; 6]], out: Va
     );
     out.check(poses.len());
     fill_rows(out, |start, o| {
-        g_u_a_each(dev, &poses[start..start + o.ok.len()], |k, r| {
-            let t = r.and_then(|g| Device::torques(&matrix6(&g), &wrenches[start + k].into()));
-            o.ok[k] = t.is_ok();
-            o.values[k] = t.map_or([f64::NAN; 6], Into::into);
-        });
+        let n = o.ok.len();
+        let job = lanes::Job {
+            solve: true,
+            rhs: Some(&wrenches[start..start + n]),
+            ..lanes::Job::default()
+        };
+        // [G_u^A] and the solve in lanes; the one-pose route off the common path.
+        lanes::run::<false, { lanes::STAGE_G }, false, _>(
+            dev,
+            &poses[start..start + n],
+            NOMINAL_LENGTH,
+            &job,
+            |res, l| Solved::Torques(lanes::lane_solution(res, l)),
+            |p| {
+                dev.ik(p)
+                    .and_then(|ik| dev.g_u_a(p, &ik))
+                    .map(|g| Solved::OnePose(Box::new(g)))
+            },
+            |k, r| {
+                let t = r.and_then(|s| match s {
+                    Solved::Torques(t) => Ok(t),
+                    Solved::OnePose(g) => {
+                        Device::torques(&g, &wrenches[start + k].into()).map(Into::into)
+                    }
+                });
+                o.ok[k] = t.is_ok();
+                o.values[k] = t.unwrap_or([f64::NAN; 6]);
+            },
+        );
     });
 }
 
@@ -389,21 +420,25 @@ pub fn gravity_torques_into(dev: &Device, poses: &[Pose], mass: &MassModel, out:
     out.check(poses.len());
     fill_rows(out, |start, o| {
         // [G_u^A] and T_u^G in lanes ([`crate::gravity`]'s kernel function), then the solve.
+        let job = lanes::Job {
+            mass: *mass,
+            solve: true,
+            rhs: None,
+        };
         lanes::run::<true, { lanes::STAGE_G }, true, _>(
             dev,
             &poses[start..start + o.ok.len()],
             NOMINAL_LENGTH,
-            mass,
-            |res, l| (lanes::lane_g_u_a(res, l), lanes::lane_wrench(res, l)),
+            &job,
+            lanes::lane_solution,
             |p| {
                 let ik = dev.ik(p)?;
                 let (g, w) = dev.g_u_a_and_gravity_wrench(p, &ik, mass)?;
-                Ok((row_major(&g), w.into()))
+                Device::torques(&g, &w).map(Into::into)
             },
-            |k, r| {
-                let t = r.and_then(|(g, w)| Device::torques(&matrix6(&g), &Vector6::from(w)));
-                o.ok[k] = t.is_ok();
-                o.values[k] = t.map_or([f64::NAN; 6], Into::into);
+            |k, r: Result<[f64; 6]>| {
+                o.ok[k] = r.is_ok();
+                o.values[k] = r.unwrap_or([f64::NAN; 6]);
             },
         );
     });

@@ -35,7 +35,7 @@ use crate::gravity::{gravity_wrench_of_rates, MassLanes, MassModel};
 use crate::ik::IkSolution;
 use crate::indices::{from_extremes, grams, LocalIndices, PoseEvaluation, PoseSummary};
 use crate::jacobian::{leg_rates, leg_rows, LegRates};
-use crate::lane::V3;
+use crate::lane::{Lane, V3};
 use crate::leg::{leg_ik, KernelConst, LegIk, LegState};
 use crate::pose::{plate_point, rotation, Pose};
 use nalgebra::{Matrix6, Vector3};
@@ -69,7 +69,65 @@ pub(crate) struct GroupResult {
     pub indices: [F; 6],
     /// T_u^G ([`crate::gravity`]) when asked for.
     pub wrench: [F; 6],
+    /// The solution x of [G_u^A]ᵀ x = b when [`Job::solve`] (b: the gravity wrench or
+    /// [`Job::rhs`]): the motor torques of eq (33-34).
+    pub x: [F; 6],
     pub ok: F,
+}
+
+/// What a [`run`] computes beyond the stage: the masses of the gravity wrench (read only with
+/// `GRAVITY`), and whether to solve [G_u^A]ᵀ x = b (eq 33-34) in lanes, with b the gravity
+/// wrench (`GRAVITY`) or row k of `rhs` for pose k.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Job<'a> {
+    pub mass: MassModel,
+    pub solve: bool,
+    pub rhs: Option<&'a [[f64; 6]]>,
+}
+
+/// [G_u^A]ᵀ x = b by Gaussian elimination with partial pivoting, in lanes (eq 33-34: x = T_A
+/// for b = T_u). The batch's fast path only: a lane with a zero pivot or a non-finite x is
+/// cleared in the mask and recomputed at `f64` by nalgebra's LU ([`Device::torques`]), which
+/// the lanes match to rounding (tests/batch.rs). Measured: the per-pose LU after the lanes was
+/// ~40 % of `torques_into` and `gravity_torques_into` (criterion `batch` group).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // two rows of a indexed together
+fn solve_transposed(g: &[[F; 6]; 6], b: &[F; 6]) -> ([F; 6], <F as Lane>::Mask) {
+    // a = [G_u^A]ᵀ, augmented with b as column 6.
+    let mut a: [[F; 7]; 6] =
+        std::array::from_fn(|i| std::array::from_fn(|j| if j < 6 { g[j][i] } else { b[i] }));
+    let mut ok = F::all_true();
+    for c in 0..6 {
+        // Partial pivoting lane by lane: compare-and-swap row c with each row below, so that
+        // row c ends with the largest |a[r][c]| (selects, not branches).
+        for r in c + 1..6 {
+            let m = a[r][c].abs().cmp_gt(a[c][c].abs());
+            for j in c..7 {
+                let (x, y) = (a[c][j], a[r][j]);
+                a[c][j] = F::select(m, y, x);
+                a[r][j] = F::select(m, x, y);
+            }
+        }
+        let piv = a[c][c];
+        ok &= !piv.cmp_eq(F::ZERO);
+        let inv = F::ONE / piv;
+        for r in c + 1..6 {
+            let f = a[r][c] * inv;
+            for j in c + 1..7 {
+                a[r][j] = (-f).mul_add(a[c][j], a[r][j]);
+            }
+        }
+    }
+    let mut x = [F::ZERO; 6];
+    for i in (0..6).rev() {
+        let mut s = a[i][6];
+        for j in i + 1..6 {
+            s = (-a[i][j]).mul_add(x[j], s);
+        }
+        x[i] = s / a[i][i];
+        ok &= x[i].is_finite();
+    }
+    (x, ok)
 }
 
 /// The kernel on four poses, up to `STAGE`, with the gravity wrench of `mass` when `GRAVITY`
@@ -80,6 +138,8 @@ fn group<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool>(
     poses: &[Pose; LANES],
     nominal_length: f64,
     mass: &MassLanes<F>,
+    job: &Job<'_>,
+    rhs: Option<&[[f64; 6]]>,
 ) -> GroupResult {
     let col = |f: &dyn Fn(&Pose) -> f64| F::from(poses.each_ref().map(f));
     let p = V3 {
@@ -109,6 +169,7 @@ fn group<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool>(
         det: F::ZERO,
         indices: [F::ZERO; 6],
         wrench: [F::ZERO; 6],
+        x: [F::ZERO; 6],
         ok,
     };
     if STAGE < STAGE_G {
@@ -130,6 +191,17 @@ fn group<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool>(
         for x in &res.wrench {
             ok &= x.is_finite();
         }
+    }
+    if job.solve {
+        let b = match rhs {
+            Some(rows) if !GRAVITY => {
+                std::array::from_fn(|j| F::from(std::array::from_fn(|l| rows[l][j])))
+            }
+            _ => res.wrench,
+        };
+        let (x, solved) = solve_transposed(&res.g, &b);
+        res.x = x;
+        ok &= solved;
     }
     if STAGE < STAGE_INDICES {
         res.ok = ok;
@@ -189,7 +261,7 @@ pub(crate) fn run<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool, T>(
     dev: &Device,
     poses: &[Pose],
     nominal_length: f64,
-    mass: &MassModel,
+    job: &Job<'_>,
     lane: impl Fn(&GroupResult, usize) -> T,
     reference: impl Fn(&Pose) -> Result<T>,
     sink: impl FnMut(usize, Result<T>),
@@ -205,7 +277,7 @@ pub(crate) fn run<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool, T>(
                     dev,
                     poses,
                     nominal_length,
-                    mass,
+                    job,
                     lane,
                     reference,
                     sink,
@@ -213,7 +285,7 @@ pub(crate) fn run<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool, T>(
             };
         }
     }
-    run_impl::<PASSIVE, STAGE, GRAVITY, T>(dev, poses, nominal_length, mass, lane, reference, sink)
+    run_impl::<PASSIVE, STAGE, GRAVITY, T>(dev, poses, nominal_length, job, lane, reference, sink)
 }
 
 /// [`run_impl`] compiled for AVX2 + FMA (the lane arithmetic of [`F`] becomes 256-bit).
@@ -226,12 +298,12 @@ unsafe fn run_avx2<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool, T>
     dev: &Device,
     poses: &[Pose],
     nominal_length: f64,
-    mass: &MassModel,
+    job: &Job<'_>,
     lane: impl Fn(&GroupResult, usize) -> T,
     reference: impl Fn(&Pose) -> Result<T>,
     sink: impl FnMut(usize, Result<T>),
 ) -> usize {
-    run_impl::<PASSIVE, STAGE, GRAVITY, T>(dev, poses, nominal_length, mass, lane, reference, sink)
+    run_impl::<PASSIVE, STAGE, GRAVITY, T>(dev, poses, nominal_length, job, lane, reference, sink)
 }
 
 /// The loop of [`run`], inlined into its dispatch targets.
@@ -240,19 +312,20 @@ fn run_impl<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool, T>(
     dev: &Device,
     poses: &[Pose],
     nominal_length: f64,
-    mass: &MassModel,
+    job: &Job<'_>,
     lane: impl Fn(&GroupResult, usize) -> T,
     reference: impl Fn(&Pose) -> Result<T>,
     mut sink: impl FnMut(usize, Result<T>),
 ) -> usize {
     let k = KernelConst::<F>::splat(&dev.kernel);
-    let m = MassLanes::<F>::splat(mass);
+    let m = MassLanes::<F>::splat(&job.mass);
     let mut chunks = poses.chunks_exact(LANES);
     let mut base = 0;
     let mut in_lanes = 0;
     for chunk in &mut chunks {
         let group_poses: &[Pose; LANES] = chunk.try_into().expect("chunks_exact gives LANES");
-        let res = group::<PASSIVE, STAGE, GRAVITY>(&k, group_poses, nominal_length, &m);
+        let rhs = job.rhs.map(|r| &r[base..base + LANES]);
+        let res = group::<PASSIVE, STAGE, GRAVITY>(&k, group_poses, nominal_length, &m, job, rhs);
         let ok = res.ok.move_mask();
         for (l, pose) in group_poses.iter().enumerate() {
             if ok & (1 << l) != 0 {
@@ -282,7 +355,7 @@ where
         dev,
         poses,
         nominal_length,
-        &MassModel::default(),
+        &Job::default(),
         |res, l| lane_result(res, l, &normals),
         |p| dev.evaluate(p, nominal_length),
         sink,
@@ -299,7 +372,7 @@ where
         dev,
         poses,
         nominal_length,
-        &MassModel::default(),
+        &Job::default(),
         lane_summary,
         |p| {
             dev.evaluate(p, nominal_length)
@@ -335,9 +408,9 @@ pub(crate) fn lane_g_u_a(res: &GroupResult, l: usize) -> [[f64; 6]; 6] {
         .map(|row| row.each_ref().map(|x| x.as_array_ref()[l]))
 }
 
-/// Lane `l` of a group's gravity wrench T_u^G.
-pub(crate) fn lane_wrench(res: &GroupResult, l: usize) -> [f64; 6] {
-    res.wrench.each_ref().map(|x| x.as_array_ref()[l])
+/// Lane `l` of a group's solution x of [G_u^A]ᵀ x = b ([`Job::solve`]).
+pub(crate) fn lane_solution(res: &GroupResult, l: usize) -> [f64; 6] {
+    res.x.each_ref().map(|x| x.as_array_ref()[l])
 }
 
 /// Lane `l` of a group as a [`PoseSummary`].
@@ -389,7 +462,7 @@ mod tests {
             let mut out = Vec::new();
             let reference = |p: &Pose| dev.evaluate(p, 0.15).map(|e| PoseSummary::from(&e));
             let sink = |_: usize, r: Result<PoseSummary>| out.push(r);
-            let m = MassModel::default();
+            let m = Job::default();
             let n = if dispatched {
                 run::<false, STAGE_INDICES, false, _>(
                     &dev,
