@@ -8,18 +8,23 @@
 //!
 //! | call | per pose | path |
 //! |------|----------|------|
-//! | [`ik_into`] | q_A, passive angles, chain reach (§II.2) | one-pose IK ([`Device::ik`], [`Device::reach`] on failure) |
-//! | [`g_u_a_into`] | [G_u^A] (eq 32) | SIMD lanes ([`lanes::summarize_each`]) |
+//! | [`ik_into`] | q_A, passive angles, chain reach (§II.2) | SIMD lanes, IK stage ([`Device::ik`], [`Device::reach`] off the common path) |
+//! | [`g_u_a_into`] | [G_u^A] (eq 32) | SIMD lanes, IK and G stages (no det or indices) |
 //! | [`fk_into`] | pose, residual (eq 3-7) | one-pose FK with the θ5 sensors ([`Device::fk`]) |
 //! | [`fk_motors_into`] | pose, convergence (Newton on eq 32) | [`Device::fk_motors`] |
-//! | [`statics_into`] | T_u = [G_u^A]ᵀ T_A (eq 34) | SIMD lanes, then [`Device::statics`] |
-//! | [`torques_into`] | T_A = [G_A^u]ᵀ T_u (eq 33-34) | SIMD lanes, then [`Device::torques`] |
-//! | [`gravity_torques_into`] | T^G (model.md §9) | IK, [`Device::g_u_a_and_gravity_wrench`], [`Device::torques`] |
+//! | [`statics_into`] | T_u = [G_u^A]ᵀ T_A (eq 34) | SIMD lanes (IK, G), then [`Device::statics`] |
+//! | [`torques_into`] | T_A = [G_A^u]ᵀ T_u (eq 33-34) | SIMD lanes: IK, G and the solve |
+//! | [`gravity_torques_into`] | T^G (model.md §9) | SIMD lanes: IK, G, T_u^G from the kernel's rate maps, the solve |
 //! | [`singularities_into`] | serial and parallel singularities (model.md §6) | SIMD lanes ([`PoseSummary`]: margins, det, σ_i) |
 //! | [`evaluate_into`] | q_A, [G_u^A], det, indices (eq 37-41) | SIMD lanes |
 //! | [`indices_into`] | local indices (eq 37-41) | SIMD lanes |
 //! | [`leg_points_into`] | the joint points (for drawing) | one-pose IK, [`Device::leg_points`] |
 //! | [`design_indices`] | V, Σ_i, Σ_F of many designs (eq 35, 40, 42) | one design per task |
+//!
+//! Why the lanes for every call (measured, criterion `batch` group, 200 000 poses, one run at
+//! load 5-8 on 2 cores): the one-pose loops made `ik_into` 1.9×, `torques_into` 2.2× and
+//! `gravity_torques_into` 4.2× `evaluate_into`; on the lanes they are 0.39×, 0.52× and 0.73×
+//! (`benches/results.md`).
 //!
 //! Work is split in chunks of at least [`MIN_CHUNK`] poses (a multiple of the lane width) so
 //! that tiny batches stay on one thread.
