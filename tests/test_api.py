@@ -285,8 +285,12 @@ def test_dexterous_at_is_one_node_of_the_dexterous_workspace(paper):
     for node, k in nodes.items():
         ix = ph.dexterous_at(paper, tuple(float(v) for v in lo + np.array(node) * step), settings)
         assert ix is not None, node
+        # The rows y <= 0 are evaluated, the others are their mirror images (README "Model
+        # choices"): equal to the node's own evaluation to rounding, amplified near singular
+        # samples (6e-12 relative seen on a force ratio).
+        rel = 1e-12 if lo[1] + node[1] * step <= 1e-12 else 1e-9
         for name in ph.INDEX_NAMES:
-            assert getattr(ix, name) == pytest.approx(getattr(ws.local, name)[k], rel=1e-12)
+            assert getattr(ix, name) == pytest.approx(getattr(ws.local, name)[k], rel=rel)
         for axis in range(3):
             up = tuple(v + (a == axis) for a, v in enumerate(node))
             if up not in nodes and up[axis] < ws.grid_shape[axis]:
