@@ -8,18 +8,23 @@
 //!
 //! | call | per pose | path |
 //! |------|----------|------|
-//! | [`ik_into`] | q_A, passive angles, chain reach (§II.2) | one-pose IK ([`Device::ik`], [`Device::reach`] on failure) |
-//! | [`g_u_a_into`] | [G_u^A] (eq 32) | SIMD lanes ([`lanes::summarize_each`]) |
+//! | [`ik_into`] | q_A, passive angles, chain reach (§II.2) | SIMD lanes, IK stage ([`Device::ik`], [`Device::reach`] off the common path) |
+//! | [`g_u_a_into`] | [G_u^A] (eq 32) | SIMD lanes, IK and G stages (no det or indices) |
 //! | [`fk_into`] | pose, residual (eq 3-7) | one-pose FK with the θ5 sensors ([`Device::fk`]) |
 //! | [`fk_motors_into`] | pose, convergence (Newton on eq 32) | [`Device::fk_motors`] |
-//! | [`statics_into`] | T_u = [G_u^A]ᵀ T_A (eq 34) | SIMD lanes, then [`Device::statics`] |
-//! | [`torques_into`] | T_A = [G_A^u]ᵀ T_u (eq 33-34) | SIMD lanes, then [`Device::torques`] |
-//! | [`gravity_torques_into`] | T^G (model.md §9) | IK, [`Device::g_u_a_and_gravity_wrench`], [`Device::torques`] |
+//! | [`statics_into`] | T_u = [G_u^A]ᵀ T_A (eq 34) | SIMD lanes (IK, G), then [`Device::statics`] |
+//! | [`torques_into`] | T_A = [G_A^u]ᵀ T_u (eq 33-34) | SIMD lanes: IK, G and the solve |
+//! | [`gravity_torques_into`] | T^G (model.md §9) | SIMD lanes: IK, G, T_u^G from the kernel's rate maps, the solve |
 //! | [`singularities_into`] | serial and parallel singularities (model.md §6) | SIMD lanes ([`PoseSummary`]: margins, det, σ_i) |
 //! | [`evaluate_into`] | q_A, [G_u^A], det, indices (eq 37-41) | SIMD lanes |
 //! | [`indices_into`] | local indices (eq 37-41) | SIMD lanes |
 //! | [`leg_points_into`] | the joint points (for drawing) | one-pose IK, [`Device::leg_points`] |
 //! | [`design_indices`] | V, Σ_i, Σ_F of many designs (eq 35, 40, 42) | one design per task |
+//!
+//! Why the lanes for every call (measured, criterion `batch` group, 200 000 poses, one run at
+//! load 5-8 on 2 cores): the one-pose loops made `ik_into` 1.9×, `torques_into` 2.2× and
+//! `gravity_torques_into` 4.2× `evaluate_into`; on the lanes they are 0.39×, 0.52× and 0.73×
+//! (`benches/results.md`).
 //!
 //! Work is split in chunks of at least [`MIN_CHUNK`] poses (a multiple of the lane width) so
 //! that tiny batches stay on one thread.
@@ -34,6 +39,7 @@ use crate::fk::FkSolution;
 use crate::gravity::MassModel;
 use crate::ik::{IkSolution, Reach};
 use crate::indices::{LocalIndices, PoseEvaluation, PoseSummary, NOMINAL_LENGTH};
+use crate::jacobian::matrix6;
 use crate::jacobian::SingularityTolerance;
 use crate::lanes;
 use crate::pose::Pose;
@@ -278,21 +284,47 @@ fn row_major(m: &Matrix6<f64>) -> Rows6 {
 pub fn ik_into(dev: &Device, poses: &[Pose], out: IkOut<'_>) {
     out.check(poses.len());
     fill_rows(out, |start, o| {
-        for (k, p) in poses[start..start + o.q_a.len()].iter().enumerate() {
-            match dev.ik(p) {
-                Ok(s) => {
-                    o.q_a[k] = s.q_a();
-                    o.passive[k] = s.passive();
+        let rows = &poses[start..start + o.q_a.len()];
+        // The IK stage of the lanes (the one-pose IK for lanes off the common path).
+        lanes::run::<true, { lanes::STAGE_IK }, false, _>(
+            dev,
+            rows,
+            NOMINAL_LENGTH,
+            &lanes::Job::default(),
+            lanes::lane_ik,
+            |p| dev.ik(p).map(|s| (s.q_a(), s.passive())),
+            |k, r| match r {
+                Ok((q, passive)) => {
+                    o.q_a[k] = q;
+                    o.passive[k] = passive;
                     o.reach[k] = [[true; 2]; 3];
                 }
                 Err(_) => {
                     o.q_a[k] = [f64::NAN; 6];
                     o.passive[k] = [[f64::NAN; 4]; 3];
-                    o.reach[k] = dev.reach(p);
+                    o.reach[k] = dev.reach(&rows[k]);
                 }
-            }
-        }
+            },
+        );
     });
+}
+
+/// [G_u^A] (row-major) of every pose in `poses`, four at a time (the kernel's IK and G stages
+/// only: no det or indices), to `sink(k, r)`.
+fn g_u_a_each(dev: &Device, poses: &[Pose], sink: impl FnMut(usize, Result<Rows6>)) {
+    lanes::run::<false, { lanes::STAGE_G }, false, _>(
+        dev,
+        poses,
+        NOMINAL_LENGTH,
+        &lanes::Job::default(),
+        lanes::lane_g_u_a,
+        |p| {
+            dev.ik(p)
+                .and_then(|ik| dev.g_u_a(p, &ik))
+                .map(|g| row_major(&g))
+        },
+        sink,
+    );
 }
 
 /// [`PoseSummary`] of every pose in `poses[start..start + n]`, four at a time, to `sink(k, r)`
@@ -312,9 +344,8 @@ fn summaries(
 pub fn g_u_a_into(dev: &Device, poses: &[Pose], out: &mut [Rows6]) {
     assert_eq!(out.len(), poses.len(), "g_u_a: one row per input");
     fill_rows(out, |start, o: &mut [Rows6]| {
-        // The nominal length only scales the indices, which are not kept.
-        summaries(dev, poses, start, o.len(), NOMINAL_LENGTH, |k, r| {
-            o[k] = r.map_or([[f64::NAN; 6]; 6], |s| row_major(&s.g_u_a))
+        g_u_a_each(dev, &poses[start..start + o.len()], |k, r| {
+            o[k] = r.unwrap_or([[f64::NAN; 6]; 6])
         });
     });
 }
@@ -329,13 +360,20 @@ pub fn statics_into(dev: &Device, poses: &[Pose], torques: &[[f64; 6]], out: &mu
     );
     assert_eq!(out.len(), poses.len(), "statics: one row per input");
     fill_rows(out, |start, o: &mut [[f64; 6]]| {
-        summaries(dev, poses, start, o.len(), NOMINAL_LENGTH, |k, r| {
-            o[k] = r.map_or([f64::NAN; 6], |s| {
+        g_u_a_each(dev, &poses[start..start + o.len()], |k, r| {
+            o[k] = r.map_or([f64::NAN; 6], |g| {
                 let t = Vector6::from(torques[start + k]);
-                Device::statics(&s.g_u_a, &t).into()
+                Device::statics(&matrix6(&g), &t).into()
             })
         });
     });
+}
+
+/// A pose of [`torques_into`]: solved in lanes, or [G_u^A] from the one-pose route, solved
+/// by the caller with the pose's wrench.
+enum Solved {
+    Torques([f64; 6]),
+    OnePose(Box<Matrix6<f64>>),
 }
 
 /// Inverse statics (eq 33-34): the motor torques T_A = [G_A^u]ᵀ T_u that make the plate exert
@@ -348,11 +386,35 @@ pub fn torques_into(dev: &Device, poses: &[Pose], wrenches: &[[f64; 6]], out: Va
     );
     out.check(poses.len());
     fill_rows(out, |start, o| {
-        summaries(dev, poses, start, o.ok.len(), NOMINAL_LENGTH, |k, r| {
-            let t = r.and_then(|s| Device::torques(&s.g_u_a, &wrenches[start + k].into()));
-            o.ok[k] = t.is_ok();
-            o.values[k] = t.map_or([f64::NAN; 6], Into::into);
-        });
+        let n = o.ok.len();
+        let job = lanes::Job {
+            solve: true,
+            rhs: Some(&wrenches[start..start + n]),
+            ..lanes::Job::default()
+        };
+        // [G_u^A] and the solve in lanes; the one-pose route off the common path.
+        lanes::run::<false, { lanes::STAGE_G }, false, _>(
+            dev,
+            &poses[start..start + n],
+            NOMINAL_LENGTH,
+            &job,
+            |res, l| Solved::Torques(lanes::lane_solution(res, l)),
+            |p| {
+                dev.ik(p)
+                    .and_then(|ik| dev.g_u_a(p, &ik))
+                    .map(|g| Solved::OnePose(Box::new(g)))
+            },
+            |k, r| {
+                let t = r.and_then(|s| match s {
+                    Solved::Torques(t) => Ok(t),
+                    Solved::OnePose(g) => {
+                        Device::torques(&g, &wrenches[start + k].into()).map(Into::into)
+                    }
+                });
+                o.ok[k] = t.is_ok();
+                o.values[k] = t.unwrap_or([f64::NAN; 6]);
+            },
+        );
     });
 }
 
@@ -362,14 +424,28 @@ pub fn torques_into(dev: &Device, poses: &[Pose], wrenches: &[[f64; 6]], out: Va
 pub fn gravity_torques_into(dev: &Device, poses: &[Pose], mass: &MassModel, out: ValuesOut<'_>) {
     out.check(poses.len());
     fill_rows(out, |start, o| {
-        for (k, p) in poses[start..start + o.ok.len()].iter().enumerate() {
-            let t = dev.ik(p).and_then(|ik| {
+        // [G_u^A] and T_u^G in lanes ([`crate::gravity`]'s kernel function), then the solve.
+        let job = lanes::Job {
+            mass: *mass,
+            solve: true,
+            rhs: None,
+        };
+        lanes::run::<true, { lanes::STAGE_G }, true, _>(
+            dev,
+            &poses[start..start + o.ok.len()],
+            NOMINAL_LENGTH,
+            &job,
+            lanes::lane_solution,
+            |p| {
+                let ik = dev.ik(p)?;
                 let (g, w) = dev.g_u_a_and_gravity_wrench(p, &ik, mass)?;
-                Device::torques(&g, &w)
-            });
-            o.ok[k] = t.is_ok();
-            o.values[k] = t.map_or([f64::NAN; 6], Into::into);
-        }
+                Device::torques(&g, &w).map(Into::into)
+            },
+            |k, r: Result<[f64; 6]>| {
+                o.ok[k] = r.is_ok();
+                o.values[k] = r.unwrap_or([f64::NAN; 6]);
+            },
+        );
     });
 }
 

@@ -85,8 +85,10 @@ fn ik_into_is_the_one_pose_ik_with_reach_where_it_fails() {
             match dev.ik(p) {
                 Ok(s) => {
                     reached += 1;
-                    assert_eq!(q[k], s.q_a(), "pose {k}");
-                    assert_eq!(passive[k], s.passive(), "pose {k}");
+                    // The lanes (wide's atan2/acos) against the C library's: rounding.
+                    assert!(rel6(&q[k], &s.q_a(), 1.0) < LANES_TOL, "pose {k}");
+                    let (a, b) = (passive[k].as_flattened(), s.passive());
+                    assert!(rel6(a, b.as_flattened(), 1.0) < LANES_TOL, "pose {k}");
                     assert_eq!(reach[k], [[true; 2]; 3], "pose {k}");
                 }
                 Err(_) => {
