@@ -19,7 +19,11 @@
 // Flag bit: no previous pose; the motor-only FK started from the sensor FK (or home).
 #define PH_FLAG_COLD_START 8
 
-// Status codes of every function. Codes 0-4 are the servo step's own outcomes
+// Version of the C ABI (structs, status codes, signatures): changes whenever one of them does.
+// Compare it with [`ph_abi_version`] at start-up.
+#define PH_ABI_VERSION 2
+
+// Status codes of every function. Codes 0-5 are the servo step's own outcomes
 // ([`parahaptic_core::StepStatus`]); 10 and above are errors of the call itself.
 typedef enum PhStatus {
   // Success.
@@ -32,6 +36,10 @@ typedef enum PhStatus {
   PH_STATUS_MOTOR_FK_NOT_CONVERGED = 3,
   // Serial or parallel singularity: G_u^A not invertible.
   PH_STATUS_SINGULAR = 4,
+  // Without θ5 sensors: the pose is no longer known to be the one connected to the trusted
+  // start (assembly-mode change, pose jump, or lost FK). Latched until `ph_servo_reset` (at
+  // the homing pose) or `ph_servo_set_pose`.
+  PH_STATUS_POSE_LOST = 5,
   // A required pointer is null (or misaligned).
   PH_STATUS_NULL_POINTER = 10,
   // A design parameter, mass or setting is invalid.
@@ -40,6 +48,8 @@ typedef enum PhStatus {
   PH_STATUS_UNREACHABLE = 12,
   // A Rust panic was caught at the boundary (a bug: please report).
   PH_STATUS_PANIC = 13,
+  // A struct's `size` field is not the size this library expects (header and library differ).
+  PH_STATUS_ABI_MISMATCH = 14,
 } PhStatus;
 
 // Opaque servo handle (device, mass model, settings and the warm start).
@@ -62,6 +72,9 @@ typedef struct PhDesign {
 
 // Servo settings; get the defaults from `ph_servo_settings_default`. Booleans are 0 / non-zero.
 typedef struct PhServoSettings {
+  // `sizeof(PhServoSettings)`, set by `ph_servo_settings_default`; `ph_servo_create` refuses
+  // another value (a caller built against another header).
+  uint32_t size;
   // Motor-only FK: maximum Newton updates.
   uint32_t fk_max_iterations;
   // Motor-only FK: step halvings per update.
@@ -98,6 +111,10 @@ typedef struct PhServoSettings {
   double max_disagreement_angle;
   // Newton starts at the sensor pose when its closure residual is at most this, rad.
   double sensor_start_residual;
+  // Without θ5 sensors: largest pose change between two steps, m (beyond: `POSE_LOST`).
+  double max_pose_step_position;
+  // Without θ5 sensors: largest rotation between two steps, rad (beyond: `POSE_LOST`).
+  double max_pose_step_angle;
 } PhServoSettings;
 
 // Lumped masses, kg: plate + handle at the plate centre, each link at its middle (per leg).
@@ -119,7 +136,7 @@ typedef struct PhStepInput {
 
 // Outputs of a step. `torques` are always finite and within the limits, zero on a fault.
 typedef struct PhStepOutput {
-  // Outcome (one of codes 0-4).
+  // Outcome (one of codes 0-5, or 13 after a caught panic).
   enum PhStatus status;
   // `PH_FLAG_*` bits.
   uint32_t flags;
@@ -162,6 +179,9 @@ typedef struct PhMotorFk {
 extern "C" {
 #endif // __cplusplus
 
+// The C ABI version of this library ([`PH_ABI_VERSION`] of the header it was built with).
+uint32_t ph_abi_version(void);
+
 // The library version, a static NUL-terminated string.
 const char *ph_version(void);
 
@@ -186,17 +206,34 @@ enum PhStatus ph_servo_create(const struct PhDesign *design,
 // Free a handle from `ph_servo_create`. NULL is accepted (no-op).
 enum PhStatus ph_servo_destroy(struct PhServo *servo);
 
-// Forget the warm start: the next step starts from the sensor FK (or home).
+// Forget the warm start: the next step starts from the sensor FK, or without θ5 sensors from
+// the homing pose (call it with the device there). Clears a latched `PH_STATUS_POSE_LOST`.
 enum PhStatus ph_servo_reset(struct PhServo *servo);
 
+// Re-seed the servo at a known `pose[6]` (the trusted start of the next steps without θ5
+// sensors). Clears a latched `PH_STATUS_POSE_LOST`. `PH_STATUS_NON_FINITE_INPUT` for a
+// non-finite pose (the servo is left unchanged).
+enum PhStatus ph_servo_set_pose(struct PhServo *servo, const double *pose);
+
 // One servo step: pose from the encoders (motor-only FK warm-started, checked against the θ5
-// sensors), torques for the wanted wrench plus gravity, safety limits. Writes `*out` (also on a
+// sensors), torques for the wanted wrench plus gravity, safety limits.
+//
+// Guarantee: the step never returns `PH_STATUS_OK` at a pose other than the one continuously
+// connected to its trusted start. With θ5 sensors every pose is cross-checked against the
+// closed-form sensor FK. Without them (`use_theta5 = 0`) the trusted start is the homing pose
+// at creation and after `ph_servo_reset`, or the pose given to `ph_servo_set_pose`; an
+// assembly-mode change (sign of det G_u^A or a leg's branch), a jump beyond
+// `max_pose_step_position` / `max_pose_step_angle` in one step, or a lost motor-only FK gives
+// `PH_STATUS_POSE_LOST` with zero torque, latched until re-seeded (home the device and call
+// `ph_servo_reset`, or call `ph_servo_set_pose` with a known pose).
+// Writes `*out` (also on a
 // fault, with zero torques) and returns `out->status`. Allocation-free and lock-free.
 enum PhStatus ph_servo_step(struct PhServo *servo,
                             const struct PhStepInput *input,
                             struct PhStepOutput *out);
 
-// First half of a step: the pose from `q_a[6]` and `theta5[3]` (ignored without θ5 sensors).
+// First half of a step: the pose from `q_a[6]` and `theta5[3]` (ignored, and may be NULL,
+// without θ5 sensors).
 // Writes `*out` with zero torques and returns its status; compute the wanted wrench from
 // `out->pose`, then call `ph_servo_actuate`.
 enum PhStatus ph_servo_sense(struct PhServo *servo,

@@ -78,6 +78,11 @@ int main(int argc, char **argv) {
     const long steps = (long)(duration * rate + 0.5);
     if (log_every <= 0) log_every = (long)(rate / 100.0) > 0 ? (long)(rate / 100.0) : 1;
 
+    if (ph_abi_version() != PH_ABI_VERSION) {
+        fprintf(stderr, "libparahaptic ABI %u, header %u: rebuild against the same version\n",
+                ph_abi_version(), (unsigned)PH_ABI_VERSION);
+        return 1;
+    }
     PhDesign design;
     PhServoSettings settings;
     PhServo *servo = NULL;

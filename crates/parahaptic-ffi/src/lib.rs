@@ -20,6 +20,22 @@
 //! - [`ph_servo_step`] (and [`ph_servo_sense`] + [`ph_servo_actuate`]) allocate nothing, take no
 //!   lock, and never write a non-finite or over-limit torque: on a fault the torques are zero.
 //! - A `PhServo` is not thread-safe (it holds the warm start); use one per servo thread.
+//! - An output is written only on success (or, for the step functions, always: `*out` holds a
+//!   fault with zero torques even after a caught panic); every pointer is checked before the
+//!   first write, so an error leaves every output untouched.
+//! - Compatibility: [`ph_abi_version`] returns [`PH_ABI_VERSION`] of the library; the settings
+//!   struct starts with its own `size` (set by [`ph_servo_settings_default`]), and
+//!   [`ph_servo_create`] refuses a struct of another size (`PH_STATUS_ABI_MISMATCH`).
+//! - **Assembly-mode guarantee.** The servo never reports `PH_STATUS_OK` at a pose other than the
+//!   one continuously connected to its trusted start. With θ5 sensors every step is
+//!   cross-checked against the closed-form sensor FK (`PH_STATUS_SENSOR_INCONSISTENT`
+//!   otherwise). Without them (`use_theta5 = 0`) the trusted start is the homing pose at
+//!   creation and after `ph_servo_reset` (or a pose given to `ph_servo_set_pose`); a change of
+//!   assembly mode (the sign of det G_u^A or a leg's branch changed), a pose jump beyond
+//!   `max_pose_step_position` / `max_pose_step_angle` in one step, or a lost motor-only FK
+//!   faults with zero torque and `PH_STATUS_POSE_LOST`, latched until the caller re-seeds:
+//!   move the device to the homing pose and call `ph_servo_reset`, or call `ph_servo_set_pose`
+//!   with a pose known from elsewhere.
 //!
 //! | C symbol | Rust | meaning |
 //! |----------|------|---------|
@@ -38,7 +54,7 @@ use parahaptic_core::{
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// Status codes of every function. Codes 0-4 are the servo step's own outcomes
+/// Status codes of every function. Codes 0-5 are the servo step's own outcomes
 /// ([`parahaptic_core::StepStatus`]); 10 and above are errors of the call itself.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,6 +69,10 @@ pub enum PhStatus {
     MotorFkNotConverged = 3,
     /// Serial or parallel singularity: G_u^A not invertible.
     Singular = 4,
+    /// Without θ5 sensors: the pose is no longer known to be the one connected to the trusted
+    /// start (assembly-mode change, pose jump, or lost FK). Latched until `ph_servo_reset` (at
+    /// the homing pose) or `ph_servo_set_pose`.
+    PoseLost = 5,
     /// A required pointer is null (or misaligned).
     NullPointer = 10,
     /// A design parameter, mass or setting is invalid.
@@ -61,6 +81,8 @@ pub enum PhStatus {
     Unreachable = 12,
     /// A Rust panic was caught at the boundary (a bug: please report).
     Panic = 13,
+    /// A struct's `size` field is not the size this library expects (header and library differ).
+    AbiMismatch = 14,
 }
 
 impl From<StepStatus> for PhStatus {
@@ -71,6 +93,7 @@ impl From<StepStatus> for PhStatus {
             StepStatus::SensorInconsistent => PhStatus::SensorInconsistent,
             StepStatus::MotorFkNotConverged => PhStatus::MotorFkNotConverged,
             StepStatus::Singular => PhStatus::Singular,
+            StepStatus::PoseLost => PhStatus::PoseLost,
         }
     }
 }
@@ -95,6 +118,10 @@ pub const PH_FLAG_TORQUE_LIMITED: u32 = 2;
 pub const PH_FLAG_NEAR_SINGULAR: u32 = 4;
 /// Flag bit: no previous pose; the motor-only FK started from the sensor FK (or home).
 pub const PH_FLAG_COLD_START: u32 = 8;
+
+/// Version of the C ABI (structs, status codes, signatures): changes whenever one of them does.
+/// Compare it with [`ph_abi_version`] at start-up.
+pub const PH_ABI_VERSION: u32 = 2;
 
 /// Design parameters (Table 1-2), metres. `lower_motor`: 0 vertical (the paper's device),
 /// 1 horizontal (Gosselin-type variant).
@@ -129,6 +156,9 @@ pub struct PhMassModel {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhServoSettings {
+    /// `sizeof(PhServoSettings)`, set by `ph_servo_settings_default`; `ph_servo_create` refuses
+    /// another value (a caller built against another header).
+    pub size: u32,
     /// Motor-only FK: maximum Newton updates.
     pub fk_max_iterations: u32,
     /// Motor-only FK: step halvings per update.
@@ -165,6 +195,10 @@ pub struct PhServoSettings {
     pub max_disagreement_angle: f64,
     /// Newton starts at the sensor pose when its closure residual is at most this, rad.
     pub sensor_start_residual: f64,
+    /// Without θ5 sensors: largest pose change between two steps, m (beyond: `POSE_LOST`).
+    pub max_pose_step_position: f64,
+    /// Without θ5 sensors: largest rotation between two steps, rad (beyond: `POSE_LOST`).
+    pub max_pose_step_angle: f64,
 }
 
 /// Inputs of a step: encoders (rad), θ5 readings (rad), wanted plate wrench (N, N·m).
@@ -180,7 +214,7 @@ pub struct PhStepInput {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhStepOutput {
-    /// Outcome (one of codes 0-4).
+    /// Outcome (one of codes 0-5, or 13 after a caught panic).
     pub status: PhStatus,
     /// `PH_FLAG_*` bits.
     pub flags: u32,
@@ -302,6 +336,7 @@ fn output_of(o: &StepOutput) -> PhStepOutput {
 
 fn settings_to_c(s: &ServoSettings) -> PhServoSettings {
     PhServoSettings {
+        size: std::mem::size_of::<PhServoSettings>() as u32,
         fk_max_iterations: s.motor_fk.max_iterations,
         fk_max_backtracks: s.motor_fk.max_backtracks,
         fk_tolerance: s.motor_fk.tolerance,
@@ -320,6 +355,8 @@ fn settings_to_c(s: &ServoSettings) -> PhServoSettings {
         max_disagreement_position: s.max_disagreement_position,
         max_disagreement_angle: s.max_disagreement_angle,
         sensor_start_residual: s.sensor_start_residual,
+        max_pose_step_position: s.max_pose_step_position,
+        max_pose_step_angle: s.max_pose_step_angle,
     }
 }
 
@@ -349,12 +386,51 @@ fn settings_from_c(c: &PhServoSettings) -> ServoSettings {
         max_disagreement_angle: c.max_disagreement_angle,
         gravity_compensation: c.gravity_compensation != 0,
         sensor_start_residual: c.sensor_start_residual,
+        max_pose_step_position: c.max_pose_step_position,
+        max_pose_step_angle: c.max_pose_step_angle,
     }
+}
+
+/// A fault output with zero torques (what `*out` holds when a step could not run).
+fn fault_output(status: PhStatus) -> PhStepOutput {
+    let mut o = output_of(&StepOutput::default());
+    o.status = status;
+    o
+}
+
+/// Run a step-like body writing `*out`, and write a zero-torque fault to `*out` when it panics.
+#[inline]
+unsafe fn guard_step(
+    out: *mut PhStepOutput,
+    f: impl FnOnce(&mut PhStepOutput) -> PhStatus,
+) -> PhStatus {
+    let Some(o) = as_mut(out) else {
+        return PhStatus::NullPointer;
+    };
+    match catch_unwind(AssertUnwindSafe(|| f(&mut *o))) {
+        Ok(s) => s,
+        Err(_) => {
+            *o = fault_output(PhStatus::Panic);
+            PhStatus::Panic
+        }
+    }
+}
+
+/// Whether an optional output pointer may be written (NULL, or non-null and aligned).
+#[inline]
+fn optional_ok<T>(p: *mut T) -> bool {
+    p.is_null() || (p as usize) % std::mem::align_of::<T>() == 0
 }
 
 // ---------------------------------------------------------------------------------------------
 // Defaults and strings
 // ---------------------------------------------------------------------------------------------
+
+/// The C ABI version of this library ([`PH_ABI_VERSION`] of the header it was built with).
+#[no_mangle]
+pub extern "C" fn ph_abi_version() -> u32 {
+    PH_ABI_VERSION
+}
 
 /// The library version, a static NUL-terminated string.
 #[no_mangle]
@@ -371,10 +447,12 @@ pub extern "C" fn ph_status_string(status: i32) -> *const c_char {
         2 => "theta5 sensors inconsistent with the motor encoders\0",
         3 => "motor-only forward kinematics did not converge\0",
         4 => "singular configuration\0",
+        5 => "pose lost (assembly-mode change or lost FK without theta5 sensors): re-seed with ph_servo_reset at the homing pose or ph_servo_set_pose\0",
         10 => "null or misaligned pointer\0",
         11 => "invalid argument\0",
         12 => "pose unreachable\0",
         13 => "panic caught at the C boundary\0",
+        14 => "ABI mismatch: the struct's size field differs from this library's\0",
         _ => "unknown status\0",
     };
     s.as_ptr() as *const c_char
@@ -479,6 +557,9 @@ pub unsafe extern "C" fn ph_servo_create(
             let Some(s) = as_ref(settings) else {
                 return PhStatus::NullPointer;
             };
+            if s.size as usize != std::mem::size_of::<PhServoSettings>() {
+                return PhStatus::AbiMismatch;
+            }
             settings_from_c(s)
         };
         match Servo::new(device, mass, settings) {
@@ -502,7 +583,8 @@ pub unsafe extern "C" fn ph_servo_destroy(servo: *mut PhServo) -> PhStatus {
     })
 }
 
-/// Forget the warm start: the next step starts from the sensor FK (or home).
+/// Forget the warm start: the next step starts from the sensor FK, or without θ5 sensors from
+/// the homing pose (call it with the device there). Clears a latched `PH_STATUS_POSE_LOST`.
 #[no_mangle]
 pub unsafe extern "C" fn ph_servo_reset(servo: *mut PhServo) -> PhStatus {
     guard(|| match as_mut(servo) {
@@ -514,8 +596,35 @@ pub unsafe extern "C" fn ph_servo_reset(servo: *mut PhServo) -> PhStatus {
     })
 }
 
+/// Re-seed the servo at a known `pose[6]` (the trusted start of the next steps without θ5
+/// sensors). Clears a latched `PH_STATUS_POSE_LOST`. `PH_STATUS_NON_FINITE_INPUT` for a
+/// non-finite pose (the servo is left unchanged).
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_set_pose(servo: *mut PhServo, pose: *const f64) -> PhStatus {
+    guard(|| {
+        let (Some(s), Some(u)) = (as_mut(servo), read_array::<6>(pose)) else {
+            return PhStatus::NullPointer;
+        };
+        if u.iter().any(|v| !v.is_finite()) {
+            return PhStatus::NonFiniteInput;
+        }
+        s.servo.set_previous_pose(Some(Pose::from_array(&u)));
+        PhStatus::Ok
+    })
+}
+
 /// One servo step: pose from the encoders (motor-only FK warm-started, checked against the θ5
-/// sensors), torques for the wanted wrench plus gravity, safety limits. Writes `*out` (also on a
+/// sensors), torques for the wanted wrench plus gravity, safety limits.
+///
+/// Guarantee: the step never returns `PH_STATUS_OK` at a pose other than the one continuously
+/// connected to its trusted start. With θ5 sensors every pose is cross-checked against the
+/// closed-form sensor FK. Without them (`use_theta5 = 0`) the trusted start is the homing pose
+/// at creation and after `ph_servo_reset`, or the pose given to `ph_servo_set_pose`; an
+/// assembly-mode change (sign of det G_u^A or a leg's branch), a jump beyond
+/// `max_pose_step_position` / `max_pose_step_angle` in one step, or a lost motor-only FK gives
+/// `PH_STATUS_POSE_LOST` with zero torque, latched until re-seeded (home the device and call
+/// `ph_servo_reset`, or call `ph_servo_set_pose` with a known pose).
+/// Writes `*out` (also on a
 /// fault, with zero torques) and returns `out->status`. Allocation-free and lock-free.
 #[no_mangle]
 pub unsafe extern "C" fn ph_servo_step(
@@ -523,8 +632,9 @@ pub unsafe extern "C" fn ph_servo_step(
     input: *const PhStepInput,
     out: *mut PhStepOutput,
 ) -> PhStatus {
-    guard(|| {
-        let (Some(s), Some(i), Some(o)) = (as_mut(servo), as_ref(input), as_mut(out)) else {
+    guard_step(out, |o| {
+        let (Some(s), Some(i)) = (as_mut(servo), as_ref(input)) else {
+            *o = fault_output(PhStatus::NullPointer);
             return PhStatus::NullPointer;
         };
         let r = s.servo.step(&parahaptic_core::StepInput {
@@ -537,7 +647,8 @@ pub unsafe extern "C" fn ph_servo_step(
     })
 }
 
-/// First half of a step: the pose from `q_a[6]` and `theta5[3]` (ignored without θ5 sensors).
+/// First half of a step: the pose from `q_a[6]` and `theta5[3]` (ignored, and may be NULL,
+/// without θ5 sensors).
 /// Writes `*out` with zero torques and returns its status; compute the wanted wrench from
 /// `out->pose`, then call `ph_servo_actuate`.
 #[no_mangle]
@@ -547,14 +658,18 @@ pub unsafe extern "C" fn ph_servo_sense(
     theta5: *const f64,
     out: *mut PhStepOutput,
 ) -> PhStatus {
-    guard(|| {
-        let (Some(s), Some(q), Some(t5), Some(o)) = (
-            as_mut(servo),
-            read_array::<6>(q_a),
-            read_array::<3>(theta5),
-            as_mut(out),
-        ) else {
+    guard_step(out, |o| {
+        let (Some(s), Some(q)) = (as_mut(servo), read_array::<6>(q_a)) else {
+            *o = fault_output(PhStatus::NullPointer);
             return PhStatus::NullPointer;
+        };
+        let t5 = match read_array::<3>(theta5) {
+            Some(t5) => t5,
+            None if theta5.is_null() && !s.servo.settings().use_theta5 => [f64::NAN; 3],
+            None => {
+                *o = fault_output(PhStatus::NullPointer);
+                return PhStatus::NullPointer;
+            }
         };
         *o = output_of(&s.servo.sense(&q, &t5));
         o.status
@@ -569,9 +684,9 @@ pub unsafe extern "C" fn ph_servo_actuate(
     wrench: *const f64,
     out: *mut PhStepOutput,
 ) -> PhStatus {
-    guard(|| {
-        let (Some(s), Some(w), Some(o)) = (as_mut(servo), read_array::<6>(wrench), as_mut(out))
-        else {
+    guard_step(out, |o| {
+        let (Some(s), Some(w)) = (as_mut(servo), read_array::<6>(wrench)) else {
+            *o = fault_output(PhStatus::NullPointer);
             return PhStatus::NullPointer;
         };
         *o = output_of(&s.servo.actuate(&w));
@@ -596,16 +711,15 @@ pub unsafe extern "C" fn ph_ik(
         let (Some(s), Some(u)) = (as_ref(servo), read_array::<6>(pose)) else {
             return PhStatus::NullPointer;
         };
-        if q_a.is_null() {
+        // Every output checked before the first write.
+        if q_a.is_null() || !optional_ok(q_a) || !optional_ok(theta5) {
             return PhStatus::NullPointer;
         }
         match s.servo.device().ik(&Pose::from_array(&u)) {
             Ok(ik) => {
-                if !write_array(q_a, ik.q_a()) {
-                    return PhStatus::NullPointer;
-                }
-                if !theta5.is_null() && !write_array(theta5, ik.theta5()) {
-                    return PhStatus::NullPointer;
+                write_array(q_a, ik.q_a());
+                if !theta5.is_null() {
+                    write_array(theta5, ik.theta5());
                 }
                 PhStatus::Ok
             }
@@ -630,14 +744,13 @@ pub unsafe extern "C" fn ph_fk_sensors(
         else {
             return PhStatus::NullPointer;
         };
-        if pose.is_null() {
+        // Every output checked before the first write.
+        if pose.is_null() || !optional_ok(pose) || !optional_ok(residual) {
             return PhStatus::NullPointer;
         }
         match s.servo.device().fk(&q, &t5) {
             Ok(fk) => {
-                if !write_array(pose, fk.pose.to_array()) {
-                    return PhStatus::NullPointer;
-                }
+                write_array(pose, fk.pose.to_array());
                 if let Some(r) = as_mut(residual) {
                     *r = fk.residual;
                 }

@@ -18,12 +18,13 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 /// Every status in code order (`StepStatus as u32` is the index).
-const STATUSES: [StepStatus; 5] = [
+const STATUSES: [StepStatus; 6] = [
     StepStatus::Ok,
     StepStatus::NonFiniteInput,
     StepStatus::SensorInconsistent,
     StepStatus::MotorFkNotConverged,
     StepStatus::Singular,
+    StepStatus::PoseLost,
 ];
 
 fn status_name(s: StepStatus) -> &'static str {
@@ -33,6 +34,7 @@ fn status_name(s: StepStatus) -> &'static str {
         StepStatus::SensorInconsistent => "sensor_inconsistent",
         StepStatus::MotorFkNotConverged => "motor_fk_not_converged",
         StepStatus::Singular => "singular",
+        StepStatus::PoseLost => "pose_lost",
     }
 }
 

@@ -660,6 +660,8 @@ settings_class!(PyServoSettings, "ServoSettings", {
         max_disagreement_angle = ServoSettings::default().max_disagreement_angle,
         gravity_compensation = ServoSettings::default().gravity_compensation,
         sensor_start_residual = ServoSettings::default().sensor_start_residual,
+        max_pose_step_position = ServoSettings::default().max_pose_step_position,
+        max_pose_step_angle = ServoSettings::default().max_pose_step_angle,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -677,6 +679,8 @@ settings_class!(PyServoSettings, "ServoSettings", {
         max_disagreement_angle: f64,
         gravity_compensation: bool,
         sensor_start_residual: f64,
+        max_pose_step_position: f64,
+        max_pose_step_angle: f64,
     ) -> CoreResult<Self> {
         let inner = ServoSettings {
             motor_fk: motor_fk.inner,
@@ -697,6 +701,8 @@ settings_class!(PyServoSettings, "ServoSettings", {
             max_disagreement_angle,
             gravity_compensation,
             sensor_start_residual,
+            max_pose_step_position,
+            max_pose_step_angle,
         };
         inner.validate()?;
         Ok(PyServoSettings { inner })
@@ -760,6 +766,14 @@ settings_class!(PyServoSettings, "ServoSettings", {
     fn sensor_start_residual(&self) -> f64 {
         self.inner.sensor_start_residual
     }
+    #[getter]
+    fn max_pose_step_position(&self) -> f64 {
+        self.inner.max_pose_step_position
+    }
+    #[getter]
+    fn max_pose_step_angle(&self) -> f64 {
+        self.inner.max_pose_step_angle
+    }
 });
 
 impl PyServoSettings {
@@ -780,6 +794,8 @@ impl PyServoSettings {
         d.set_item("max_disagreement_angle", s.max_disagreement_angle)?;
         d.set_item("gravity_compensation", s.gravity_compensation)?;
         d.set_item("sensor_start_residual", s.sensor_start_residual)?;
+        d.set_item("max_pose_step_position", s.max_pose_step_position)?;
+        d.set_item("max_pose_step_angle", s.max_pose_step_angle)?;
         Ok(d)
     }
     fn hash_key(&self) -> u64 {
@@ -797,6 +813,8 @@ impl PyServoSettings {
                 s.max_disagreement_position,
                 s.max_disagreement_angle,
                 s.sensor_start_residual,
+                s.max_pose_step_position,
+                s.max_pose_step_angle,
             ]
             .map(f64::to_bits),
         );

@@ -99,6 +99,22 @@ pub struct MotorFk {
     pub ik: Option<IkSolution>,
 }
 
+/// An angle difference wrapped to (-π, π] whatever multiple of 2π it is off by (an encoder that
+/// counts turns): one shift (the kernel's [`wrap`], exact for |a| ≤ 3π), else a full reduction.
+#[inline]
+pub(crate) fn wrap_any(a: f64) -> f64 {
+    let w = wrap(a);
+    if w > -std::f64::consts::PI && w <= std::f64::consts::PI {
+        return w;
+    }
+    if !a.is_finite() {
+        return f64::NAN;
+    }
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let r = a - two_pi * (a / two_pi).round();
+    wrap(r)
+}
+
 /// max |wrap(q_ik - q)| over the six motors.
 #[inline]
 fn closure_residual(ik: &IkSolution, q_a: &[f64; 6]) -> (Vector6<f64>, f64) {
@@ -106,7 +122,7 @@ fn closure_residual(ik: &IkSolution, q_a: &[f64; 6]) -> (Vector6<f64>, f64) {
     let mut r = Vector6::zeros();
     let mut m = 0.0f64;
     for k in 0..6 {
-        r[k] = wrap(q[k] - q_a[k]);
+        r[k] = wrap_any(q[k] - q_a[k]);
         m = m.max(r[k].abs());
     }
     if m.is_nan() {
@@ -271,6 +287,11 @@ pub struct ServoSettings {
     /// max |q_A^ik(u_s) - q_A| is at most this, rad; otherwise from the previous pose (then the
     /// two FK are independent and their disagreement is the sensor check).
     pub sensor_start_residual: f64,
+    /// Without θ5 sensors: largest plate displacement between two consecutive steps, m; a
+    /// larger jump of the motor-only FK is taken as an assembly-mode change ([`StepStatus::PoseLost`]).
+    pub max_pose_step_position: f64,
+    /// Without θ5 sensors: largest plate rotation between two consecutive steps, rad.
+    pub max_pose_step_angle: f64,
 }
 
 impl Default for ServoSettings {
@@ -290,6 +311,8 @@ impl Default for ServoSettings {
             max_disagreement_angle: 5e-3,
             gravity_compensation: true,
             sensor_start_residual: 1e-3,
+            max_pose_step_position: 0.05,
+            max_pose_step_angle: 0.5,
         }
     }
 }
@@ -320,6 +343,15 @@ impl ServoSettings {
             ("max_disagreement_angle", self.max_disagreement_angle),
             ("sensor_start_residual", self.sensor_start_residual),
         ];
+        let positive = [
+            ("max_pose_step_position", self.max_pose_step_position),
+            ("max_pose_step_angle", self.max_pose_step_angle),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(name, v, "a finite value > 0"));
+            }
+        }
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(invalid(name, v, "a finite value >= 0"));
@@ -359,6 +391,13 @@ pub enum StepStatus {
     MotorFkNotConverged = 3,
     /// [G_u^A] singular at the pose (serial or parallel singularity), or a torque not finite.
     Singular = 4,
+    /// Without θ5 sensors: the pose is no longer known to be the one continuously connected to
+    /// the trusted start (an assembly-mode change: the sign of det [G_u^A] or the branch
+    /// signature of a leg changed, or the pose jumped beyond `max_pose_step_*`; or the
+    /// motor-only FK was lost). Latched: every step reports it with zero torque until the servo
+    /// is re-seeded with [`Servo::reset`] (device at the homing pose) or
+    /// [`Servo::set_previous_pose`] (a known pose).
+    PoseLost = 5,
 }
 
 /// Bit flags of a step (informational; not faults).
@@ -509,8 +548,45 @@ pub struct Servo {
     mass: MassModel,
     settings: ServoSettings,
     previous: Option<Pose>,
+    /// Without θ5 sensors: the assembly mode of the trusted pose (None until known).
+    mode: Option<AssemblyMode>,
+    /// Without θ5 sensors: the pose was lost; latched until re-seeded.
+    lost: bool,
     /// The last sense: its report and, when it succeeded, the matrices for actuate.
     last: (StepOutput, Option<Sensed>),
+}
+
+/// What tells the assembly modes of the closure equations apart along a continuous motion
+/// (model.md §5-6): the sign of det [G_u^A] (it changes only through a parallel singularity)
+/// and, per leg, on which side of the line F→E the lower contact point D lies in the lower arm
+/// plane (which of the two circle-sphere intersections of eq 3-4 the pose uses).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct AssemblyMode {
+    det_positive: bool,
+    branches: [bool; 3],
+}
+
+impl AssemblyMode {
+    fn of(ik: &IkSolution, g_u_a: &Matrix6<f64>) -> Option<Self> {
+        let det = g_u_a.determinant();
+        if !(det.is_finite() && det != 0.0) {
+            return None;
+        }
+        let branches = ik.legs.map(|l| {
+            let normal = l.h.cross(&l.n);
+            (l.d - l.f).cross(&(l.e - l.f)).dot(&normal) > 0.0
+        });
+        Some(AssemblyMode {
+            det_positive: det > 0.0,
+            branches,
+        })
+    }
+
+    fn at(device: &Device, pose: &Pose) -> Option<Self> {
+        let ik = device.ik(pose).ok()?;
+        let g = device.g_u_a(pose, &ik).ok()?;
+        AssemblyMode::of(&ik, &g)
+    }
 }
 
 /// Zero torque and a fault status.
@@ -532,6 +608,8 @@ impl Servo {
             mass,
             settings,
             previous: None,
+            mode: None,
+            lost: false,
             last: (
                 fault(StepOutput::default(), StepStatus::MotorFkNotConverged),
                 None,
@@ -556,18 +634,33 @@ impl Servo {
         self.previous
     }
 
-    /// Forget the warm start and the last sense: the next step starts from the sensor FK (or home).
+    /// Forget the warm start and the last sense: the next step starts from the sensor FK, or
+    /// without θ5 sensors from the homing pose [`Pose::home`] (so call it with the device there).
+    /// Clears a latched [`StepStatus::PoseLost`].
     pub fn reset(&mut self) {
         self.previous = None;
+        self.mode = None;
+        self.lost = false;
         self.last = (
             fault(StepOutput::default(), StepStatus::MotorFkNotConverged),
             None,
         );
     }
 
-    /// Set the warm start explicitly (for a device started at a known pose without θ5 sensors).
+    /// Set the warm start explicitly (for a device started at a known pose without θ5 sensors):
+    /// the trusted start of the next steps. Clears a latched [`StepStatus::PoseLost`]; `None`
+    /// is [`Servo::reset`]'s homing start.
     pub fn set_previous_pose(&mut self, pose: Option<Pose>) {
         self.previous = pose.filter(|p| p.check_finite().is_ok());
+        self.mode = self
+            .previous
+            .and_then(|p| AssemblyMode::at(&self.device, &p));
+        self.lost = false;
+    }
+
+    /// Without θ5 sensors: the pose was lost and the servo faults until re-seeded.
+    pub fn pose_lost(&self) -> bool {
+        self.lost
     }
 
     /// One servo step: [`Servo::sense`] then [`Servo::actuate`] with the wanted wrench.
@@ -600,6 +693,10 @@ impl Servo {
         };
         let st = &self.settings;
         let dev = &self.device;
+        // 0. Without θ5 sensors a lost pose stays lost until re-seeded.
+        if self.lost {
+            return (fault(out, StepStatus::PoseLost), None);
+        }
         // 1. Inputs.
         let theta5_bad = st.use_theta5 && theta5.iter().any(|v| !v.is_finite());
         if q_a.iter().any(|v| !v.is_finite()) || theta5_bad {
@@ -624,7 +721,8 @@ impl Servo {
             let ik = dev.ik(&s.pose).ok()?;
             (closure_residual(&ik, q_a).1 <= st.sensor_start_residual).then_some((s.pose, ik))
         });
-        if self.previous.is_none() {
+        let cold = self.previous.is_none();
+        if cold {
             out.flags.0 |= StepFlags::COLD_START;
         }
         let mfk = match (from_sensor, self.previous) {
@@ -640,10 +738,28 @@ impl Servo {
             (true, Some(ik)) => ik,
             _ => {
                 self.previous = None;
+                if !st.use_theta5 {
+                    // Nothing can re-seed a motor-only servo but the caller.
+                    self.lost = true;
+                }
                 return (fault(out, StepStatus::MotorFkNotConverged), None);
             }
         };
         let pose = mfk.pose;
+        // 3b. Without θ5 sensors, the pose must be the one continuously connected to the trusted
+        //     start: a step no larger than max_pose_step_* from the previous pose.
+        if !st.use_theta5 {
+            if let Some(previous) = self.previous.filter(|_| !cold) {
+                if (pose.p - previous.p).norm() > st.max_pose_step_position
+                    || rotation_distance(&pose, &previous) > st.max_pose_step_angle
+                {
+                    self.lost = true;
+                    self.previous = None;
+                    return (fault(out, StepStatus::PoseLost), None);
+                }
+            }
+        }
+        let prior = out.pose;
         out.pose = pose;
         self.previous = Some(pose);
         // 4. Sensor consistency.
@@ -668,6 +784,24 @@ impl Servo {
         let Ok((g_u_a, w_g)) = jac else {
             return (fault(out, StepStatus::Singular), None);
         };
+        // 5b. Without θ5 sensors: the same assembly mode as the trusted start (home after
+        //     new/reset). A singular pose keeps the last known mode.
+        if !st.use_theta5 {
+            let reference = match self.mode {
+                Some(m) => Some(m),
+                None if cold => AssemblyMode::at(dev, &Pose::home()),
+                None => None,
+            };
+            if let Some(mode) = AssemblyMode::of(&ik, &g_u_a) {
+                if reference.is_some_and(|r| r != mode) {
+                    self.lost = true;
+                    self.previous = None;
+                    out.pose = prior;
+                    return (fault(out, StepStatus::PoseLost), None);
+                }
+                self.mode = Some(mode);
+            }
+        }
         let Some(g_a_u_t) = g_u_a.transpose().lu().try_inverse() else {
             return (fault(out, StepStatus::Singular), None);
         };

@@ -649,3 +649,179 @@ fn sense_then_actuate_equals_step() {
     assert_eq!(out.status, StepStatus::NonFiniteInput);
     assert_eq!(out.torques, [0.0; 6]);
 }
+
+/// A standard normal draw (Box-Muller).
+fn normal(rng: &mut StdRng) -> f64 {
+    let u1: f64 = rng.gen_range(f64::MIN_POSITIVE..1.0);
+    let u2: f64 = rng.gen();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+/// The issue-11 scenario: a servo without θ5 sensors seeded at a pose, 150 steps of encoder
+/// noise N(0, σ) on every motor, then the true encoders again. Before the assembly-mode checks
+/// the motor-only FK stayed on another assembly mode with status `ok` (at σ = 0.05 rad, 198 of
+/// 1500 such trials, up to 32 mm away). Now every `ok` is at the true pose (checked against the pose the
+/// encoders were made from), and a lost pose is latched until re-seeded.
+#[test]
+fn servo_without_theta5_never_reports_ok_at_another_assembly_mode() {
+    let dev = Device::paper();
+    let st = ServoSettings {
+        use_theta5: false,
+        ..ServoSettings::default()
+    };
+    let mut rng = StdRng::seed_from_u64(11);
+    let w = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    let (mut lost, mut back) = (0, 0);
+    for (trial, (pose, _)) in workspace(&dev, 1500, 11).into_iter().enumerate() {
+        // The issue's 0.05 rad, and two milder levels so that many runs keep their pose.
+        let sigma = [0.05, 0.01, 0.002][trial % 3];
+        let q0 = dev.ik(&pose).unwrap().q_a();
+        let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
+        servo.set_previous_pose(Some(pose));
+        let step = |servo: &mut Servo, q_a: [f64; 6]| {
+            servo.step(&StepInput {
+                q_a,
+                theta5: [f64::NAN; 3],
+                wrench: w,
+            })
+        };
+        assert_eq!(step(&mut servo, q0).status, StepStatus::Ok);
+        for _ in 0..150 {
+            let mut q = q0;
+            for v in q.iter_mut() {
+                *v += sigma * normal(&mut rng);
+            }
+            assert_safe(&step(&mut servo, q), &st);
+        }
+        for k in 0..200 {
+            let out = step(&mut servo, q0);
+            assert_safe(&out, &st);
+            if out.status == StepStatus::Ok {
+                assert!(
+                    (out.pose.p - pose.p).norm() < 1e-8 && angle_between(&out.pose, &pose) < 1e-8,
+                    "ok at a wrong pose after {k} steps: {:?} instead of {pose:?}",
+                    out.pose
+                );
+            } else {
+                assert_eq!(out.status, StepStatus::PoseLost);
+                assert!(servo.pose_lost());
+                assert_eq!(out.torques, [0.0; 6]);
+            }
+        }
+        if servo.pose_lost() {
+            lost += 1;
+            // Recovery: re-seed at a known pose.
+            servo.set_previous_pose(Some(pose));
+            let out = step(&mut servo, q0);
+            assert_eq!(out.status, StepStatus::Ok);
+            assert!((out.pose.p - pose.p).norm() < 1e-8);
+        } else {
+            back += 1;
+        }
+    }
+    // Both outcomes happen: the check fires (so this test can fail) and most runs come back.
+    assert!(lost > 50 && back > 200, "lost {lost}, back {back}");
+}
+
+#[test]
+fn servo_without_theta5_follows_smooth_motion_without_false_alarms() {
+    let dev = Device::paper();
+    let st = ServoSettings {
+        use_theta5: false,
+        ..ServoSettings::default()
+    };
+    let mut rng = StdRng::seed_from_u64(5);
+    let mut tracked = 0;
+    while tracked < 4 {
+        let traj = Trajectory::random(&mut rng);
+        let ok = (0..=200).all(|k| {
+            let p = traj.at(k as f64 * 0.01);
+            dev.ik(&p)
+                .ok()
+                .and_then(|ik| dev.g_u_a(&p, &ik).ok())
+                .is_some_and(|g| inverse_isotropy(&g, 0.15) > 0.01)
+        });
+        if !ok {
+            continue;
+        }
+        tracked += 1;
+        let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
+        servo.set_previous_pose(Some(traj.at(0.0)));
+        for k in 1..=2000 {
+            let truth = traj.at(k as f64 * 1e-3);
+            let out = servo.step(&input_at(&dev, &truth, [0.0; 6]));
+            assert_eq!(out.status, StepStatus::Ok, "step {k}");
+            assert!((out.pose.p - truth.p).norm() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn servo_without_theta5_faults_on_a_pose_jump_and_a_lost_fk_until_reseeded() {
+    let dev = Device::paper();
+    let st = ServoSettings {
+        use_theta5: false,
+        ..ServoSettings::default()
+    };
+    let a = Pose::new(0.0, 0.0, 0.15, 0.0, 0.0, 0.0);
+    let b = Pose::new(0.06, 0.0, 0.15, 0.0, 0.0, 0.0); // 60 mm away in one step
+    let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
+    assert_eq!(
+        servo.step(&input_at(&dev, &a, [0.0; 6])).status,
+        StepStatus::Ok
+    );
+    let out = servo.step(&input_at(&dev, &b, [0.0; 6]));
+    assert_eq!(out.status, StepStatus::PoseLost);
+    assert_eq!(out.torques, [0.0; 6]);
+    // Latched, even at the old pose.
+    let out = servo.step(&input_at(&dev, &a, [0.0; 6]));
+    assert_eq!(out.status, StepStatus::PoseLost);
+    servo.reset(); // the device is back at home
+    assert_eq!(
+        servo.step(&input_at(&dev, &a, [0.0; 6])).status,
+        StepStatus::Ok
+    );
+    // Impossible encoders: not converged, then latched.
+    let out = servo.step(&StepInput {
+        q_a: [3.0; 6],
+        ..StepInput::default()
+    });
+    assert_eq!(out.status, StepStatus::MotorFkNotConverged);
+    let out = servo.step(&input_at(&dev, &a, [0.0; 6]));
+    assert_eq!(out.status, StepStatus::PoseLost);
+    servo.set_previous_pose(Some(a));
+    assert_eq!(
+        servo.step(&input_at(&dev, &a, [0.0; 6])).status,
+        StepStatus::Ok
+    );
+    // With θ5 sensors nothing is latched: the sensors re-seed.
+    let mut servo = Servo::new(dev, MassModel::default(), ServoSettings::default()).unwrap();
+    assert_eq!(
+        servo.step(&input_at(&dev, &a, [0.0; 6])).status,
+        StepStatus::Ok
+    );
+    assert_eq!(
+        servo.step(&input_at(&dev, &b, [0.0; 6])).status,
+        StepStatus::Ok
+    );
+    assert!(!servo.pose_lost());
+}
+
+/// Encoders that count whole turns: q + 2πk for any k gives the same pose (the residual is
+/// wrapped to (-π, π] whatever the multiple; before, one shift of 2π only).
+#[test]
+fn encoders_off_by_any_multiple_of_two_pi_give_the_same_pose() {
+    let dev = Device::paper();
+    let pose = Pose::new(0.01, -0.02, 0.16, 5.0 * DEG, -3.0 * DEG, 8.0 * DEG);
+    let q = dev.ik(&pose).unwrap().q_a();
+    for k in [-7.0, -2.0, 2.0, 3.0, 1000.0] {
+        let mut qk = q;
+        for (j, v) in qk.iter_mut().enumerate() {
+            *v += 2.0 * std::f64::consts::PI * if j % 2 == 0 { k } else { -k };
+        }
+        let m = dev.fk_motors(&qk, &Pose::home(), &MotorFkSettings::default());
+        assert!(m.converged, "k = {k}: {m:?}");
+        // 2πk is not exact in floating point: the tolerance grows with |k|.
+        assert!((m.pose.p - pose.p).norm() < 1e-9, "k = {k}");
+    }
+}

@@ -327,3 +327,167 @@ proptest! {
         }
     }
 }
+
+/// Issue 11: an error leaves every output untouched (each pointer checked before the first
+/// write), and a misaligned optional output is an error, not silently skipped.
+#[test]
+fn outputs_are_checked_before_any_write() {
+    let servo = paper_servo();
+    let dev = Device::paper();
+    let pose = Pose::new(0.01, 0.0, 0.15, 0.02, 0.0, 0.0);
+    let ik = dev.ik(&pose).unwrap();
+    let (u, q, t5) = (pose.to_array(), ik.q_a(), ik.theta5());
+    let mut bytes = [0u64; 16];
+    let odd = unsafe { (bytes.as_mut_ptr() as *mut u8).add(1) as *mut f64 };
+    unsafe {
+        // ph_fk_sensors: a misaligned residual was skipped with status 0.
+        let mut p = [7.0; 6];
+        assert_eq!(
+            ph_fk_sensors(servo, q.as_ptr(), t5.as_ptr(), p.as_mut_ptr(), odd),
+            PhStatus::NullPointer
+        );
+        assert_eq!(p, [7.0; 6], "pose written although the call failed");
+        let mut r = 0.0;
+        assert_eq!(
+            ph_fk_sensors(servo, q.as_ptr(), t5.as_ptr(), p.as_mut_ptr(), &mut r),
+            PhStatus::Ok
+        );
+        assert!((p[0] - u[0]).abs() < 1e-9 && r < 1e-9);
+        // ph_ik: a misaligned theta5 was refused after q_a was written.
+        let mut qa = [7.0; 6];
+        assert_eq!(
+            ph_ik(servo, u.as_ptr(), qa.as_mut_ptr(), odd),
+            PhStatus::NullPointer
+        );
+        assert_eq!(qa, [7.0; 6], "q_a written although the call failed");
+    }
+    assert!(bytes.iter().all(|b| *b == 0));
+    unsafe { ph_servo_destroy(servo) };
+}
+
+/// Without θ5 sensors `theta5` may be NULL in ph_servo_sense (the header says it is ignored).
+#[test]
+fn sense_without_theta5_sensors_accepts_a_null_theta5() {
+    let mut d = std::mem::MaybeUninit::<PhDesign>::uninit();
+    let s = PhServoSettings {
+        use_theta5: 0,
+        ..settings()
+    };
+    let mut servo = null_mut();
+    let q = Device::paper().ik(&Pose::home()).unwrap().q_a();
+    let mut out = std::mem::MaybeUninit::<PhStepOutput>::uninit();
+    unsafe {
+        ph_design_paper(d.as_mut_ptr());
+        assert_eq!(
+            ph_servo_create(d.as_ptr(), null(), &s, &mut servo),
+            PhStatus::Ok
+        );
+        assert_eq!(
+            ph_servo_sense(servo, q.as_ptr(), null(), out.as_mut_ptr()),
+            PhStatus::Ok
+        );
+        ph_servo_destroy(servo);
+        // With θ5 sensors NULL stays an error, and *out says so (zero torques).
+        let servo = paper_servo();
+        let mut o = std::mem::MaybeUninit::<PhStepOutput>::uninit();
+        assert_eq!(
+            ph_servo_sense(servo, q.as_ptr(), null(), o.as_mut_ptr()),
+            PhStatus::NullPointer
+        );
+        let o = o.assume_init();
+        assert_eq!(o.status, PhStatus::NullPointer);
+        assert_eq!(o.torques, [0.0; 6]);
+        ph_servo_destroy(servo);
+    }
+}
+
+/// A caught panic still writes `*out`: a fault with zero torques.
+#[test]
+fn a_caught_panic_writes_a_zero_torque_fault() {
+    let mut o = PhStepOutput {
+        torques: [9.0; 6],
+        ..fault_output(PhStatus::Ok)
+    };
+    let status = unsafe { guard_step(&mut o, |_| panic!("a bug in the step")) };
+    assert_eq!(status, PhStatus::Panic);
+    assert_eq!(o.status, PhStatus::Panic);
+    assert_eq!(o.torques, [0.0; 6]);
+}
+
+/// ABI version and the settings struct's size field.
+#[test]
+fn abi_version_and_settings_size_are_checked() {
+    assert_eq!(ph_abi_version(), PH_ABI_VERSION);
+    let s = settings();
+    assert_eq!(s.size as usize, std::mem::size_of::<PhServoSettings>());
+    let mut d = std::mem::MaybeUninit::<PhDesign>::uninit();
+    let mut servo = null_mut();
+    for size in [0, s.size - 8, s.size + 8] {
+        let bad = PhServoSettings { size, ..s };
+        unsafe {
+            ph_design_paper(d.as_mut_ptr());
+            assert_eq!(
+                ph_servo_create(d.as_ptr(), null(), &bad, &mut servo),
+                PhStatus::AbiMismatch
+            );
+        }
+        assert!(servo.is_null());
+    }
+}
+
+/// The assembly-mode guarantee through the C ABI: a 60 mm jump in one step without θ5 sensors
+/// is PH_STATUS_POSE_LOST with zero torque, latched until ph_servo_set_pose or ph_servo_reset.
+#[test]
+fn pose_lost_is_latched_until_reseeded() {
+    let dev = Device::paper();
+    let s = PhServoSettings {
+        use_theta5: 0,
+        ..settings()
+    };
+    let mut d = std::mem::MaybeUninit::<PhDesign>::uninit();
+    let mut servo = null_mut();
+    let a = Pose::new(0.0, 0.0, 0.15, 0.0, 0.0, 0.0);
+    let b = Pose::new(0.06, 0.0, 0.15, 0.0, 0.0, 0.0);
+    let input = |p: &Pose| PhStepInput {
+        q_a: dev.ik(p).unwrap().q_a(),
+        theta5: [f64::NAN; 3],
+        wrench: [0.0, 0.0, 2.0, 0.0, 0.0, 0.0],
+    };
+    let mut out = std::mem::MaybeUninit::<PhStepOutput>::uninit();
+    unsafe {
+        ph_design_paper(d.as_mut_ptr());
+        assert_eq!(
+            ph_servo_create(d.as_ptr(), null(), &s, &mut servo),
+            PhStatus::Ok
+        );
+        assert_eq!(
+            ph_servo_step(servo, &input(&a), out.as_mut_ptr()),
+            PhStatus::Ok
+        );
+        assert_eq!(
+            ph_servo_step(servo, &input(&b), out.as_mut_ptr()),
+            PhStatus::PoseLost
+        );
+        assert_eq!(out.assume_init().torques, [0.0; 6]);
+        assert_eq!(
+            ph_servo_step(servo, &input(&a), out.as_mut_ptr()),
+            PhStatus::PoseLost
+        );
+        let nan = [f64::NAN; 6];
+        assert_eq!(
+            ph_servo_set_pose(servo, nan.as_ptr()),
+            PhStatus::NonFiniteInput
+        );
+        assert_eq!(
+            ph_servo_set_pose(servo, b.to_array().as_ptr()),
+            PhStatus::Ok
+        );
+        assert_eq!(
+            ph_servo_step(servo, &input(&b), out.as_mut_ptr()),
+            PhStatus::Ok
+        );
+        let c = std::ffi::CStr::from_ptr(ph_status_string(PhStatus::PoseLost as i32));
+        assert!(c.to_str().unwrap().contains("ph_servo_reset"));
+        ph_servo_destroy(servo);
+    }
+}
