@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import parahaptic as ph
+from parahaptic import runtime
 
 from conftest import random_poses
 
@@ -294,3 +295,78 @@ def test_dexterous_at_is_one_node_of_the_dexterous_workspace(paper):
                 assert ph.dexterous_at(paper, pos, settings) is None, up
                 outside += 1
     assert outside > 0
+
+
+# --- issue 11: one input rule, bounded sizes, absurd designs ---------------------------------
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        np.zeros((2, 3)),
+        np.array(["0.1"] * 6),
+        np.array([0.1] * 6, dtype=object),
+        np.array(["2020-01-01"] * 6, dtype="datetime64[D]"),
+        np.zeros(6, dtype=complex),
+        np.zeros(5),
+    ],
+    ids=["shape(2,3)", "strings", "object", "datetime", "complex", "five"],
+)
+def test_servo_loop_takes_what_device_takes(paper, bad):
+    loop = runtime.ServoLoop(paper)
+    q = paper.ik(np.array([0, 0, 0.15, 0, 0, 0])).q_a
+    with pytest.raises(ValueError, match="q_a must"):
+        loop.step(bad, np.zeros(3), np.zeros(6))
+    with pytest.raises(ValueError, match="wrench must"):
+        loop.step(q, np.zeros(3), bad)
+    with pytest.raises(ValueError, match="torque_limits must"):
+        runtime.ServoLoop(paper, torque_limits=bad)
+    with pytest.raises(ValueError, match="mass"):
+        runtime.ServoLoop(paper, mass=bad)
+    with pytest.raises(ValueError, match="poses must"):
+        paper.torques(bad, np.zeros(6))
+    with pytest.raises(TypeError, match="Device"):
+        runtime.ServoLoop("not a device")  # type: ignore[arg-type]
+
+
+def test_every_two_input_call_broadcasts_one_row(paper):
+    poses = np.array([[0, 0, 0.15, 0, 0, 0], [0.01, 0, 0.16, 0.05, 0, 0]])
+    one = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    assert np.allclose(paper.statics(poses, one), paper.statics(poses, np.tile(one, (2, 1))))
+    two = np.tile(one, (2, 1))
+    assert np.allclose(paper.statics(poses[:1], two), paper.statics(poses[[0, 0]], two))
+    assert np.allclose(paper.torques(poses, one), paper.torques(poses, np.tile(one, (2, 1))))
+    ik = paper.ik(poses)
+    t5 = ik.passive[:, :, 2]
+    fk = paper.fk(ik.q_a[:1], t5[[0, 0]])
+    assert np.allclose(fk.pose, poses[[0, 0]], atol=1e-9)
+    with pytest.raises(ValueError, match="same number of rows"):
+        paper.statics(poses, np.zeros((3, 6)))
+
+
+def test_sizes_and_counts_are_bounded_value_errors():
+    with pytest.raises(ValueError, match="orientation samples"):
+        ph.OrientationBox(n_tilt=3000, n_twist=3000)
+    with pytest.raises(ValueError, match="orientation samples"):
+        ph.OrientationBox(n_tilt=2**62, n_twist=2)
+    with pytest.raises(ValueError, match="max_iterations"):
+        ph.MotorFkSettings(max_iterations=-1)
+    with pytest.raises(ValueError, match="max_iterations"):
+        ph.MotorFkSettings(max_iterations=10**6)
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("l5", 1e-164, "at least 0.1 mm"),
+        ("l12", 1e154, "at most 10 m"),
+        ("r_t", 1e154, "at most 10 m"),
+        ("r_b1", 1e-9, "at least 0.1 mm"),
+        ("l1", 89.3, "millimetres"),
+    ],
+)
+def test_absurd_designs_are_a_design_error(field, value, message):
+    kwargs = {k: getattr(ph.Design.paper(), k) for k in ph.Design.paper().to_dict()}
+    kwargs[field] = value
+    with pytest.raises(ph.DesignError, match=f"{field} = .*{message}"):
+        ph.Design(**kwargs)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
 import signal
 import subprocess
 import sys
@@ -28,6 +27,7 @@ from parahaptic.design.kcdi import (
 )
 from parahaptic.design.optimize import (
     CHECKPOINT,
+    CheckpointError,
     DesignProblem,
     GaSettings,
     RouletteWheelSelection,
@@ -259,7 +259,7 @@ import parahaptic.design.optimize.run as run
 from parahaptic.cli import main
 
 written = 0
-write = run.atomic_pickle
+write = run.write_checkpoint
 
 def write_then_die(obj, path):
     global written
@@ -268,7 +268,7 @@ def write_then_die(obj, path):
     if written == int(os.environ["PARAHAPTIC_KILL_AFTER"]):
         os.kill(os.getpid(), signal.SIGKILL)
 
-run.atomic_pickle = write_then_die
+run.write_checkpoint = write_then_die
 sys.exit(main(sys.argv[1:]))
 """
 
@@ -282,8 +282,8 @@ def test_killed_cli_run_resumes_to_the_uninterrupted_result(tmp_path):
     cmd = [sys.executable, "-c", _KILLING_CLI, *_cli(out)[3:]]
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == -signal.SIGKILL, (proc.returncode, proc.stderr[-2000:])
-    with open(out / CHECKPOINT, "rb") as f:
-        assert len(pickle.load(f)["history"]) == KILL_AFTER  # the run died mid-way
+    state = json.loads((out / CHECKPOINT).read_text())["state"]
+    assert len(state["history"]) == KILL_AFTER  # the run died mid-way
     assert not (out / "result.json").exists()
     res = subprocess.run(_cli(out, "--resume"), capture_output=True, text=True, env=env)
     assert res.returncode == 0, res.stderr
@@ -361,3 +361,73 @@ def test_non_dominated_ignores_infeasible():
         [None, None, EMPTY_WORKSPACE, None],
     )
     np.testing.assert_array_equal(non_dominated(raw), [1])
+
+
+# --- issue 11: a checkpoint holds data only ----------------------------------------------------
+
+
+def test_pareto_resume_after_stop_equals_uninterrupted_run(tmp_path, bounds):
+    s = _small(4, "pareto", generations=5)
+    full = optimize(s, out_dir=tmp_path / "a", bounds=bounds)
+    optimize(s, out_dir=tmp_path / "b", bounds=bounds, stop_after=2)
+    resumed = optimize(s, out_dir=tmp_path / "b", resume=True)
+    assert _comparable(resumed) == _comparable(full)
+
+
+def _tamper(text: str) -> str:
+    doc = json.loads(text)
+    doc["state"]["history"][0]["best_kcdi"] = 0.999
+    return json.dumps(doc)
+
+
+def _foreign(text: str) -> str:
+    doc = json.loads(text)
+    doc["version"] = 99
+    return json.dumps(doc)
+
+
+@pytest.mark.parametrize(
+    "spoil, message",
+    [
+        (lambda t: t[: len(t) // 2], "corrupt or truncated"),
+        (lambda t: "", "corrupt or truncated"),
+        (lambda t: "[" * 100000, "nested too deeply|corrupt"),
+        (lambda t: '{"format": "something else"}', "not a parahaptic checkpoint"),
+        (_foreign, "version 99"),
+        (_tamper, "checksum mismatch"),
+    ],
+)
+def test_a_spoiled_checkpoint_is_one_line_naming_the_file(tmp_path, bounds, spoil, message):
+    s = _small(5, generations=3)
+    optimize(s, out_dir=tmp_path, bounds=bounds, stop_after=1)
+    ck = tmp_path / CHECKPOINT
+    ck.write_text(spoil(ck.read_text()))
+    with pytest.raises(CheckpointError, match=message) as e:
+        optimize(s, out_dir=tmp_path, resume=True)
+    assert str(ck) in str(e.value) and "\n" not in str(e.value)
+
+
+def test_a_pickle_is_never_loaded(tmp_path, bounds):
+    """A crafted pickle would run code on load: the checkpoint is JSON, so it is refused."""
+    import pickle
+
+    class Boom:
+        def __reduce__(self):
+            return (os.system, ("touch " + str(tmp_path / "pwned"),))
+
+    s = _small(5, generations=3)
+    optimize(s, out_dir=tmp_path, bounds=bounds, stop_after=1)
+    (tmp_path / CHECKPOINT).write_bytes(pickle.dumps(Boom()))
+    with pytest.raises(CheckpointError, match="not a parahaptic checkpoint|corrupt"):
+        optimize(s, out_dir=tmp_path, resume=True)
+    assert not (tmp_path / "pwned").exists()
+
+
+def test_outputs_have_ordinary_permissions(tmp_path, bounds):
+    s = _small(5, generations=2)
+    res = optimize(s, out_dir=tmp_path, bounds=bounds)
+    write_optimize_outputs(res, tmp_path)
+    mask = os.umask(0)
+    os.umask(mask)
+    for name in (CHECKPOINT, "result.json", "best.toml"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o666 & ~mask, name

@@ -52,6 +52,34 @@ def as_rows(x: ArrayLike, width: int, name: str) -> tuple[NDArray[np.float64], b
     return np.ascontiguousarray(arr, dtype=np.float64), single
 
 
+def as_vector(x: ArrayLike, width: int, name: str) -> NDArray[np.float64]:
+    """``x`` as a float64 vector of shape (width,), by the rule of :func:`as_rows` (real
+    numeric dtype only: no strings, objects, datetimes or complex) and exactly that shape."""
+    arr = np.asarray(x)
+    if arr.dtype.kind not in "fiub":
+        raise ValueError(f"{name} must be a real numeric array, got dtype {arr.dtype}")
+    if arr.shape != (width,):
+        raise ValueError(f"{name} must have shape ({width},), got {np.shape(x)}")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
+def broadcast_rows(
+    a: NDArray[np.float64], b: NDArray[np.float64], names: tuple[str, str]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """One row of either repeated for the other's rows (the rule of every two-input call);
+    otherwise the row counts must agree."""
+    if a.shape[0] == b.shape[0]:
+        return a, b
+    if b.shape[0] == 1:
+        return a, np.repeat(b, a.shape[0], axis=0)
+    if a.shape[0] == 1:
+        return np.repeat(a, b.shape[0], axis=0), b
+    raise ValueError(
+        f"{names[0]} and {names[1]} must have the same number of rows, "
+        f"got {a.shape[0]} and {b.shape[0]} (or one of them one row)"
+    )
+
+
 def _squeeze(single: bool, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
     return tuple(a[0] if single else a for a in arrays)
 
@@ -60,9 +88,7 @@ def as_mass(mass: _core.MassModel | ArrayLike) -> _core.MassModel:
     """A :class:`MassModel`, or ``(plate, l1, l2, l3, l4, l5)`` kg as one."""
     if isinstance(mass, _core.MassModel):
         return mass
-    arr = np.asarray(mass, dtype=np.float64).reshape(-1)
-    if arr.shape != (6,):
-        raise ValueError(f"mass must be (plate, l1, l2, l3, l4, l5) kg, got shape {arr.shape}")
+    arr = as_vector(mass, 6, "mass (plate, l1, l2, l3, l4, l5) kg")
     return _core.MassModel(*(float(v) for v in arr))
 
 
@@ -234,6 +260,7 @@ class Device:
         """Forward kinematics from the motor angles (N, 6) and the θ5 sensors (N, 3) (eq 3-7)."""
         q, single = as_rows(q_a, 6, "q_a")
         t5, single5 = as_rows(theta5, 3, "theta5")
+        q, t5 = broadcast_rows(q, t5, ("q_a", "theta5"))
         return FkResult(*_squeeze(single and single5, *self._inner.fk(q, t5)))
 
     def jacobian(self, poses: ArrayLike) -> np.ndarray:
@@ -271,8 +298,9 @@ class Device:
     def statics(self, poses: ArrayLike, torques: ArrayLike) -> np.ndarray:
         """eq (34): the plate wrench T_u = G_u^Aᵀ T_A (N, 6) for motor torques T_A (N, 6)."""
         arr, single = as_rows(poses, 6, "poses")
-        t, _ = as_rows(torques, 6, "torques")
-        return _squeeze(single, self._inner.statics(arr, t))[0]
+        t, single_t = as_rows(torques, 6, "torques")
+        arr, t = broadcast_rows(arr, t, ("poses", "torques"))
+        return _squeeze(single and single_t, self._inner.statics(arr, t))[0]
 
     def leg_points(self, poses: ArrayLike) -> np.ndarray:
         """Joint points of every leg, (N, 3, 6, 3) in m: leg × [A, B, C, D, E, F] × (x, y, z)
@@ -295,6 +323,8 @@ class Device:
         one connected to the guess is found, and ``converged`` says whether one was."""
         q, single = as_rows(q_a, 6, "q_a")
         g = None if guess is None else as_rows(guess, 6, "guess")[0]
+        if g is not None:
+            q, g = broadcast_rows(q, g, ("q_a", "guess"))
         pose, conv, iters, res = _squeeze(single, *self._inner.fk_motors(q, g, settings))
         if single:
             return MotorFk(pose, bool(conv), int(iters), float(res))
@@ -306,11 +336,7 @@ class Device:
         pose is unreachable or singular."""
         p, single = as_rows(poses, 6, "poses")
         w, single_w = as_rows(wrenches, 6, "wrenches")
-        if p.shape[0] != w.shape[0]:
-            if w.shape[0] == 1:
-                w = np.repeat(w, p.shape[0], axis=0)
-            elif p.shape[0] == 1:
-                p = np.repeat(p, w.shape[0], axis=0)
+        p, w = broadcast_rows(p, w, ("poses", "wrenches"))
         t, _ok = self._inner.torques(p, w)
         return t[0] if (single and single_w) else t
 

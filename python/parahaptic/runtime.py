@@ -12,16 +12,11 @@ References: model.md §5-6, §9; the paper's eq (3)-(7), (32)-(34).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .device import MassModel, MotorFk, MotorFkSettings, as_mass, as_rows
-
-if TYPE_CHECKING:
-    from .device import Device
+from .device import Device, MassModel, MotorFk, MotorFkSettings, as_mass, as_rows, as_vector
 
 __all__ = [
     "MotorFk",
@@ -145,13 +140,13 @@ class ServoLoop:
             "max_disagreement_angle": max_disagreement_angle,
         }
         if torque_limits is not None:
-            limits = np.asarray(torque_limits, dtype=np.float64).reshape(-1)
-            if limits.shape != (6,):
-                raise ValueError(f"torque_limits must have 6 values, got {limits.size}")
+            limits = as_vector(torque_limits, 6, "torque_limits")
             changes["torque_limits"] = tuple(float(v) for v in limits)
         st = (settings or ServoSettings()).replace(
             **{k: v for k, v in changes.items() if v is not None}
         )
+        if not isinstance(device, Device):
+            raise TypeError(f"device must be a parahaptic.Device, got {type(device).__name__}")
         m = MassModel() if mass is None else as_mass(mass)
         self._inner = _core.ServoLoop(device._inner, m, st)
 
@@ -171,9 +166,7 @@ class ServoLoop:
         """One step from encoders ``q_a`` (6,), θ5 readings ``theta5`` (3,) and the wanted plate
         wrench ``wrench`` (6,)."""
         return self._inner.step(
-            np.ascontiguousarray(q_a, dtype=np.float64).reshape(-1),
-            np.ascontiguousarray(theta5, dtype=np.float64).reshape(-1),
-            np.ascontiguousarray(wrench, dtype=np.float64).reshape(-1),
+            as_vector(q_a, 6, "q_a"), as_vector(theta5, 3, "theta5"), as_vector(wrench, 6, "wrench")
         )
 
     def run(
@@ -184,9 +177,17 @@ class ServoLoop:
         q, _ = as_rows(q_a, 6, "q_a")
         t5, _ = as_rows(theta5, 3, "theta5")
         w, _ = as_rows(wrenches, 6, "wrenches")
+
         t, p, codes, flags = self._inner.run(q, t5, w)
         return t, p, [STATUS_NAMES[int(c)] for c in codes], flags
 
     def reset(self) -> None:
-        """Forget the warm start (the next step starts from the sensor FK, or home)."""
+        """Forget the warm start: the next step starts from the sensor FK, or without θ5
+        sensors from the homing pose (call it with the device there). Clears a latched
+        ``"pose_lost"``."""
         self._inner.reset()
+
+    def set_pose(self, pose: ArrayLike) -> None:
+        """Re-seed at a known pose (6,) (m, rad): the trusted start of the next steps without
+        θ5 sensors. Clears a latched ``"pose_lost"``."""
+        self._inner.set_pose(as_vector(pose, 6, "pose"))

@@ -212,6 +212,14 @@ impl PyServoLoop {
     }
 
     /// Forget the warm start.
+    /// Re-seed at a known pose (6,): the trusted start without θ5 sensors.
+    fn set_pose(&mut self, pose: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        let u = fixed::<6>(&pose, "pose")?;
+        let pose = parahaptic::Pose::from_array(&u);
+        pose.check_finite().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        self.inner.set_previous_pose(Some(pose));
+        Ok(())
+    }
     fn reset(&mut self) {
         self.inner.reset();
     }

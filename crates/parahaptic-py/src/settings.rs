@@ -564,25 +564,33 @@ pub struct PyMotorFkSettings {
 settings_class!(PyMotorFkSettings, "MotorFkSettings", {
     #[new]
     #[pyo3(signature = (
-        max_iterations = MotorFkSettings::default().max_iterations,
+        max_iterations = MotorFkSettings::default().max_iterations as i64,
         tolerance = MotorFkSettings::default().tolerance,
         max_step_position = MotorFkSettings::default().max_step_position,
         max_step_angle = MotorFkSettings::default().max_step_angle,
-        max_backtracks = MotorFkSettings::default().max_backtracks,
+        max_backtracks = MotorFkSettings::default().max_backtracks as i64,
     ))]
     fn new(
-        max_iterations: u32,
+        max_iterations: i64,
         tolerance: f64,
         max_step_position: f64,
         max_step_angle: f64,
-        max_backtracks: u32,
+        max_backtracks: i64,
     ) -> CoreResult<Self> {
+        // Signed here so that a negative count is a named ValueError, not an OverflowError.
+        let count = |name: &'static str, v: i64| {
+            u32::try_from(v).map_err(|_| parahaptic::Error::InvalidOption {
+                name,
+                value: v.to_string(),
+                expected: "a non-negative integer",
+            })
+        };
         let inner = MotorFkSettings {
-            max_iterations,
+            max_iterations: count("motor_fk.max_iterations", max_iterations)?,
             tolerance,
             max_step_position,
             max_step_angle,
-            max_backtracks,
+            max_backtracks: count("motor_fk.max_backtracks", max_backtracks)?,
         };
         inner.validate()?;
         Ok(PyMotorFkSettings { inner })

@@ -30,6 +30,11 @@ pub struct Design {
     pub l12: f64,
 }
 
+/// Shortest length a design may have, m (0.1 mm).
+pub const MIN_LENGTH: f64 = 1e-4;
+/// Longest length a design may have, m.
+pub const MAX_LENGTH: f64 = 10.0;
+
 /// Closed interval `(min, max)` in metres.
 pub type Bound = (f64, f64);
 
@@ -139,23 +144,38 @@ impl Design {
     }
 
     /// Check the design (model.md §2); the error names the first offending parameter.
+    ///
+    /// Besides finite and positive, every length (and l2 = l12 - l1) must lie in
+    /// [[`MIN_LENGTH`], [`MAX_LENGTH`]]: a desk-top device, so that no length is meaningless
+    /// for the floating-point model (l5 = 1e-164 m or r_t = 1e154 m gave NaN poses reported
+    /// valid). A value over 10 m is most likely millimetres: the message says so.
     pub fn validate(&self) -> Result<()> {
-        for (name, value) in self.named() {
+        for (name, value) in self.named().into_iter().chain([("l2", self.l2())]) {
             if !value.is_finite() || value <= 0.0 {
                 return Err(Error::InvalidDesign {
                     name,
                     value,
-                    expected: "a finite, positive length",
+                    expected: if name == "l2" {
+                        "l2 = l12 - l1 > 0"
+                    } else {
+                        "a finite, positive length"
+                    },
                 });
             }
-        }
-        let l2 = self.l2();
-        if l2 <= 0.0 {
-            return Err(Error::InvalidDesign {
-                name: "l2",
-                value: l2,
-                expected: "l2 = l12 - l1 > 0",
-            });
+            if value < MIN_LENGTH {
+                return Err(Error::InvalidDesign {
+                    name,
+                    value,
+                    expected: "a length of at least 0.1 mm (1e-4 m); lengths are in metres",
+                });
+            }
+            if value > MAX_LENGTH {
+                return Err(Error::InvalidDesign {
+                    name,
+                    value,
+                    expected: "a length of at most 10 m; lengths are in metres (was it given in millimetres?)",
+                });
+            }
         }
         Ok(())
     }

@@ -62,6 +62,22 @@ impl Default for MotorFkSettings {
 impl MotorFkSettings {
     /// Error naming the first setting outside its domain.
     pub fn validate(&self) -> Result<()> {
+        for (name, v, max) in [
+            ("motor_fk.max_iterations", self.max_iterations, 10_000),
+            ("motor_fk.max_backtracks", self.max_backtracks, 60),
+        ] {
+            if v > max {
+                return Err(Error::InvalidOption {
+                    name,
+                    value: v.to_string(),
+                    expected: if max == 60 {
+                        "an integer from 0 to 60"
+                    } else {
+                        "an integer from 0 to 10000"
+                    },
+                });
+            }
+        }
         let positive = [
             ("motor_fk.tolerance", self.tolerance),
             ("motor_fk.max_step_position", self.max_step_position),

@@ -54,6 +54,9 @@ fn linspace(half: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Largest number of orientation samples n_tilt² · n_twist of an [`OrientationBox`].
+pub const MAX_ORIENTATION_SAMPLES: usize = 100_000;
+
 impl OrientationBox {
     /// Check the box: finite non-negative half-widths, at least one sample per axis.
     pub fn validate(&self) -> Result<()> {
@@ -74,6 +77,19 @@ impl OrientationBox {
                     expected: "at least 1 sample",
                 });
             }
+        }
+        // Bounded so that `samples()` cannot ask for an absurd allocation (3000 x 3000 asked
+        // for 648 GB and aborted; 2^62 overflowed the capacity).
+        let total = self
+            .n_tilt
+            .checked_mul(self.n_tilt)
+            .and_then(|t| t.checked_mul(self.n_twist));
+        if !matches!(total, Some(t) if t <= MAX_ORIENTATION_SAMPLES) {
+            return Err(Error::InvalidOption {
+                name: "n_tilt² · n_twist",
+                value: format!("{}² · {}", self.n_tilt, self.n_twist),
+                expected: "at most 100000 orientation samples",
+            });
         }
         Ok(())
     }

@@ -48,3 +48,57 @@ proptest! {
         }
     }
 }
+
+/// Issue 11: designs that were accepted but absurd (NaN poses reported valid) are rejected, and
+/// a length in millimetres gets a hint.
+#[test]
+fn absurd_designs_are_rejected_with_the_offending_length() {
+    let p = Design::paper();
+    let cases = [
+        ("l5", Design { l5: 1e-164, ..p }),
+        ("l12", Design { l12: 1e154, ..p }),
+        ("r_t", Design { r_t: 1e154, ..p }),
+        ("r_b1", Design { r_b1: 1e-9, ..p }),
+        ("l1", Design { l1: 89.3, ..p }),
+        ("l2", Design { l12: p.l1 + 1e-6, ..p }),
+    ];
+    for (name, d) in cases {
+        match d.validate() {
+            Err(Error::InvalidDesign { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    let msg = Design { l1: 89.3, ..p }.validate().unwrap_err().to_string();
+    assert!(msg.contains("l1 = 89.3") && msg.contains("millimetres"), "{msg}");
+    assert!(Design::paper().validate().is_ok());
+}
+
+fn log_length() -> impl Strategy<Value = f64> {
+    prop_oneof![(-200.0..200.0f64).prop_map(|e| 10f64.powf(e)), 0.03..0.25f64]
+}
+
+proptest! {
+    /// Whatever design is accepted, its FK and evaluations are finite or an error: never NaN
+    /// reported as valid.
+    #[test]
+    fn accepted_designs_never_give_nan_as_valid(
+        vals in proptest::array::uniform9(log_length()),
+        q in proptest::array::uniform6(-3.2..3.2f64),
+        t5 in proptest::array::uniform3(-3.2..3.2f64),
+        u in proptest::array::uniform6(-1.0..1.0f64),
+    ) {
+        let [l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12] = vals;
+        let Ok(d) = Design::new(l1, l3, l4, l5, r_t, r_b2, h_b, r_b1, l12) else {
+            return Ok(());
+        };
+        let dev = Device::new(d, Default::default()).unwrap();
+        if let Ok(s) = dev.fk(&q, &t5) {
+            prop_assert!(s.pose.to_array().iter().all(|v| v.is_finite()), "{d:?}");
+        }
+        let pose = Pose::from_array(&u);
+        if let Ok(ev) = dev.evaluate(&pose, 0.15) {
+            prop_assert!(ev.ik.q_a().iter().all(|v| v.is_finite()));
+            prop_assert!(ev.indices.isotropy.is_finite());
+        }
+    }
+}

@@ -30,7 +30,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         help="kcdi: GA on KCDI (eq 46); pareto: NSGA-II on (V, Σ_i, Σ_F)",
     )
     p.add_argument("--out", default="out/optimize", help="output directory (default out/optimize)")
-    p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.pkl")
+    p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.json")
     p.add_argument(
         "--dask",
         metavar="ADDRESS|local:N",

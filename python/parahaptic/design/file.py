@@ -27,8 +27,10 @@ References: model.md §2; the paper's Table 1 and Table 2.
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -179,3 +181,25 @@ def _mm(v: float) -> str:
 
 def _toml_string(s: str) -> str:
     return '"' + s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+def atomic_write(data: str | bytes, path: str | os.PathLike[str]) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same directory, fsync and a
+    rename: never half written. The file gets ordinary permissions (0666 less the umask, like
+    ``open``), not the 0600 of the temporary file."""
+    path = Path(path)
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(raw)
+            f.flush()
+            os.fsync(f.fileno())
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

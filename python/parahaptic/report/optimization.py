@@ -5,21 +5,18 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 
 from .._core import Design
-from ..design.file import dumps_design
+from ..design.file import atomic_write, dumps_design
 from ..design.optimize.results import OptimizeResult
+from .compute import jsonable
 from .figures import convergence, pareto
 
 
 def atomic_text(text: str, path: Path) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never half written)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    """Write ``text`` to ``path`` atomically with ordinary permissions."""
+    atomic_write(text, path)
 
 
 def write_design_toml(
@@ -41,7 +38,9 @@ def write_optimize_outputs(
         "convergence": out / "convergence.png",
         "pareto": out / "pareto.png",
     }
-    atomic_text(json.dumps(result.to_dict(), indent=2, allow_nan=True) + "\n", paths["result"])
+    # Strict JSON: a non-finite value (an infeasible design's index) is null, never NaN.
+    text = json.dumps(jsonable(result.to_dict()), indent=2, allow_nan=False)
+    atomic_text(text + "\n", paths["result"])
     write_design_toml(
         result.best_design(),
         paths["best"],

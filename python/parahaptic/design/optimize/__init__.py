@@ -26,12 +26,13 @@ from .operators import (
     roulette_probabilities,
 )
 from .results import DesignScore, OptimizeResult, dominating, non_dominated, scores
-from .run import CHECKPOINT, CHECKPOINT_VERSION, optimize
+from .run import CHECKPOINT, CHECKPOINT_VERSION, CheckpointError, optimize
 from .settings import GaSettings, Objective
 
 __all__ = [
     "CHECKPOINT",
     "CHECKPOINT_VERSION",
+    "CheckpointError",
     "CachedEvaluator",
     "DesignProblem",
     "DesignScore",

@@ -4,7 +4,8 @@ every generation.
 Each generation is pymoo's ask → evaluate (:class:`~.evaluation.DesignProblem` inside pymoo's
 ``Evaluator``) → tell; the loop records the history and writes the checkpoint. pymoo draws every
 random number from one seeded ``numpy.random.Generator`` held by the algorithm, so a run repeats
-exactly and a pickled algorithm resumes exactly.
+exactly, and the algorithm rebuilt from the data-only checkpoint (:mod:`.checkpoint`) resumes
+exactly.
 
 References: eq (46), (47); model.md §8.
 """
@@ -12,8 +13,6 @@ References: eq (46), (47); model.md §8.
 from __future__ import annotations
 
 import os
-import pickle
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -23,41 +22,21 @@ from pymoo.core.algorithm import Algorithm
 
 from ..._core import Design
 from ..kcdi import IndexBounds, design_rows, estimate_bounds, raw_indices
+from . import checkpoint
+from .checkpoint import CHECKPOINT, CheckpointError
 from .encoding import decode
 from .evaluation import CachedEvaluator, DesignProblem
 from .operators import make_algorithm
 from .results import OptimizeResult, dominating, non_dominated, scores
 from .settings import GaSettings
 
-CHECKPOINT = "checkpoint.pkl"
-CHECKPOINT_VERSION = 2
+CHECKPOINT_VERSION = checkpoint.VERSION
+__all__ = ["CHECKPOINT", "CHECKPOINT_VERSION", "CheckpointError", "optimize", "write_checkpoint"]
 
 
-def atomic_pickle(obj: Any, path: Path) -> None:
-    """Pickle ``obj`` to ``path`` through a temporary file and a rename (never half written)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            pickle.dump(obj, f, protocol=pickle.HIGHEST_PROTOCOL)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def _problem(algorithm: Algorithm) -> DesignProblem:
-    problem = algorithm.problem
-    assert isinstance(problem, DesignProblem)
-    return problem
-
-
-def _evaluator(algorithm: Algorithm) -> CachedEvaluator:
-    ev = _problem(algorithm).evaluator
-    assert ev is not None
-    return ev
+def write_checkpoint(state: dict[str, Any], path: Path) -> None:
+    """Write the run state (plain data) atomically (one place, so tests can intercept it)."""
+    checkpoint.save(state, path)
 
 
 def optimize(
@@ -72,9 +51,10 @@ def optimize(
 ) -> OptimizeResult:
     """Run the GA (``objective="kcdi"``) or NSGA-II (``"pareto"``) of ``settings``.
 
-    ``out_dir``: where ``checkpoint.pkl`` is written atomically after every generation (a killed
-    run loses at most the generation in progress); ``resume=True`` continues from it and gives
-    the same result as an uninterrupted run (the checkpoint must come from the same settings).
+    ``out_dir``: where ``checkpoint.json`` (data only, :mod:`.checkpoint`) is written
+    atomically after every generation (a killed run loses at most the generation in progress);
+    ``resume=True`` continues from it and gives the same result as an uninterrupted run (the
+    checkpoint must come from the same settings; a spoiled one is a :class:`CheckpointError`).
     ``client``: a ``dask.distributed.Client`` to evaluate on. ``stop_after``: return after that
     many generations of this call (as a kill would; for tests). ``bounds``: normalisation bounds
     (default: :func:`estimate_bounds` with ``norm_sample``, ``norm_seed``).
@@ -87,24 +67,14 @@ def optimize(
     if resume:
         if ck is None or not ck.exists():
             raise FileNotFoundError(f"--resume: no checkpoint at {ck}")
-        with open(ck, "rb") as f:
-            state = pickle.load(f)
-        if state.get("version") != CHECKPOINT_VERSION or state["settings"] != s.to_dict():
-            diff = {
-                k: (v, state["settings"].get(k))
-                for k, v in s.to_dict().items()
-                if state["settings"].get(k) != v
-            }
-            raise ValueError(
-                f"checkpoint {ck} was written with other settings or version (now, then): {diff}"
-            )
-        algorithm: Algorithm = state["algorithm"]
-        history = state["history"]
-        wall0 = float(state["wall"])
-        ev = _evaluator(algorithm)
-        ev.client, ev.chunks = client, chunks
-        bounds = _problem(algorithm).bounds
-        assert bounds is not None
+        state = checkpoint.load(ck)
+        then = state.get("settings")
+        if not isinstance(then, dict):
+            raise CheckpointError(f"checkpoint {ck}: malformed (no settings)")
+        if then != s.to_dict():
+            diff = {k: (v, then.get(k)) for k, v in s.to_dict().items() if then.get(k) != v}
+            raise ValueError(f"checkpoint {ck} was written with other settings (now, then): {diff}")
+        algorithm, ev, bounds, history, wall0 = checkpoint.restore(state, ck, s, client, chunks)
     else:
         bounds = bounds or estimate_bounds(s.norm_sample, s.norm_seed, s.workspace)
         ev = CachedEvaluator(s.workspace, client, chunks)
@@ -152,16 +122,8 @@ def optimize(
             )
             done_now += 1
             if ck is not None:
-                atomic_pickle(
-                    {
-                        "version": CHECKPOINT_VERSION,
-                        "settings": s.to_dict(),
-                        "algorithm": algorithm,
-                        "history": history,
-                        "wall": wall0 + time.perf_counter() - t_start,
-                    },
-                    ck,
-                )
+                wall = wall0 + time.perf_counter() - t_start
+                write_checkpoint(checkpoint.state_of(algorithm, s, bounds, ev, history, wall), ck)
             if bar is not None:
                 bar.set_postfix(
                     best=f"{history[-1]['best_kcdi']:.4f}", mean=f"{history[-1]['mean_kcdi']:.4f}"
