@@ -15,6 +15,7 @@ from .. import HOME
 from .._core import Design
 from ..device import Device, LowerMotor
 from . import optimize as optimize_cli
+from .common import UsageError, output_dir
 
 
 def home_analysis(device: Device) -> str:
@@ -41,21 +42,21 @@ def _report(args: argparse.Namespace) -> int:
     from ..design.file import DesignFileError, load_design
     from ..report import ReportSettings, build_report
 
+    # Every input checked before any work.
     design, name = Design.paper(), None
     lower_motor: LowerMotor = "vertical"
+    try:
+        settings = ReportSettings(step=args.step, quick=args.quick)
+    except ValueError as e:
+        raise UsageError(f"--step {args.step}: {e}") from None
     if args.design:
         try:
             design, lower_motor, name = load_design(args.design)
         except DesignFileError as e:
-            print(f"parahaptic report: {e}", file=sys.stderr)
-            return 2
+            raise UsageError(str(e)) from None
+    output_dir(args.out)
     device = Device(design, lower_motor)
     print(home_analysis(device))
-    try:
-        settings = ReportSettings(step=args.step, quick=args.quick)
-    except ValueError as e:
-        print(f"parahaptic report: {e}", file=sys.stderr)
-        return 2
     rep = build_report(args.out, design, lower_motor, name, settings)
     ws = rep.results["workspace"]
     print(
@@ -86,5 +87,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run a command: 0 on success; one line on stderr and 2 for a usage mistake, 1 for a
+    failure of the run, 130 on Ctrl-C."""
     args = build_parser().parse_args(argv)
-    return int(args.func(args))
+    try:
+        return int(args.func(args))
+    except UsageError as e:
+        print(f"parahaptic {args.command}: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"parahaptic {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except OSError as e:  # disk full, permissions changed under the run, ...
+        where = f" ({e.filename})" if e.filename else ""
+        print(f"parahaptic {args.command}: {e.strerror or e}{where}", file=sys.stderr)
+        return 1

@@ -12,6 +12,11 @@ import sys
 from contextlib import ExitStack
 from typing import Any
 
+from .common import UsageError, output_dir
+
+#: How long to wait for a Dask scheduler before giving up, s.
+DASK_CONNECT_TIMEOUT = 10
+
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     p = sub.add_parser(
@@ -68,17 +73,37 @@ def _client(spec: str, stack: ExitStack) -> Any:
         try:
             n = int(spec.split(":", 1)[1])
         except ValueError:
-            raise SystemExit(f"--dask local:N needs an integer N, got {spec!r}") from None
+            raise UsageError(f"--dask local:N needs an integer N, got {spec!r}") from None
         if n < 1:
-            raise SystemExit(f"--dask local:N needs N ≥ 1, got {n}")
+            raise UsageError(f"--dask local:N needs N ≥ 1, got {n}")
         cluster = stack.enter_context(
             LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
         )
         return stack.enter_context(Client(cluster))
-    return stack.enter_context(Client(spec))
+    if ":" not in spec:
+        raise UsageError(
+            f"--dask {spec!r}: expected a scheduler address HOST:PORT (e.g. tcp://10.0.0.5:8786) "
+            "or local:N"
+        )
+    print(
+        f"connecting to the Dask scheduler at {spec} (up to {DASK_CONNECT_TIMEOUT} s) ...",
+        file=sys.stderr,
+    )
+    try:
+        return stack.enter_context(Client(spec, timeout=f"{DASK_CONNECT_TIMEOUT}s"))
+    except (OSError, ValueError, TimeoutError) as e:
+        raise UsageError(f"--dask {spec}: cannot connect to a Dask scheduler ({e})") from None
 
 
 def run(args: argparse.Namespace) -> int:
+    try:
+        import dask.distributed  # noqa: F401
+        import pymoo  # noqa: F401
+    except ImportError as e:
+        raise UsageError(
+            f"needs the optional dependencies pymoo and dask (missing: {e.name}); install them "
+            "with: pip install 'parahaptic[optimize]'"
+        ) from None
     from ..design.kcdi import WorkspaceSettings
     from ..design.optimize import GaSettings, optimize
     from ..report.optimization import write_optimize_outputs
@@ -98,10 +123,11 @@ def run(args: argparse.Namespace) -> int:
             workspace=ws,
         )
     except ValueError as e:
-        print(f"parahaptic optimize: {e}", file=sys.stderr)
-        return 2
+        raise UsageError(str(e)) from None
+    output_dir(args.out, create=False)
     with ExitStack() as stack:
         client = _client(args.dask, stack) if args.dask else None
+        output_dir(args.out)
         try:
             result = optimize(
                 s,
@@ -110,11 +136,28 @@ def run(args: argparse.Namespace) -> int:
                 client=client,
                 progress=not args.no_progress,
             )
-        except (FileNotFoundError, ValueError) as e:  # no checkpoint, or other settings
-            print(f"parahaptic optimize: {e}", file=sys.stderr)
-            return 2
-    paths = write_optimize_outputs(result, args.out)
+        except (FileNotFoundError, ValueError) as e:  # no checkpoint, other settings, spoiled
+            raise UsageError(str(e)) from None
+        except KeyboardInterrupt:
+            print(
+                f"parahaptic optimize: interrupted; the checkpoint of the last finished "
+                f"generation is in {args.out}: resume with --resume",
+                file=sys.stderr,
+            )
+            return 130
     b, p, t = result.best, result.paper, result.timing
+    if not b.kcdi > 0:
+        paths = write_optimize_outputs(result, args.out, best_toml=False)
+        print(
+            f"parahaptic optimize: NO FEASIBLE DESIGN FOUND: the best KCDI is 0 "
+            f"({b.reason or 'empty dexterous workspace'}) after {result.generations} "
+            f"generations of {s.population}; the grid step {s.workspace.step} m may be too "
+            "coarse for the budget (try a smaller --step, or more --population/--generations). "
+            f"No best.toml written; see {paths['result']}",
+            file=sys.stderr,
+        )
+        return 1
+    paths = write_optimize_outputs(result, args.out)
     print(
         f"best KCDI {b.kcdi:.6f} (Table 2 design: {p.kcdi:.6f}) after {result.generations} "
         f"generations, seed {result.seed}"

@@ -46,6 +46,8 @@ VARIABLES = ("l1", "l3", "l4", "l5", "r_t", "r_b2", "h_b")
 CONSTANTS = {"r_b1": 0.050, "l12": 0.250}
 META = ("name", "lower_motor")
 UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
+#: Largest design file read, bytes (a design file is a few hundred).
+MAX_FILE_BYTES = 64 * 1024
 _LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]*)\s*$")
 
 
@@ -137,6 +139,8 @@ def loads_design(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise DesignFileError(f"{where}: malformed TOML: {e}") from None
+    except RecursionError:
+        raise DesignFileError(f"{where}: malformed TOML: nested too deeply") from None
     return design_from_dict(data, where, check_bounds)
 
 
@@ -147,9 +151,20 @@ def load_design(
     format. Raises :class:`DesignFileError` (a ``ValueError``) naming the file and key."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        with open(p, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as e:
         raise DesignFileError(f"{p}: cannot read: {e.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise DesignFileError(
+            f"{p}: larger than {MAX_FILE_BYTES // 1024} KiB; a design file is a few lines of TOML"
+        )
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise DesignFileError(
+            f"{p}: not a text file (not UTF-8 at byte {e.start}); expected a TOML design file"
+        ) from None
     return loads_design(text, str(p), check_bounds)
 
 

@@ -27,9 +27,10 @@ def write_design_toml(
 
 
 def write_optimize_outputs(
-    result: OptimizeResult, out_dir: str | os.PathLike[str]
+    result: OptimizeResult, out_dir: str | os.PathLike[str], best_toml: bool = True
 ) -> dict[str, Path]:
-    """``result.json``, ``best.toml``, ``convergence.png`` and ``pareto.png`` in ``out_dir``."""
+    """``result.json``, ``best.toml`` (unless ``best_toml`` is false: no design file for an
+    infeasible best), ``convergence.png`` and ``pareto.png`` in ``out_dir``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {
@@ -41,12 +42,15 @@ def write_optimize_outputs(
     # Strict JSON: a non-finite value (an infeasible design's index) is null, never NaN.
     text = json.dumps(jsonable(result.to_dict()), indent=2, allow_nan=False)
     atomic_text(text + "\n", paths["result"])
-    write_design_toml(
-        result.best_design(),
-        paths["best"],
-        f"{result.objective} optimum, KCDI {result.best_kcdi:.6f}, seed {result.seed}",
-        result.bounds.settings.lower_motor,
-    )
+    if not best_toml:
+        paths.pop("best").unlink(missing_ok=True)  # never leave a stale one beside this result
+    else:
+        write_design_toml(
+            result.best_design(),
+            paths["best"],
+            f"{result.objective} optimum, KCDI {result.best_kcdi:.6f}, seed {result.seed}",
+            result.bounds.settings.lower_motor,
+        )
     convergence(result, paths["convergence"])
     pareto(result, paths["pareto"])
     return paths

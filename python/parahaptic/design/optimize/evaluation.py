@@ -10,6 +10,7 @@ References: eq (43)-(47); model.md §8.
 
 from __future__ import annotations
 
+import sys
 import time
 from typing import Any
 
@@ -61,7 +62,17 @@ class CachedEvaluator:
     def _compute(self, rows: NDArray[np.float64]) -> RawIndices:
         if self.client is None:
             return _raw_indices(rows, self.settings)
-        n = self.chunks or max(1, len(self.client.scheduler_info().get("workers", {})))
+        workers = len(self.client.scheduler_info().get("workers", {}))
+        if workers == 0:
+            # Every worker lost (or none started yet): say so instead of a silent hang.
+            print(
+                "parahaptic: no Dask worker connected to the scheduler; waiting for one "
+                "(Ctrl-C to stop; the checkpoint is kept, resume with --resume)",
+                file=sys.stderr,
+                flush=True,
+            )
+            self.client.wait_for_workers(1)
+        n = self.chunks or max(1, workers)
         parts = [p for p in np.array_split(rows, min(n, len(rows))) if len(p)]
         futures = [self.client.submit(evaluate_chunk, p, self.settings, pure=False) for p in parts]
         got: list[RawIndices] = self.client.gather(futures)
