@@ -2,6 +2,7 @@
 #   make test    set up .venv, build the Rust extension, lint, cargo test, pytest
 #   make report  set up, then run the main job on the paper's design (writes out/report)
 #   make bench   criterion benches and the Python benchmark (figures in benches/results.md)
+#   make fuzz    the reliability campaign (minutes, bounded by FUZZ_TIMEOUT per part; not in test)
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
@@ -10,7 +11,7 @@ export VIRTUAL_ENV := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 CARGO_TEST_FLAGS ?= --release --workspace
 
-.PHONY: all setup browser dev lint test test-rust test-python report bench clean
+.PHONY: all setup browser dev lint test test-rust test-python report bench fuzz clean
 
 all: test
 
@@ -36,7 +37,7 @@ dev: setup
 # escapes the matrix brackets of its doc comments ([G_u^A], [S], ... read as links; 18 sites) and
 # stops linking private items from public docs; then this is just "-D warnings".
 RUSTDOCFLAGS_LINT ?= -D warnings -A rustdoc::broken-intra-doc-links -A rustdoc::private-intra-doc-links
-PY_SOURCES := python tests benches examples
+PY_SOURCES := python tests benches examples fuzz
 
 # stubtest imports the compiled module, so lint builds it first (dev).
 lint: dev
@@ -70,6 +71,21 @@ report: dev
 bench: dev
 	cargo bench -p parahaptic
 	$(PY) benches/bench_python.py --criterion target/criterion --out benches/results.md
+
+# The fuzz campaign of issue 11: the servo (FUZZ_SERVO_STEPS steps with and without θ5, noise,
+# faults, bursts), proptest over the C ABI (FUZZ_CASES cases per fuzzer), hypothesis over the
+# Python API and the CLI (FUZZ_EXAMPLES per part), kill -9 / resume, spoiled checkpoints and a
+# Dask worker lost mid-run. Every part prints "FUZZ ..." figures and fails on a crash or a silent
+# wrong answer; each is bounded by FUZZ_TIMEOUT seconds.
+FUZZ_SERVO_STEPS ?= 1000000
+FUZZ_CASES ?= 20000
+FUZZ_EXAMPLES ?= 3000
+FUZZ_TIMEOUT ?= 900
+fuzz: dev
+	FUZZ_SERVO_STEPS=$(FUZZ_SERVO_STEPS) timeout $(FUZZ_TIMEOUT) cargo test --release -p parahaptic --test fuzz_servo -- --ignored --nocapture
+	FUZZ_CASES=$(FUZZ_CASES) timeout $(FUZZ_TIMEOUT) cargo test --release -p parahaptic-ffi fuzz_ -- --nocapture
+	timeout $(FUZZ_TIMEOUT) $(PY) fuzz/fuzz_python.py --examples $(FUZZ_EXAMPLES)
+	timeout $(FUZZ_TIMEOUT) $(PY) fuzz/fuzz_resume.py
 
 clean:
 	rm -rf $(VENV) target out

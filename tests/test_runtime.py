@@ -144,3 +144,23 @@ def test_servo_rejects_bad_settings(dev: ph.Device) -> None:
         runtime.ServoLoop(dev, torque_limits=[1, 1, 1, 1, 1, np.nan])
     with pytest.raises(ValueError):
         runtime.fk_motors(dev, np.zeros((3, 5)))
+
+
+def test_servo_without_theta5_latches_pose_lost_until_reseeded(dev: ph.Device) -> None:
+    """Issue 11: a 60 mm jump in one step (another assembly mode, or a glitch) is `pose_lost`
+    with zero torque, latched until `set_pose` or `reset` (the guarantee in the README)."""
+    loop = runtime.ServoLoop(dev, use_theta5=False)
+    a = np.array([0.0, 0.0, 0.15, 0.0, 0.0, 0.0])
+    b = np.array([0.06, 0.0, 0.15, 0.0, 0.0, 0.0])
+    nan3 = np.full(3, np.nan)
+    w = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    assert loop.step(dev.ik(a).q_a, nan3, w).ok
+    out = loop.step(dev.ik(b).q_a, nan3, w)
+    assert out.status == "pose_lost" and np.all(out.torques == 0)
+    assert loop.step(dev.ik(a).q_a, nan3, w).status == "pose_lost"
+    loop.set_pose(b)
+    out = loop.step(dev.ik(b).q_a, nan3, w)
+    assert out.ok and np.allclose(out.pose, b, atol=1e-9)
+    assert "pose_lost" in runtime.STATUS_NAMES
+    with pytest.raises(ValueError, match="pose"):
+        loop.set_pose(np.full(6, np.nan))

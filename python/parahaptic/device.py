@@ -70,9 +70,9 @@ def broadcast_rows(
     otherwise the row counts must agree."""
     if a.shape[0] == b.shape[0]:
         return a, b
-    if b.shape[0] == 1:
+    if b.shape[0] == 1 and a.shape[0] > 0:
         return a, np.repeat(b, a.shape[0], axis=0)
-    if a.shape[0] == 1:
+    if a.shape[0] == 1 and b.shape[0] > 0:
         return np.repeat(a, b.shape[0], axis=0), b
     raise ValueError(
         f"{names[0]} and {names[1]} must have the same number of rows, "

@@ -216,7 +216,8 @@ impl PyServoLoop {
     fn set_pose(&mut self, pose: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let u = fixed::<6>(&pose, "pose")?;
         let pose = parahaptic::Pose::from_array(&u);
-        pose.check_finite().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        pose.check_finite()
+            .map_err(|e| PyValueError::new_err(format!("pose: {e}")))?;
         self.inner.set_previous_pose(Some(pose));
         Ok(())
     }

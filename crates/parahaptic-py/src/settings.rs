@@ -15,6 +15,33 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::hash::{Hash, Hasher};
 
+/// A count argument: any Python int is accepted here (a negative or huge one is kept as its
+/// text) so that the constructor can name the field in a `ValueError` instead of PyO3's unnamed
+/// `OverflowError`.
+pub struct Count(Result<u32, String>);
+
+impl<'py> FromPyObject<'py> for Count {
+    fn extract_bound(ob: &Bound<'py, PyAny>) -> PyResult<Self> {
+        if let Ok(v) = ob.extract::<u32>() {
+            return Ok(Count(Ok(v)));
+        }
+        // An int out of range (or a TypeError for a non-int, raised by the str() below being
+        // skipped): only ints reach the error path.
+        let _: &Bound<'py, pyo3::types::PyInt> = ob.downcast()?;
+        Ok(Count(Err(ob.str()?.to_string())))
+    }
+}
+
+impl Count {
+    fn get(self, name: &'static str) -> Result<u32, parahaptic::Error> {
+        self.0.map_err(|value| parahaptic::Error::InvalidOption {
+            name,
+            value,
+            expected: "a non-negative integer",
+        })
+    }
+}
+
 /// A hash of the bits of some floats and integers (the settings hold no NaN once validated).
 fn hash_bits(values: &[u64]) -> u64 {
     let mut h = std::collections::hash_map::DefaultHasher::new();
@@ -564,33 +591,25 @@ pub struct PyMotorFkSettings {
 settings_class!(PyMotorFkSettings, "MotorFkSettings", {
     #[new]
     #[pyo3(signature = (
-        max_iterations = MotorFkSettings::default().max_iterations as i64,
+        max_iterations = Count(Ok(MotorFkSettings::default().max_iterations)),
         tolerance = MotorFkSettings::default().tolerance,
         max_step_position = MotorFkSettings::default().max_step_position,
         max_step_angle = MotorFkSettings::default().max_step_angle,
-        max_backtracks = MotorFkSettings::default().max_backtracks as i64,
+        max_backtracks = Count(Ok(MotorFkSettings::default().max_backtracks)),
     ))]
     fn new(
-        max_iterations: i64,
+        max_iterations: Count,
         tolerance: f64,
         max_step_position: f64,
         max_step_angle: f64,
-        max_backtracks: i64,
+        max_backtracks: Count,
     ) -> CoreResult<Self> {
-        // Signed here so that a negative count is a named ValueError, not an OverflowError.
-        let count = |name: &'static str, v: i64| {
-            u32::try_from(v).map_err(|_| parahaptic::Error::InvalidOption {
-                name,
-                value: v.to_string(),
-                expected: "a non-negative integer",
-            })
-        };
         let inner = MotorFkSettings {
-            max_iterations: count("motor_fk.max_iterations", max_iterations)?,
+            max_iterations: max_iterations.get("motor_fk.max_iterations")?,
             tolerance,
             max_step_position,
             max_step_angle,
-            max_backtracks: count("motor_fk.max_backtracks", max_backtracks)?,
+            max_backtracks: max_backtracks.get("motor_fk.max_backtracks")?,
         };
         inner.validate()?;
         Ok(PyMotorFkSettings { inner })

@@ -60,7 +60,13 @@ fn absurd_designs_are_rejected_with_the_offending_length() {
         ("r_t", Design { r_t: 1e154, ..p }),
         ("r_b1", Design { r_b1: 1e-9, ..p }),
         ("l1", Design { l1: 89.3, ..p }),
-        ("l2", Design { l12: p.l1 + 1e-6, ..p }),
+        (
+            "l2",
+            Design {
+                l12: p.l1 + 1e-6,
+                ..p
+            },
+        ),
     ];
     for (name, d) in cases {
         match d.validate() {
@@ -69,12 +75,18 @@ fn absurd_designs_are_rejected_with_the_offending_length() {
         }
     }
     let msg = Design { l1: 89.3, ..p }.validate().unwrap_err().to_string();
-    assert!(msg.contains("l1 = 89.3") && msg.contains("millimetres"), "{msg}");
+    assert!(
+        msg.contains("l1 = 89.3") && msg.contains("millimetres"),
+        "{msg}"
+    );
     assert!(Design::paper().validate().is_ok());
 }
 
 fn log_length() -> impl Strategy<Value = f64> {
-    prop_oneof![(-200.0..200.0f64).prop_map(|e| 10f64.powf(e)), 0.03..0.25f64]
+    prop_oneof![
+        (-200.0..200.0f64).prop_map(|e| 10f64.powf(e)),
+        0.03..0.25f64
+    ]
 }
 
 proptest! {

@@ -237,10 +237,18 @@ fn wild() -> impl Strategy<Value = f64> {
     ]
 }
 
-const VALID: [i32; 9] = [0, 1, 2, 3, 4, 10, 11, 12, 13];
+const VALID: [i32; 11] = [0, 1, 2, 3, 4, 5, 10, 11, 12, 13, 14];
+
+/// Cases of the proptest fuzzers: `default`, or `FUZZ_CASES` (the `make fuzz` campaign).
+fn fuzz_cases(default: u32) -> u32 {
+    std::env::var("FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1500))]
+    #![proptest_config(ProptestConfig::with_cases(fuzz_cases(1500)))]
 
     #[test]
     fn fuzz_step_sense_actuate(
