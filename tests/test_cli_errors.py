@@ -158,3 +158,48 @@ def test_an_infeasible_best_is_said_loudly_and_writes_no_best_toml(tmp_path):
     one_line_error(res, 1, "NO FEASIBLE DESIGN", "--step")
     assert not (out / "best.toml").exists()
     json.loads((out / "result.json").read_text())  # strict JSON (no NaN)
+
+
+EMPTY_DESIGN = """\
+l1 = "30 mm"
+l3 = "30 mm"
+l4 = "30 mm"
+l5 = "30 mm"
+r_t = "130 mm"
+r_b2 = "30 mm"
+h_b = "100 mm"
+"""
+
+
+def test_report_of_a_design_with_an_empty_workspace_explains_it(tmp_path):
+    f = tmp_path / "empty.toml"
+    f.write_text(EMPTY_DESIGN)
+    out = tmp_path / "rep"
+    res = cli("report", "--design", str(f), "--out", str(out), "--quick")
+    assert res.returncode == 0 and "Traceback" not in res.stderr, res.stderr[-3000:]
+    assert "dexterous workspace: EMPTY" in res.stdout
+    html = (out / "report.html").read_text()
+    assert "Empty workspace." in html
+    r = json.loads((out / "results.json").read_text())  # strict JSON
+    assert r["workspace"]["nodes"] == 0 and "empty_workspace" in r
+
+
+def test_random_in_bounds_designs_never_crash_the_report_computation():
+    """Issue 11: 351 of 400 random in-bounds designs have an empty workspace; the computation
+    (everything but the figures) must handle every one of them."""
+    import numpy as np
+
+    import parahaptic as ph
+    from parahaptic.report.compute import ReportSettings, compute_report
+
+    rng = np.random.default_rng(11)
+    b = ph.Design.bounds()
+    names = ("l1", "l3", "l4", "l5", "r_t", "r_b2", "h_b")
+    empty = 0
+    for _ in range(12):
+        v = {k: float(rng.uniform(*b[k])) for k in names}
+        d = ph.Design(**v, r_b1=0.05, l12=0.25)
+        data = compute_report(d, "vertical", None, ReportSettings(quick=True, step=0.02))
+        json.dumps(data.results, default=str)
+        empty += "empty_workspace" in data.results
+    assert empty > 0

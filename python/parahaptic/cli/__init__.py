@@ -59,6 +59,10 @@ def _report(args: argparse.Namespace) -> int:
     print(home_analysis(device))
     rep = build_report(args.out, design, lower_motor, name, settings)
     ws = rep.results["workspace"]
+    if "empty_workspace" in rep.results:
+        print(f"dexterous workspace: EMPTY. {rep.results['empty_workspace']}")
+        print(f"wrote {rep.html}, {rep.json} and {len(rep.figures)} figures in {rep.seconds:.1f} s")
+        return 0
     print(
         f"dexterous workspace: {ws['nodes']} nodes, V = {ws['volume_m3']:.3e} m³, "
         f"{ws['max_width_mm']:.0f} mm wide × {ws['max_height_mm']:.0f} mm high "

@@ -196,12 +196,31 @@ def _home(device: Device) -> dict[str, Any]:
     }
 
 
+#: What the report says when a design has no dexterous workspace.
+EMPTY_WORKSPACE_NOTE = (
+    "The dexterous workspace of this design is empty: no grid node keeps every orientation of "
+    "the box reachable with isotropy above the threshold, so its volume, global indices and "
+    "actuator sizing are not defined (shown as n/a). Most designs inside Table 1's bounds are "
+    "like this; try a design nearer Table 2, or a finer --step."
+)
+
+
 def _home_samples(device: Device, box: OrientationBox) -> dict[str, Any]:
     """Why the home position is (not) dexterous: σ_i and det over the box's samples."""
     s = box.samples()
     poses = np.column_stack([np.zeros((len(s), 2)), np.full(len(s), HOME[2]), s])
     ev = device.evaluate(poses)
     iso = ev.indices.isotropy
+    if not np.any(np.isfinite(iso)):
+        # A design whose home position is not reachable in any sampled orientation.
+        return {
+            "reachable_samples": 0,
+            "min_isotropy": None,
+            "min_isotropy_at_deg": None,
+            "det_min": None,
+            "det_max": None,
+            "det_sign_changes": False,
+        }
     k = int(np.nanargmin(iso))
     return {
         "min_isotropy": float(np.nanmin(iso)),
@@ -316,6 +335,9 @@ def compute_report(
         o: dict[str, Any] = {"reachable_points": int(np.ma.count(m["isotropy"]))}
         for k in ("isotropy", "isotropy_t", "isotropy_r", "force_ratio_t", "force_ratio_r"):
             v = np.ma.masked_invalid(m[k]).compressed()
+            if len(v) == 0:  # nothing reachable in the plane
+                o[k] = {"min": None, "max": None, "median": None}
+                continue
             o[k] = {"min": float(v.min()), "max": float(v.max()), "median": float(np.median(v))}
         # value at the centre of the plane
         ci, cj = np.argmin(np.abs(m["y"])), np.argmin(np.abs(m["x"]))
@@ -355,10 +377,18 @@ def compute_report(
     done("index maps", t0)
 
     t0 = time.perf_counter()
-    sizing = {
-        "nominal": size_actuators(device, ws, over="nominal"),
-        "all": size_actuators(device, ws, over="all"),
-    }
+    if len(ws.points) == 0:
+        # An empty dexterous workspace (most random in-bounds designs): the report says so
+        # instead of sizing over nothing.
+        results["empty_workspace"] = EMPTY_WORKSPACE_NOTE
+    sizing = (
+        {}
+        if len(ws.points) == 0
+        else {
+            "nominal": size_actuators(device, ws, over="nominal"),
+            "all": size_actuators(device, ws, over="all"),
+        }
+    )
     results["sizing"] = {k: _sizing_summary(v) for k, v in sizing.items()}
     home_ws = DexterousWorkspace(
         points=np.array([HOME[:3]]),
@@ -373,10 +403,15 @@ def compute_report(
         orientations=ws.orientations,
         criterion=ws.criterion,
     )
-    sizing["home"] = size_actuators(device, home_ws, over="nominal")
-    results["sizing"]["home"] = _sizing_summary(sizing["home"])
+    if sizing:
+        sizing["home"] = size_actuators(device, home_ws, over="nominal")
+        results["sizing"]["home"] = _sizing_summary(sizing["home"])
     # Over the part of the workspace inside Table 3's box (200 mm wide, 100 mm high at 150 mm).
-    inside = (np.abs(ws.points[:, 0]) <= 0.1 + 1e-9) & (np.abs(ws.points[:, 1]) <= 0.1 + 1e-9)
+    inside = (
+        (len(ws.points) > 0)
+        & (np.abs(ws.points[:, 0]) <= 0.1 + 1e-9)
+        & (np.abs(ws.points[:, 1]) <= 0.1 + 1e-9)
+    )
     inside &= np.abs(ws.points[:, 2] - 0.15) <= 0.05 + 1e-9
     if inside.any():
         t3_ws = DexterousWorkspace(
@@ -415,7 +450,11 @@ def compute_report(
     results["sensitivity"] = sens
     done("sensitivity", t0)
 
-    results["differences"] = differences(results)
+    results["differences"] = (
+        [Difference("Dexterous workspace", EMPTY_WORKSPACE_NOTE)]
+        if "empty_workspace" in results
+        else differences(results)
+    )
     results["timings_s"] = timings
     return ReportData(
         design=design,

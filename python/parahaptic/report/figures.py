@@ -423,10 +423,13 @@ def report_figures(data: ReportData) -> tuple[dict[str, bytes], str]:
             f"Gosselin-type variant: dexterous workspace ({len(gws.points)} nodes)",
         )
     )
-    computed = {"ours, nominal θ": sizing["nominal"].table()}
+    computed = {}
+    if "nominal" in sizing:  # none for an empty dexterous workspace
+        computed["ours, nominal θ"] = sizing["nominal"].table()
     if "table3_box" in sizing:
         computed["ours, inside Table 3 box"] = sizing["table3_box"].table()
-    computed["ours, at home"] = sizing["home"].table()
+    if "home" in sizing:
+        computed["ours, at home"] = sizing["home"].table()
     pngs["table4_sizing"] = png(sizing_figure(computed, PAPER_TABLE_4))
     plotly_html = mechanism_3d_html(
         [("home", home_pts), ("tilted pose", tilted_pts)],

@@ -47,6 +47,13 @@ def fmt(v: Any, spec: str = ".3g") -> str:
 _ENV.filters["f"] = fmt
 
 
+def _range(v: Any) -> str:
+    """``"lo .. hi"`` in mm, or "—" (an empty workspace has no extent)."""
+    if not v or any(x is None or not math.isfinite(x) for x in v):
+        return "—"
+    return f"{v[0]:.0f} .. {v[1]:.0f}"
+
+
 def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
     """The cells of the report's tables, formatted as shown."""
     ws, wv = r["workspace"], r["variant_workspace"]
@@ -60,9 +67,9 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
     table3 = [
         ["max width (mm)", fmt(ws["max_width_mm"], ".0f"), fmt(t3["max_width_m"] * 1e3, ".0f")],
         ["max height (mm)", fmt(ws["max_height_mm"], ".0f"), fmt(t3["max_height_m"] * 1e3, ".0f")],
-        ["x range (mm)", f"{ws['x_mm'][0]:.0f} .. {ws['x_mm'][1]:.0f}", "—"],
-        ["y range (mm)", f"{ws['y_mm'][0]:.0f} .. {ws['y_mm'][1]:.0f}", "—"],
-        ["z range (mm)", f"{ws['z_mm'][0]:.0f} .. {ws['z_mm'][1]:.0f}", "(centred at 150)"],
+        ["x range (mm)", _range(ws["x_mm"]), "—"],
+        ["y range (mm)", _range(ws["y_mm"]), "—"],
+        ["z range (mm)", _range(ws["z_mm"]), "(centred at 150)"],
         ["dexterous nodes", ws["nodes"], "—"],
         ["volume V (m³)", fmt(ws["volume_m3"], ".3e"), "—"],
         [
@@ -72,7 +79,8 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
         ],
         [
             "largest singularity-free box at home (strict)",
-            f"±{st['tilt_deg']:.1f}° / ±{st['tilt_deg']:.1f}° / ±{st['twist_deg']:.1f}°",
+            f"±{fmt(st['tilt_deg'], '.1f')}° / ±{fmt(st['tilt_deg'], '.1f')}° / "
+            f"±{fmt(st['twist_deg'], '.1f')}°",
             "—",
         ],
         ["payload", "20 N / 1 N·m", "20 N / 1 N·m"],
@@ -101,7 +109,7 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
     sz = r["sizing"]
     t4 = r["paper"]["table4_Nm"]
     table4 = []
-    for case in ("force", "moment", "both"):
+    for case in ("force", "moment", "both") if "nominal" in sz else ():
         for m, motor in ((0, "upper θ1 (T_A1)"), (1, "lower θ4 (T_A2)")):
             key = "upper" if m == 0 else "lower"
             p = sz["nominal"][case][f"{key}_pose"]["position_mm"]
