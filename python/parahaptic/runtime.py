@@ -48,10 +48,10 @@ ServoSettings = _core.ServoSettings
 
 #: One servo step's outputs (``parahaptic::StepOutput``): ``status`` is ``"ok"`` or a fault
 #: (``"non_finite_input"``, ``"sensor_inconsistent"``, ``"motor_fk_not_converged"``,
-#: ``"singular"``), on a fault ``torques`` are zero; ``ok``; ``flags`` (``FLAG_*`` bits);
-#: ``torques``, ``gravity_torques``, ``wrench``, ``pose`` (6,); ``isotropy``, ``wrench_scale``,
-#: ``torque_scale``, ``fit_residual``, ``disagreement_position``, ``disagreement_angle``,
-#: ``fk_iterations``.
+#: ``"singular"``, ``"pose_lost"``), on a fault ``torques`` are zero; ``ok``; ``flags``
+#: (``FLAG_*`` bits); ``torques``, ``gravity_torques``, ``wrench``, ``pose`` (6,);
+#: ``isotropy``, ``wrench_scale``, ``torque_scale``, ``fit_residual``,
+#: ``disagreement_position``, ``disagreement_angle``, ``fk_iterations``.
 ServoStep = _core.ServoStep
 
 
@@ -107,6 +107,12 @@ class ServoLoop:
     the settings' fields of the same names: ``torque_limits`` (6,) N·m; ``max_force`` N;
     ``max_moment`` N·m; ``isotropy_stop`` / ``isotropy_full`` the singularity scaling band;
     ``use_theta5`` whether the θ5 sensors are fitted; and the others of :class:`ServoSettings`.
+
+    Guarantee: a step is never ``"ok"`` at a pose other than the one continuously connected to
+    the trusted start. Without θ5 sensors that start is the homing pose (at creation and after
+    :meth:`reset`) or the pose given to :meth:`set_pose`; an assembly-mode change, a pose jump
+    beyond ``max_pose_step_position`` / ``max_pose_step_angle`` or a lost motor-only FK is
+    ``"pose_lost"`` with zero torque until re-seeded (README, "Assembly-mode guarantee").
     """
 
     def __init__(
