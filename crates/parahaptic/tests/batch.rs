@@ -307,9 +307,13 @@ fn singularities_into_matches_the_one_pose_classification() {
                     assert_eq!(parallel[k], r.parallel, "pose {k}");
                     let (m, rm) = (margin[k].as_flattened(), r.margin.as_flattened());
                     assert!(rel6(m, rm, 1e-3) < 1e-9, "pose {k}");
+                    // At an exact singularity (a symmetric pose) det is rounding noise
+                    // (~1e-31 here): relative to the det's usual scale, 1, not to itself.
                     assert!(
-                        (det[k] - r.det).abs() <= LANES_TOL * r.det.abs(),
-                        "pose {k}"
+                        (det[k] - r.det).abs() <= LANES_TOL * r.det.abs().max(1.0),
+                        "pose {k}: {} {}",
+                        det[k],
+                        r.det
                     );
                     flagged_serial += r.serial.iter().flatten().any(|s| *s) as usize;
                     flagged_parallel += r.parallel as usize;
