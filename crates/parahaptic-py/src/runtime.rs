@@ -18,12 +18,13 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 /// Every status in code order (`StepStatus as u32` is the index).
-const STATUSES: [StepStatus; 5] = [
+const STATUSES: [StepStatus; 6] = [
     StepStatus::Ok,
     StepStatus::NonFiniteInput,
     StepStatus::SensorInconsistent,
     StepStatus::MotorFkNotConverged,
     StepStatus::Singular,
+    StepStatus::PoseLost,
 ];
 
 fn status_name(s: StepStatus) -> &'static str {
@@ -33,6 +34,7 @@ fn status_name(s: StepStatus) -> &'static str {
         StepStatus::SensorInconsistent => "sensor_inconsistent",
         StepStatus::MotorFkNotConverged => "motor_fk_not_converged",
         StepStatus::Singular => "singular",
+        StepStatus::PoseLost => "pose_lost",
     }
 }
 
@@ -210,6 +212,15 @@ impl PyServoLoop {
     }
 
     /// Forget the warm start.
+    /// Re-seed at a known pose (6,): the trusted start without θ5 sensors.
+    fn set_pose(&mut self, pose: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        let u = fixed::<6>(&pose, "pose")?;
+        let pose = parahaptic::Pose::from_array(&u);
+        pose.check_finite()
+            .map_err(|e| PyValueError::new_err(format!("pose: {e}")))?;
+        self.inner.set_previous_pose(Some(pose));
+        Ok(())
+    }
     fn reset(&mut self) {
         self.inner.reset();
     }

@@ -15,6 +15,33 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use std::hash::{Hash, Hasher};
 
+/// A count argument: any Python int is accepted here (a negative or huge one is kept as its
+/// text) so that the constructor can name the field in a `ValueError` instead of PyO3's unnamed
+/// `OverflowError`.
+pub struct Count(Result<u32, String>);
+
+impl<'py> FromPyObject<'py> for Count {
+    fn extract_bound(ob: &Bound<'py, PyAny>) -> PyResult<Self> {
+        if let Ok(v) = ob.extract::<u32>() {
+            return Ok(Count(Ok(v)));
+        }
+        // An int out of range (or a TypeError for a non-int, raised by the str() below being
+        // skipped): only ints reach the error path.
+        let _: &Bound<'py, pyo3::types::PyInt> = ob.downcast()?;
+        Ok(Count(Err(ob.str()?.to_string())))
+    }
+}
+
+impl Count {
+    fn get(self, name: &'static str) -> Result<u32, parahaptic::Error> {
+        self.0.map_err(|value| parahaptic::Error::InvalidOption {
+            name,
+            value,
+            expected: "a non-negative integer",
+        })
+    }
+}
+
 /// A hash of the bits of some floats and integers (the settings hold no NaN once validated).
 fn hash_bits(values: &[u64]) -> u64 {
     let mut h = std::collections::hash_map::DefaultHasher::new();
@@ -602,25 +629,25 @@ pub struct PyMotorFkSettings {
 settings_class!(PyMotorFkSettings, "MotorFkSettings", {
     #[new]
     #[pyo3(signature = (
-        max_iterations = MotorFkSettings::default().max_iterations,
+        max_iterations = Count(Ok(MotorFkSettings::default().max_iterations)),
         tolerance = MotorFkSettings::default().tolerance,
         max_step_position = MotorFkSettings::default().max_step_position,
         max_step_angle = MotorFkSettings::default().max_step_angle,
-        max_backtracks = MotorFkSettings::default().max_backtracks,
+        max_backtracks = Count(Ok(MotorFkSettings::default().max_backtracks)),
     ))]
     fn new(
-        max_iterations: u32,
+        max_iterations: Count,
         tolerance: f64,
         max_step_position: f64,
         max_step_angle: f64,
-        max_backtracks: u32,
+        max_backtracks: Count,
     ) -> CoreResult<Self> {
         let inner = MotorFkSettings {
-            max_iterations,
+            max_iterations: max_iterations.get("motor_fk.max_iterations")?,
             tolerance,
             max_step_position,
             max_step_angle,
-            max_backtracks,
+            max_backtracks: max_backtracks.get("motor_fk.max_backtracks")?,
         };
         inner.validate()?;
         Ok(PyMotorFkSettings { inner })
@@ -698,6 +725,8 @@ settings_class!(PyServoSettings, "ServoSettings", {
         max_disagreement_angle = ServoSettings::default().max_disagreement_angle,
         gravity_compensation = ServoSettings::default().gravity_compensation,
         sensor_start_residual = ServoSettings::default().sensor_start_residual,
+        max_pose_step_position = ServoSettings::default().max_pose_step_position,
+        max_pose_step_angle = ServoSettings::default().max_pose_step_angle,
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -715,6 +744,8 @@ settings_class!(PyServoSettings, "ServoSettings", {
         max_disagreement_angle: f64,
         gravity_compensation: bool,
         sensor_start_residual: f64,
+        max_pose_step_position: f64,
+        max_pose_step_angle: f64,
     ) -> CoreResult<Self> {
         let inner = ServoSettings {
             motor_fk: motor_fk.inner,
@@ -735,6 +766,8 @@ settings_class!(PyServoSettings, "ServoSettings", {
             max_disagreement_angle,
             gravity_compensation,
             sensor_start_residual,
+            max_pose_step_position,
+            max_pose_step_angle,
         };
         inner.validate()?;
         Ok(PyServoSettings { inner })
@@ -798,6 +831,14 @@ settings_class!(PyServoSettings, "ServoSettings", {
     fn sensor_start_residual(&self) -> f64 {
         self.inner.sensor_start_residual
     }
+    #[getter]
+    fn max_pose_step_position(&self) -> f64 {
+        self.inner.max_pose_step_position
+    }
+    #[getter]
+    fn max_pose_step_angle(&self) -> f64 {
+        self.inner.max_pose_step_angle
+    }
 });
 
 impl PyServoSettings {
@@ -818,6 +859,8 @@ impl PyServoSettings {
         d.set_item("max_disagreement_angle", s.max_disagreement_angle)?;
         d.set_item("gravity_compensation", s.gravity_compensation)?;
         d.set_item("sensor_start_residual", s.sensor_start_residual)?;
+        d.set_item("max_pose_step_position", s.max_pose_step_position)?;
+        d.set_item("max_pose_step_angle", s.max_pose_step_angle)?;
         Ok(d)
     }
     fn hash_key(&self) -> u64 {
@@ -835,6 +878,8 @@ impl PyServoSettings {
                 s.max_disagreement_position,
                 s.max_disagreement_angle,
                 s.sensor_start_residual,
+                s.max_pose_step_position,
+                s.max_pose_step_angle,
             ]
             .map(f64::to_bits),
         );

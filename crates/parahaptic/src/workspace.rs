@@ -105,6 +105,9 @@ fn linspace(half: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Largest number of orientation samples n_tilt² · n_twist of an [`OrientationBox`].
+pub const MAX_ORIENTATION_SAMPLES: usize = 100_000;
+
 impl OrientationBox {
     /// The box sampled by explicit (θx, θy, θz) samples, rad; `tilt` and `twist` are set to
     /// the largest |θx|, |θy| and |θz| of the samples (for labels only).
@@ -155,6 +158,19 @@ impl OrientationBox {
                     expected: "finite angles, rad",
                 });
             }
+        }
+        // Bounded so that `samples()` cannot ask for an absurd allocation (3000 x 3000 asked
+        // for 648 GB and aborted; 2^62 overflowed the capacity).
+        let total = self
+            .n_tilt
+            .checked_mul(self.n_tilt)
+            .and_then(|t| t.checked_mul(self.n_twist));
+        if !matches!(total, Some(t) if t <= MAX_ORIENTATION_SAMPLES) {
+            return Err(Error::InvalidOption {
+                name: "n_tilt² · n_twist",
+                value: format!("{}² · {}", self.n_tilt, self.n_twist),
+                expected: "at most 100000 orientation samples",
+            });
         }
         Ok(())
     }

@@ -27,8 +27,10 @@ References: model.md §2; the paper's Table 1 and Table 2.
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +46,8 @@ VARIABLES = ("l1", "l3", "l4", "l5", "r_t", "r_b2", "h_b")
 CONSTANTS = {"r_b1": 0.050, "l12": 0.250}
 META = ("name", "lower_motor")
 UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
+#: Largest design file read, bytes (a design file is a few hundred).
+MAX_FILE_BYTES = 64 * 1024
 _LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]*)\s*$")
 
 
@@ -135,6 +139,8 @@ def loads_design(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise DesignFileError(f"{where}: malformed TOML: {e}") from None
+    except RecursionError:
+        raise DesignFileError(f"{where}: malformed TOML: nested too deeply") from None
     return design_from_dict(data, where, check_bounds)
 
 
@@ -145,9 +151,20 @@ def load_design(
     format. Raises :class:`DesignFileError` (a ``ValueError``) naming the file and key."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        with open(p, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as e:
         raise DesignFileError(f"{p}: cannot read: {e.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise DesignFileError(
+            f"{p}: larger than {MAX_FILE_BYTES // 1024} KiB; a design file is a few lines of TOML"
+        )
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise DesignFileError(
+            f"{p}: not a text file (not UTF-8 at byte {e.start}); expected a TOML design file"
+        ) from None
     return loads_design(text, str(p), check_bounds)
 
 
@@ -179,3 +196,25 @@ def _mm(v: float) -> str:
 
 def _toml_string(s: str) -> str:
     return '"' + s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+def atomic_write(data: str | bytes, path: str | os.PathLike[str]) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same directory, fsync and a
+    rename: never half written. The file gets ordinary permissions (0666 less the umask, like
+    ``open``), not the 0600 of the temporary file."""
+    path = Path(path)
+    raw = data.encode("utf-8") if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(raw)
+            f.flush()
+            os.fsync(f.fileno())
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

@@ -5,21 +5,18 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from pathlib import Path
 
 from .._core import Design
-from ..design.file import dumps_design
+from ..design.file import atomic_write, dumps_design
 from ..design.optimize.results import OptimizeResult
+from .compute import jsonable
 from .figures import convergence, pareto
 
 
 def atomic_text(text: str, path: Path) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename (never half written)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    """Write ``text`` to ``path`` atomically with ordinary permissions."""
+    atomic_write(text, path)
 
 
 def write_design_toml(
@@ -30,9 +27,10 @@ def write_design_toml(
 
 
 def write_optimize_outputs(
-    result: OptimizeResult, out_dir: str | os.PathLike[str]
+    result: OptimizeResult, out_dir: str | os.PathLike[str], best_toml: bool = True
 ) -> dict[str, Path]:
-    """``result.json``, ``best.toml``, ``convergence.png`` and ``pareto.png`` in ``out_dir``."""
+    """``result.json``, ``best.toml`` (unless ``best_toml`` is false: no design file for an
+    infeasible best), ``convergence.png`` and ``pareto.png`` in ``out_dir``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = {
@@ -41,13 +39,18 @@ def write_optimize_outputs(
         "convergence": out / "convergence.png",
         "pareto": out / "pareto.png",
     }
-    atomic_text(json.dumps(result.to_dict(), indent=2, allow_nan=True) + "\n", paths["result"])
-    write_design_toml(
-        result.best_design(),
-        paths["best"],
-        f"{result.objective} optimum, KCDI {result.best_kcdi:.6f}, seed {result.seed}",
-        result.bounds.lower_motor,
-    )
+    # Strict JSON: a non-finite value (an infeasible design's index) is null, never NaN.
+    text = json.dumps(jsonable(result.to_dict()), indent=2, allow_nan=False)
+    atomic_text(text + "\n", paths["result"])
+    if not best_toml:
+        paths.pop("best").unlink(missing_ok=True)  # never leave a stale one beside this result
+    else:
+        write_design_toml(
+            result.best_design(),
+            paths["best"],
+            f"{result.objective} optimum, KCDI {result.best_kcdi:.6f}, seed {result.seed}",
+            result.bounds.lower_motor,
+        )
     convergence(result, paths["convergence"])
     pareto(result, paths["pareto"])
     return paths
