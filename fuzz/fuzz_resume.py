@@ -119,8 +119,8 @@ def dask_worker_loss(tmp: Path) -> str:
     from dask.distributed import Client, LocalCluster
 
     from parahaptic.design.kcdi import estimate_bounds
-    from parahaptic.workspace import WorkspaceSettings
     from parahaptic.design.optimize import GaSettings, optimize
+    from parahaptic.workspace import WorkspaceSettings
 
     s = GaSettings(
         population=8,

@@ -145,14 +145,14 @@ fn mirror_falls_back_when_the_grid_or_samples_are_not_symmetric() {
     // A y range not centred on 0, and one whose end is not on a node.
     let shifted = WorkspaceSettings {
         box_min: [-0.2, -0.19, 0.0],
-        ..s
+        ..s.clone()
     };
     assert!(!dev.mirror_applies(&shifted, &samples));
     let off_node = WorkspaceSettings {
         step: 0.02,
         box_min: [-0.2, -0.205, 0.0],
         box_max: [0.2, 0.205, 0.32],
-        ..s
+        ..s.clone()
     };
     assert!(!dev.mirror_applies(&off_node, &samples));
     // A sample set without the mirror of one of its samples.
@@ -165,7 +165,7 @@ fn mirror_falls_back_when_the_grid_or_samples_are_not_symmetric() {
     let h = Device::new(Design::paper(), LowerMotor::Horizontal).unwrap();
     let strict = WorkspaceSettings {
         criterion: Criterion::Strict,
-        ..s
+        ..s.clone()
     };
     assert!(!h.mirror_applies(&strict, &samples));
     assert!(h.mirror_applies(&s, &samples));
@@ -173,13 +173,13 @@ fn mirror_falls_back_when_the_grid_or_samples_are_not_symmetric() {
     let a = dev
         .dexterous_workspace(&WorkspaceSettings {
             step: 0.02,
-            ..shifted
+            ..shifted.clone()
         })
         .unwrap();
     let b = dev
         .dexterous_workspace_full_grid(&WorkspaceSettings {
             step: 0.02,
-            ..shifted
+            ..shifted.clone()
         })
         .unwrap();
     assert_eq!(a, b);
