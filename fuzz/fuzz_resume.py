@@ -19,7 +19,7 @@ import threading
 import time
 from pathlib import Path
 
-ARGS = ["--population", "8", "--generations", "12", "--bits", "6", "--step", "0.04"]
+ARGS = ["--population", "8", "--generations", "12", "--bits", "6", "--step", "40"]
 ARGS += ["--norm-sample", "8", "--seed", "3", "--no-progress"]
 
 KILLING = """

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-OPT_SMALL = ["--population", "6", "--generations", "3", "--bits", "4", "--step", "0.04"]
+OPT_SMALL = ["--population", "6", "--generations", "3", "--bits", "4", "--step", "40"]
 OPT_SMALL += ["--norm-sample", "4", "--no-progress"]
 
 
@@ -78,7 +78,7 @@ def test_unreadable_design_files_are_one_line(tmp_path, content, needle):
 def test_report_step_zero_is_checked_before_any_work(tmp_path):
     out = tmp_path / "out"
     res = cli("report", "--step", "0", "--out", str(out))
-    one_line_error(res, 2, "--step 0", "> 0 m")
+    one_line_error(res, 2, "--step", "got 0", "mm")
     assert res.stdout == "" and not out.exists()
 
 

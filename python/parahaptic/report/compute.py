@@ -457,7 +457,8 @@ def compute_report(
         )
         sizing["table3_box"] = size_actuators(device, t3_ws, over="nominal")
         results["sizing"]["table3_box"] = _sizing_summary(sizing["table3_box"])
-    results["sizing"]["nominal"]["at_edge"] = _maxima_at_edge(ws, sizing["nominal"])
+    if "nominal" in sizing:  # an empty workspace has nothing to size over
+        results["sizing"]["nominal"]["at_edge"] = _maxima_at_edge(ws, sizing["nominal"])
     done("sizing", t0)
 
     t0 = time.perf_counter()

@@ -12,6 +12,7 @@ References: eq (46), (47); model.md §8.
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from pathlib import Path
@@ -71,8 +72,9 @@ def optimize(
         then = state.get("settings")
         if not isinstance(then, dict):
             raise CheckpointError(f"checkpoint {ck}: malformed (no settings)")
-        if then != s.to_dict():
-            diff = {k: (v, then.get(k)) for k, v in s.to_dict().items() if then.get(k) != v}
+        now = json.loads(json.dumps(s.to_dict()))  # as stored: tuples read back as lists
+        if then != now:
+            diff = {k: (v, then.get(k)) for k, v in now.items() if then.get(k) != v}
             raise ValueError(f"checkpoint {ck} was written with other settings (now, then): {diff}")
         algorithm, ev, bounds, history, wall0 = checkpoint.restore(state, ck, s, client, chunks)
     else:
