@@ -395,3 +395,13 @@ def test_absurd_designs_are_a_design_error(field, value, message):
     kwargs[field] = value
     with pytest.raises(ph.DesignError, match=f"{field} = .*{message}"):
         ph.Design(**kwargs)
+
+
+@pytest.mark.parametrize("bad", [-1, 2**64, 1.5, "3"])
+def test_orientation_box_counts_are_named_value_errors(bad):
+    # PyO3's own usize conversion gave an unnamed OverflowError for -1 and 2**64 (issue 11).
+    with pytest.raises(ValueError, match=r"n_tilt = .*whole number of samples"):
+        ph.OrientationBox(n_tilt=bad)
+    with pytest.raises(ValueError, match=r"n_twist = .*whole number of samples"):
+        ph.OrientationBox(n_twist=bad)
+    assert ph.OrientationBox(n_tilt=5, n_twist=3).samples().shape == (75, 3)

@@ -105,8 +105,8 @@ class OrientationBox:
         cls,
         tilt: float = ...,
         twist: float = ...,
-        n_tilt: int = ...,
-        n_twist: int = ...,
+        n_tilt: int | None = ...,
+        n_twist: int | None = ...,
         scheme: str | None = ...,
         samples: ArrayLike | None = ...,
     ) -> Self: ...

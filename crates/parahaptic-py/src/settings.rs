@@ -146,6 +146,27 @@ macro_rules! settings_class {
     };
 }
 
+/// A number of samples given from Python (`default` when not given): any int, refused with a
+/// named error when negative or beyond 2⁶³ (PyO3's own `usize` conversion raises an unnamed
+/// `OverflowError` there); the upper bound itself is [`OrientationBox::validate`]'s.
+fn sample_count(
+    name: &'static str,
+    v: Option<&Bound<'_, PyAny>>,
+    default: usize,
+) -> Result<usize, parahaptic::Error> {
+    let Some(v) = v else {
+        return Ok(default);
+    };
+    match v.extract::<i64>() {
+        Ok(n) if n >= 0 => Ok(n as usize),
+        _ => Err(parahaptic::Error::InvalidOption {
+            name,
+            value: v.to_string(),
+            expected: "a whole number of samples from 1 to 100000",
+        }),
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 
 /// The orientation box of eq (36): |θx|, |θy| ≤ `tilt` and |θz| ≤ `twist` (rad), `n_tilt`
@@ -165,19 +186,21 @@ settings_class!(PyOrientationBox, "OrientationBox", {
     #[pyo3(signature = (
         tilt = OrientationBox::default().tilt,
         twist = OrientationBox::default().twist,
-        n_tilt = OrientationBox::default().n_tilt,
-        n_twist = OrientationBox::default().n_twist,
+        n_tilt = None,
+        n_twist = None,
         scheme = None,
         samples = None,
     ))]
     fn new(
         tilt: f64,
         twist: f64,
-        n_tilt: usize,
-        n_twist: usize,
+        n_tilt: Option<&Bound<'_, PyAny>>,
+        n_twist: Option<&Bound<'_, PyAny>>,
         scheme: Option<&str>,
         samples: Option<Vec<[f64; 3]>>,
     ) -> CoreResult<Self> {
+        let n_tilt = sample_count("n_tilt", n_tilt, OrientationBox::default().n_tilt)?;
+        let n_twist = sample_count("n_twist", n_twist, OrientationBox::default().n_twist)?;
         let inner = match (scheme, samples) {
             (None | Some("explicit"), Some(rows)) => OrientationBox::explicit(rows),
             (Some("explicit"), None) => {
