@@ -431,3 +431,39 @@ def test_outputs_have_ordinary_permissions(tmp_path, bounds):
     os.umask(mask)
     for name in (CHECKPOINT, "result.json", "best.toml"):
         assert (tmp_path / name).stat().st_mode & 0o777 == 0o666 & ~mask, name
+
+
+def test_losing_every_worker_mid_generation_says_it_waits_then_finishes(capsys, monkeypatch):
+    """Every worker gone while the tasks run: one line on stderr that it waits, then the
+    generation completes on a new worker with the same values as a local evaluation."""
+    import threading
+    import time
+
+    import parahaptic.design.optimize.evaluation as evaluation
+    from parahaptic.design.kcdi import raw_indices, table1_bounds
+
+    monkeypatch.setattr(evaluation, "WAIT_POLL_S", 0.5)
+    lo, hi = table1_bounds()
+    # ~5 s of work on one worker: the worker is lost at 1 s, well inside it.
+    x = lo + np.random.default_rng(0).random((300, 7)) * (hi - lo)
+    settings = ph.WorkspaceSettings(step=0.01)
+    with (
+        distributed.LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+
+        def lose_then_restore() -> None:
+            time.sleep(1.0)
+            cluster.scale(0)
+            time.sleep(3.0)
+            cluster.scale(1)
+
+        threading.Thread(target=lose_then_restore, daemon=True).start()
+        got = evaluation.CachedEvaluator(settings, client, chunks=1)(x)
+    err = capsys.readouterr().err
+    assert err.count("every Dask worker was lost during the generation; waiting") == 1, err
+    ref = raw_indices(x, settings)
+    np.testing.assert_array_equal(got.volume, ref.volume)
+    assert got.reasons == ref.reasons

@@ -10,6 +10,7 @@ References: eq (43)-(47); model.md §8.
 
 from __future__ import annotations
 
+import asyncio
 import sys
 import time
 from typing import Any
@@ -39,6 +40,10 @@ def evaluate_chunk(rows: NDArray[np.float64], settings: WorkspaceSettings) -> Ra
     return _raw_indices(rows, settings)
 
 
+#: How often a Dask run checks, while waiting for its tasks, that a worker is still there, s.
+WAIT_POLL_S = 5.0
+
+
 class CachedEvaluator:
     """V, Σ_i, Σ_F of design rows, each distinct design evaluated once; locally in one Rust batch
     or on a Dask ``client`` in ``chunks`` gathered in order. The cache is plain data and pickles
@@ -59,6 +64,26 @@ class CachedEvaluator:
         state["client"] = None
         return state
 
+    def _wait(self, futures: list[Any]) -> None:
+        """Wait for the tasks, saying so once when every worker is gone meanwhile (the tasks
+        then wait for a new worker; without this the run would hang silently)."""
+        from distributed import wait
+
+        warned = False
+        while True:
+            try:
+                wait(futures, timeout=WAIT_POLL_S)
+                return
+            except (TimeoutError, asyncio.TimeoutError):
+                if not warned and not self.client.scheduler_info().get("workers"):
+                    print(
+                        "parahaptic: every Dask worker was lost during the generation; waiting "
+                        "for one (Ctrl-C to stop; the checkpoint is kept, resume with --resume)",
+                        file=sys.stderr,
+                        flush=True,
+                    )
+                    warned = True
+
     def _compute(self, rows: NDArray[np.float64]) -> RawIndices:
         if self.client is None:
             return _raw_indices(rows, self.settings)
@@ -75,6 +100,7 @@ class CachedEvaluator:
         n = self.chunks or max(1, workers)
         parts = [p for p in np.array_split(rows, min(n, len(rows))) if len(p)]
         futures = [self.client.submit(evaluate_chunk, p, self.settings, pure=False) for p in parts]
+        self._wait(futures)
         got: list[RawIndices] = self.client.gather(futures)
         return RawIndices(
             np.concatenate([g.volume for g in got]),
