@@ -62,3 +62,17 @@ pub fn g_u_a_direct(
     }
     g.iter().all(|x| x.is_finite()).then_some(g)
 }
+
+/// The rotation angle between two poses' orientations, rad.
+pub fn angle_between(a: &Pose, b: &Pose) -> f64 {
+    let m = a.rotation() * b.rotation().transpose();
+    // atan2(sin, cos) of the rotation angle: accurate near zero, unlike acos of the trace.
+    let s = 0.5
+        * nalgebra::Vector3::new(
+            m[(2, 1)] - m[(1, 2)],
+            m[(0, 2)] - m[(2, 0)],
+            m[(1, 0)] - m[(0, 1)],
+        )
+        .norm();
+    s.atan2(0.5 * (m.trace() - 1.0))
+}

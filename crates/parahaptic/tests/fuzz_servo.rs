@@ -9,7 +9,8 @@
 //! encoders warm-started at the true pose (the truth the encoders were made from; without noise
 //! the truth itself). `FUZZ_SERVO_STEPS` sets the steps per mode (default 10⁶).
 
-use nalgebra::Vector3;
+mod common;
+use common::angle_between;
 use parahaptic::indices::inverse_isotropy;
 use parahaptic::{
     Device, MassModel, MotorFkSettings, Pose, Servo, ServoSettings, StepInput, StepStatus,
@@ -23,18 +24,6 @@ fn normal(rng: &mut StdRng) -> f64 {
     let u1: f64 = rng.gen_range(f64::MIN_POSITIVE..1.0);
     let u2: f64 = rng.gen();
     (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-}
-
-fn angle_between(a: &Pose, b: &Pose) -> f64 {
-    let m = a.rotation() * b.rotation().transpose();
-    let s = 0.5
-        * Vector3::new(
-            m[(2, 1)] - m[(1, 2)],
-            m[(0, 2)] - m[(2, 0)],
-            m[(1, 0)] - m[(0, 1)],
-        )
-        .norm();
-    s.atan2(0.5 * (m.trace() - 1.0))
 }
 
 /// A smooth random trajectory around the centre of the workspace.

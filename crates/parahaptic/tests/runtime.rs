@@ -3,6 +3,8 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the equations
 
+mod common;
+use common::angle_between;
 use nalgebra::{Rotation3, Vector3, Vector6};
 use parahaptic::indices::inverse_isotropy;
 use parahaptic::{
@@ -55,19 +57,6 @@ fn workspace(dev: &Device, n: usize, seed: u64) -> Vec<(Pose, f64)> {
     out
 }
 
-fn angle_between(a: &Pose, b: &Pose) -> f64 {
-    let m = a.rotation() * b.rotation().transpose();
-    // atan2(sin, cos) of the rotation angle: accurate near zero, unlike acos of the trace.
-    let s = 0.5
-        * Vector3::new(
-            m[(2, 1)] - m[(1, 2)],
-            m[(0, 2)] - m[(2, 0)],
-            m[(1, 0)] - m[(0, 1)],
-        )
-        .norm();
-    s.atan2(0.5 * (m.trace() - 1.0))
-}
-
 fn input_at(dev: &Device, pose: &Pose, wrench: [f64; 6]) -> StepInput {
     let ik = dev.ik(pose).unwrap();
     StepInput {
@@ -85,6 +74,18 @@ fn assert_safe(out: &StepOutput, st: &ServoSettings) {
     if out.status != StepStatus::Ok {
         assert_eq!(out.torques, [0.0; 6], "a fault commands zero torque");
     }
+}
+
+/// The trajectory stays reachable and away from parallel singularities (σ_i > 0.01) over its
+/// 2 s, sampled every 10 ms.
+fn regular_throughout(dev: &Device, traj: &Trajectory) -> bool {
+    (0..=200).all(|k| {
+        let p = traj.at(k as f64 * 0.01);
+        dev.ik(&p)
+            .ok()
+            .and_then(|ik| dev.g_u_a(&p, &ik).ok())
+            .is_some_and(|g| inverse_isotropy(&g, 0.15) > 0.01)
+    })
 }
 
 #[test]
@@ -216,14 +217,7 @@ fn motor_fk_tracks_smooth_trajectories_from_the_previous_pose() {
     while tracked < 6 {
         let traj = Trajectory::random(&mut rng);
         // Keep trajectories that stay reachable and away from parallel singularities.
-        let ok = (0..=200).all(|k| {
-            let p = traj.at(k as f64 * 0.01);
-            dev.ik(&p)
-                .ok()
-                .and_then(|ik| dev.g_u_a(&p, &ik).ok())
-                .is_some_and(|g| inverse_isotropy(&g, 0.15) > 0.01)
-        });
-        if !ok {
+        if !regular_throughout(&dev, &traj) {
             continue;
         }
         tracked += 1;
@@ -734,14 +728,7 @@ fn servo_without_theta5_follows_smooth_motion_without_false_alarms() {
     let mut tracked = 0;
     while tracked < 4 {
         let traj = Trajectory::random(&mut rng);
-        let ok = (0..=200).all(|k| {
-            let p = traj.at(k as f64 * 0.01);
-            dev.ik(&p)
-                .ok()
-                .and_then(|ik| dev.g_u_a(&p, &ik).ok())
-                .is_some_and(|g| inverse_isotropy(&g, 0.15) > 0.01)
-        });
-        if !ok {
+        if !regular_throughout(&dev, &traj) {
             continue;
         }
         tracked += 1;
