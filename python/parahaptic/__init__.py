@@ -56,6 +56,7 @@ from .device import (
     Singularities,
     SingularityTolerance,
     feel_summary,
+    release_buffers,
 )
 from .engine import MjcfSettings, export_mjcf
 from .runtime import ServoSettings
@@ -126,6 +127,7 @@ __all__ = [
     "Indices",
     "Singularities",
     "__version__",
+    "release_buffers",
     "MjcfSettings",
     "export_mjcf",
     "JointLimits",

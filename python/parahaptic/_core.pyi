@@ -59,6 +59,8 @@ __all__ = [
     "APPARENT_MASS_NAMES",
     "apparent_mass",
     "motor_mass_matrix",
+    "Buffer",
+    "release_buffers",
 ]
 
 __version__: str
@@ -677,3 +679,9 @@ APPARENT_MASS_NAMES: Final[tuple[str, ...]]
 
 def apparent_mass(device: Device, poses_in: _F64) -> tuple[_F64, _F64, _B]: ...
 def motor_mass_matrix(device: Device, poses_in: _F64) -> tuple[_F64, _B]: ...
+
+@final
+class Buffer:
+    """Owner of a reused output buffer: the base object of the batch calls' large arrays."""
+
+def release_buffers() -> int: ...

@@ -33,6 +33,16 @@ INDEX_NAMES: tuple[str, ...] = _core.INDEX_NAMES
 #: (``parahaptic::Feel::NAMES``); the two codes are ``clearance_pair`` and ``limit_joint``.
 FEEL_NAMES: tuple[str, ...] = _core.FEEL_NAMES
 
+
+def release_buffers() -> int:
+    """Free the large output buffers (≥ 1 MiB) that the batch calls keep for reuse, and return
+    how many bytes were kept. A batch call's float64 outputs of that size are not freed with
+    the last array on them but kept (512 MiB at most, oldest freed first) and reused by the
+    next call of the same size: fresh memory of that size costs the kernel's page clearing,
+    a quarter of ``evaluate``'s CPU time on 200 000 poses (README, Speed)."""
+    return int(_core.release_buffers())
+
+
 #: Names of the joint-limit codes (``parahaptic::limits::LIMIT_NAMES``: "theta1_1" … "cone_d_3")
 #: and of the clearance pair codes (``parahaptic::collision::PAIR_NAMES``: "plate/base" …);
 #: code 255 is "none". docs/collision.md.

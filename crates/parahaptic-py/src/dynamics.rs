@@ -30,8 +30,8 @@ fn apparent_mass<'py>(
 )> {
     let ps = poses(&poses_in)?;
     let n = ps.len();
-    let lambda = PyArray3::zeros(py, [n, 6, 6], false);
-    let values = PyArray2::zeros(py, [n, 5], false);
+    let lambda = crate::buffers::out(py, [n, 6, 6])?;
+    let values = crate::buffers::out(py, [n, 5])?;
     let ok = PyArray1::zeros(py, [n], false);
     {
         let (mut a, mut b, mut c) = (lambda.readwrite(), values.readwrite(), ok.readwrite());
@@ -57,7 +57,7 @@ fn motor_mass_matrix<'py>(
 ) -> PyResult<(Arr<'py, PyArray3<f64>>, Arr<'py, PyArray1<bool>>)> {
     let ps = poses(&poses_in)?;
     let n = ps.len();
-    let mass = PyArray3::zeros(py, [n, 6, 6], false);
+    let mass = crate::buffers::out(py, [n, 6, 6])?;
     let ok = PyArray1::zeros(py, [n], false);
     {
         let (mut a, mut c) = (mass.readwrite(), ok.readwrite());

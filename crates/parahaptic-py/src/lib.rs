@@ -3,7 +3,7 @@
 //! Each binding borrows numpy arrays, converts them to core types while holding the GIL, and runs
 //! the core's batch function (`parahaptic::batch`) with the GIL released, which writes every
 //! pose's results in parallel into the rows of new numpy arrays (no per-pose allocation, no
-//! copy). Nothing is composed here. Core errors map to Python exceptions in one place ([`CoreError`]); shape problems raise
+//! copy; large float64 buffers are reused, `buffers`). Nothing is composed here. Core errors map to Python exceptions in one place ([`CoreError`]); shape problems raise
 //! `ValueError`. Settings are the frozen classes of `settings`, with the core's defaults. The
 //! public, documented API is the Python package `parahaptic`; this module (`parahaptic._core`)
 //! is private.
@@ -18,7 +18,9 @@
 //! | `physical` | `JointLimits`, `LinkGeometry`, `Masses`, `Motors`, `Physical` (model.md §11) |
 //! | `feel` | the feel measures at poses and their summary over a workspace (model.md §11) |
 //! | `dynamics` | the apparent mass Λ(u) and the motor-space mass matrix (model.md §11) |
+//! | `buffers` | the float64 output arrays, their large buffers reused (`release_buffers`) |
 
+mod buffers;
 mod dynamics;
 mod feel;
 mod physical;
@@ -44,6 +46,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use settings::{PyMassModel, PyMotorFkSettings, PySingularityTolerance};
+use std::borrow::Cow;
 
 create_exception!(
     parahaptic,
@@ -110,12 +113,27 @@ pub fn same_rows(a: (&str, usize), b: (&str, usize)) -> PyResult<()> {
     }
 }
 
-/// Poses from a (N, 6) array.
-pub fn poses(arr: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Pose>> {
-    Ok(rows::<6>(arr, "poses")?
-        .iter()
-        .map(Pose::from_array)
-        .collect())
+/// Poses from a (N, 6) array: its rows themselves when it is C-contiguous (what the Python
+/// facade passes), else a copy.
+pub fn poses<'a>(arr: &'a PyReadonlyArray2<'_, f64>) -> PyResult<Cow<'a, [Pose]>> {
+    if let (Ok(flat), 6) = (arr.as_slice(), arr.shape()[1]) {
+        return Ok(Cow::Borrowed(Pose::from_rows(as_rows::<_, 6>(flat))));
+    }
+    Ok(Cow::Owned(
+        rows::<6>(arr, "poses")?
+            .iter()
+            .map(Pose::from_array)
+            .collect(),
+    ))
+}
+
+/// A flat slice as rows of `A` items (a length that is a multiple of A). (`<[T]>::as_chunks`,
+/// once the MSRV reaches 1.88.)
+fn as_rows<T, const A: usize>(flat: &[T]) -> &[[T; A]] {
+    assert_eq!(flat.len() % A, 0, "rows of {A}");
+    // SAFETY: `[T; A]` has the size of A `T`s and the alignment of `T`, the length is a
+    // multiple of A (checked), and the new slice borrows `flat` for its lifetime.
+    unsafe { std::slice::from_raw_parts(flat.as_ptr().cast::<[T; A]>(), flat.len() / A) }
 }
 
 /// (N, K) from N rows of K (moved, not copied).
@@ -318,11 +336,8 @@ type Arr1<'py, T> = Bound<'py, PyArray1<T>>;
 type DeviceArgs = (PyDesign, &'static str, PyPhysical);
 
 /// (values (N, 6), ok (N,)) outputs.
-fn values_out(py: Python<'_>, n: usize) -> (Arr2<'_, f64>, Arr1<'_, bool>) {
-    (
-        PyArray2::zeros(py, [n, 6], false),
-        PyArray1::zeros(py, [n], false),
-    )
+fn values_out(py: Python<'_>, n: usize) -> PyResult<(Arr2<'_, f64>, Arr1<'_, bool>)> {
+    Ok((buffers::out(py, [n, 6])?, PyArray1::zeros(py, [n], false)))
 }
 type Arr2<'py, T> = Bound<'py, PyArray2<T>>;
 type Arr3<'py, T> = Bound<'py, PyArray3<T>>;
@@ -382,8 +397,8 @@ impl PyDevice {
     )> {
         let ps = poses(&poses_in)?;
         let n = ps.len();
-        let q = PyArray2::zeros(py, [n, 6], false);
-        let passive = PyArray3::zeros(py, [n, 3, 4], false);
+        let q = buffers::out(py, [n, 6])?;
+        let passive = buffers::out(py, [n, 3, 4])?;
         let reach = PyArray3::zeros(py, [n, 3, 2], false);
         let ok = PyArray1::zeros(py, [n], false);
         {
@@ -422,7 +437,7 @@ impl PyDevice {
         let t5 = rows::<3>(&theta5, "theta5")?;
         same_rows(("q_a", q.len()), ("theta5", t5.len()))?;
         let n = q.len();
-        let pose = PyArray2::zeros(py, [n, 6], false);
+        let pose = buffers::out(py, [n, 6])?;
         let residual = PyArray1::zeros(py, [n], false);
         let valid = PyArray1::zeros(py, [n], false);
         {
@@ -455,7 +470,7 @@ impl PyDevice {
     )> {
         let q = rows::<6>(&q_a, "q_a")?;
         let g = match guess {
-            Some(g) => poses(&g)?,
+            Some(g) => poses(&g)?.into_owned(),
             None => vec![Pose::home()],
         };
         if g.len() != 1 {
@@ -463,10 +478,10 @@ impl PyDevice {
         }
         let st = settings.map(|s| s.inner).unwrap_or_default();
         let n = q.len();
-        let pose = PyArray2::zeros(py, [n, 6], false);
+        let pose = buffers::out(py, [n, 6])?;
         let conv = PyArray1::zeros(py, [n], false);
         let iters = PyArray1::zeros(py, [n], false);
-        let res = PyArray1::zeros(py, [n], false);
+        let res = buffers::out(py, [n])?;
         {
             let (mut a, mut b, mut c, mut d) = (
                 pose.readwrite(),
@@ -492,7 +507,7 @@ impl PyDevice {
         poses_in: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<Arr3<'py, f64>> {
         let ps = poses(&poses_in)?;
-        let g = PyArray3::zeros(py, [ps.len(), 6, 6], false);
+        let g = buffers::out(py, [ps.len(), 6, 6])?;
         {
             let mut a = g.readwrite();
             let out = rows3(&mut a);
@@ -511,7 +526,7 @@ impl PyDevice {
     ) -> PyResult<Arr2<'py, f64>> {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
-        let ix = PyArray2::zeros(py, [ps.len(), 6], false);
+        let ix = buffers::out(py, [ps.len(), 6])?;
         {
             let mut a = ix.readwrite();
             let out = rows2(&mut a);
@@ -538,10 +553,10 @@ impl PyDevice {
         check_nominal_length(nominal_length)?;
         let ps = poses(&poses_in)?;
         let n = ps.len();
-        let q = PyArray2::zeros(py, [n, 6], false);
-        let g = PyArray3::zeros(py, [n, 6, 6], false);
-        let det = PyArray1::zeros(py, [n], false);
-        let ix = PyArray2::zeros(py, [n, 6], false);
+        let q = buffers::out(py, [n, 6])?;
+        let g = buffers::out(py, [n, 6, 6])?;
+        let det = buffers::out(py, [n])?;
+        let ix = buffers::out(py, [n, 6])?;
         {
             let (mut a, mut b, mut c, mut d) = (
                 q.readwrite(),
@@ -581,8 +596,8 @@ impl PyDevice {
         let tol = tolerance.map(|t| t.inner).unwrap_or_default();
         let n = ps.len();
         let serial = PyArray3::zeros(py, [n, 3, 2], false);
-        let margin = PyArray3::zeros(py, [n, 3, 2], false);
-        let det = PyArray1::zeros(py, [n], false);
+        let margin = buffers::out(py, [n, 3, 2])?;
+        let det = buffers::out(py, [n])?;
         let parallel = PyArray1::zeros(py, [n], false);
         {
             let (mut a, mut b, mut c, mut d) = (
@@ -615,7 +630,7 @@ impl PyDevice {
         let ps = poses(&poses_in)?;
         let ts = rows::<6>(&torques, "torques")?;
         same_rows(("poses", ps.len()), ("torques", ts.len()))?;
-        let w = PyArray2::zeros(py, [ps.len(), 6], false);
+        let w = buffers::out(py, [ps.len(), 6])?;
         {
             let mut a = w.readwrite();
             let out = rows2(&mut a);
@@ -635,7 +650,7 @@ impl PyDevice {
         let ps = poses(&poses_in)?;
         let ws = rows::<6>(&wrenches, "wrenches")?;
         same_rows(("poses", ps.len()), ("wrenches", ws.len()))?;
-        let (t, ok) = values_out(py, ps.len());
+        let (t, ok) = values_out(py, ps.len())?;
         {
             let (mut a, mut b) = (t.readwrite(), ok.readwrite());
             let out = batch::ValuesOut {
@@ -656,7 +671,7 @@ impl PyDevice {
         mass: PyMassModel,
     ) -> PyResult<(Arr2<'py, f64>, Arr1<'py, bool>)> {
         let ps = poses(&poses_in)?;
-        let (t, ok) = values_out(py, ps.len());
+        let (t, ok) = values_out(py, ps.len())?;
         {
             let (mut a, mut b) = (t.readwrite(), ok.readwrite());
             let out = batch::ValuesOut {
@@ -678,7 +693,7 @@ impl PyDevice {
     ) -> PyResult<(Bound<'py, PyArray4<f64>>, Arr1<'py, bool>)> {
         let ps = poses(&poses_in)?;
         let n = ps.len();
-        let pts = PyArray4::zeros(py, [n, 3, 6, 3], false);
+        let pts = buffers::out(py, [n, 3, 6, 3])?;
         let ok = PyArray1::zeros(py, [n], false);
         {
             let (mut a, mut b) = (pts.readwrite(), ok.readwrite());
@@ -706,6 +721,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     physical::register(m)?;
     feel::register(m)?;
     dynamics::register(m)?;
+    m.add_class::<buffers::Buffer>()?;
+    m.add_function(wrap_pyfunction!(buffers::release_buffers, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -10,8 +10,9 @@ use crate::error::{Error, Result};
 use crate::lane::{Lane, V3};
 use nalgebra::{Matrix3, Vector3};
 
-/// A plate pose in SI units.
+/// A plate pose in SI units. Laid out as the row (x, y, z, θx, θy, θz) ([`Pose::from_rows`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub struct Pose {
     pub p: Vector3<f64>,
     pub angles: Vector3<f64>,
@@ -33,6 +34,20 @@ impl Pose {
     /// From `[x, y, z, θx, θy, θz]`.
     pub fn from_array(u: &[f64; 6]) -> Self {
         Pose::new(u[0], u[1], u[2], u[3], u[4], u[5])
+    }
+
+    /// Rows (x, y, z, θx, θy, θz) seen as poses, without a copy (a batch's input: measured, the
+    /// copy into a `Vec<Pose>` took 1.5 ms of `evaluate`'s 45 ms on 200 000 poses).
+    pub fn from_rows(rows: &[[f64; 6]]) -> &[Pose] {
+        const _: () = assert!(
+            std::mem::size_of::<Pose>() == std::mem::size_of::<[f64; 6]>()
+                && std::mem::align_of::<Pose>() == std::mem::align_of::<[f64; 6]>()
+        );
+        // SAFETY: `Pose` is `repr(C)` of two `Vector3<f64>`, each a `repr(C)` nalgebra `Matrix`
+        // whose only sized field is its `repr(transparent)` `ArrayStorage` of `[[f64; 3]; 1]`:
+        // six f64 in the row's order, no padding (size and alignment checked above), and every
+        // bit pattern is a valid pose. The new slice borrows `rows` for its lifetime.
+        unsafe { std::slice::from_raw_parts(rows.as_ptr().cast::<Pose>(), rows.len()) }
     }
 
     /// From a slice of length 6.
