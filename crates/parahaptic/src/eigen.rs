@@ -140,9 +140,11 @@ impl<T: Lane, const N: usize> Extremes<T, N> {
             }
         }
         let floor = T::splat(ABS_FLOOR) * amax * scale;
-        // Householder tridiagonalisation: v (v[k+1] = 1) with (I - β v vᵀ) x = -sign(x0)‖x‖ e₁
-        // (GVL §5.1.2, the sign as in LAPACK's dlarfg, so that |v0| ≥ ‖x‖ and |v_i| ≤ 1); a
-        // column whose part below the sub-diagonal has squared norm ≤ floor² is left as is.
+        // Householder tridiagonalisation: v = x + sign(x0)‖x‖ e₁ with (I - β v vᵀ) x =
+        // -sign(x0)‖x‖ e₁ (GVL §5.1.2, the sign as in LAPACK's dlarfg, so that |v0| ≥ ‖x‖), left
+        // unnormalised: vᵀv = 2‖x‖(‖x‖ + |x0|), so β = 2/vᵀv = 1/(sign(x0)‖x‖ v0), one division
+        // (the divider bounds the kernel); a column whose part below the sub-diagonal has
+        // squared norm ≤ floor² is left as is.
         let mut d = [T::ZERO; N];
         let mut e = [T::ZERO; N];
         for k in 0..N - 2 {
@@ -154,13 +156,13 @@ impl<T: Lane, const N: usize> Extremes<T, N> {
             }
             let skip = sigma.cmp_le(floor * floor);
             let mu = (x0 * x0 + sigma).sqrt();
-            let v0 = T::select(skip, T::ONE, x0 + mu.copysign(x0));
-            let beta = T::select(skip, T::ZERO, T::splat(2.0) * v0 * v0 / (sigma + v0 * v0));
+            let alpha = mu.copysign(x0);
+            let v0 = x0 + alpha;
+            let beta = T::select(skip, T::ZERO, T::ONE / (alpha * v0));
             let mut v = [T::ZERO; N];
-            v[k + 1] = T::ONE;
-            let inv_v0 = T::ONE / v0;
+            v[k + 1] = v0;
             for i in k + 2..N {
-                v[i] = a[i][k] * inv_v0;
+                v[i] = a[i][k];
             }
             e[k] = T::select(skip, x0, mu);
             // p = β A v, w = p - (β pᵀv / 2) v, A ← A - v wᵀ - w vᵀ on the trailing block.
@@ -322,9 +324,12 @@ impl<T: Lane> End<T> {
     /// One step, `sign` = +1 below the spectrum and -1 above: Laguerre's step
     /// x - n/(G ± √((n-1)(nH - G²))) (G = p'/p = Σ 1/(x - λ_i), H = G² - p''/p, the sign that
     /// of G) from outside; an iterate that crossed the eigenvalue (by rounding only: exact
-    /// iterates never do) ends the iteration if the steps were already shrinking superlinearly,
-    /// else is bisected back towards the last valid iterate until that interval is ≤ tol. A
-    /// start inside the spectrum clears the lane in `ok`.
+    /// iterates never do) ends the iteration if the steps were already shrinking superlinearly
+    /// or Newton's distance |p/p'| from it to the eigenvalue is ≤ tol, else is bisected back
+    /// towards the last valid iterate until that interval is ≤ tol. A start inside the spectrum
+    /// clears the lane in `ok`. (Measured on 200 000 poses of the bench's box: the Newton test
+    /// took the lane groups that reach the step bound, and go to the `f64` route, from 198 to 0,
+    /// and the mean number of steps per group from 4.75 to 4.17.)
     #[inline(always)]
     fn advance<const N: usize>(
         &mut self,
@@ -356,13 +361,16 @@ impl<T: Lane> End<T> {
             outside &= (p2 * T::splat(sg)).cmp_gt(T::ZERO);
             (p0, p1, dp0, dp1, ddp0, ddp1) = (p1, p2, dp1, dp2, ddp1, ddp2);
         }
-        let inv = T::ONE / p1;
-        let (gg, pp) = (dp1 * inv, ddp1 * inv);
-        let good = outside & (gg * T::splat(sign)).cmp_lt(T::ZERO);
+        // With G = p'/p and H = G² - p''/p, nH - G² = ((n-1)p'² - n p p'')/p², so the step
+        // n/(G ± √((n-1)(nH - G²))) is n p/(p' ± √((n-1)((n-1)p'² - n p p''))), the sign that of
+        // p' (= that of G times that of p): one division and one square root (the divider, shared
+        // by both, bounds the kernel: callgrind counted 112 divisions and 58 square roots of
+        // four lanes per pose group before, this loop's three of them per end and step).
+        let good = outside & (dp1 * p1 * T::splat(sign)).cmp_lt(T::ZERO);
         let n = T::splat(N as f64);
-        let h = gg * gg - pp;
-        let disc = sqrt_pos((n - T::ONE) * (n * h - gg * gg));
-        let step = n / (gg + disc.copysign(gg));
+        let nm1 = T::splat(N as f64 - 1.0);
+        let disc = sqrt_pos(nm1 * (nm1 * dp1 * dp1 - n * p1 * ddp1));
+        let step = n * p1 / (dp1 + disc.copysign(dp1));
         let astep = step.abs();
         let prev = self.step;
         let half_prev = T::splat(0.5) * prev;
@@ -378,8 +386,11 @@ impl<T: Lane> End<T> {
         // A crossing: rounding noise (done), the start itself (off the path), or bisect.
         let crossed = active & !good;
         let start = crossed & x.cmp_eq(self.valid);
-        let noise = crossed & !start & self.shrinking;
-        let bisect = crossed & !start & !self.shrinking;
+        // Newton's distance to the eigenvalue, |p/p'|, within tol: a crossing by rounding of an
+        // iterate that is already there.
+        let newton_close = p1.abs().cmp_le(tol * dp1.abs());
+        let noise = crossed & !start & (self.shrinking | newton_close);
+        let bisect = crossed & !start & !(self.shrinking | newton_close);
         let half = T::splat(0.5) * (x - self.valid);
         let close = half.abs().cmp_le(tol);
         *ok &= !start;

@@ -193,18 +193,19 @@ pub(crate) fn grams<T: Lane>(g: &[[T; 6]; 6], nominal_length: f64) -> Grams<T> {
         }
         let mu = (x0 * x0 + sigma).sqrt();
         let alpha = mu.copysign(x0);
-        // H = I - β v vᵀ with v_kk = 1 maps the column to -α e_kk; det H = -1.
+        // H = I - β v vᵀ with v = x + α e_kk maps the column x to -α e_kk; det H = -1. v is
+        // left unnormalised: vᵀv = 2α(α + x0), so β = 2/vᵀv = 1/(α v0), one division (the
+        // divider bounds the kernel).
         det *= alpha;
         let v0 = x0 + alpha;
-        let beta = T::splat(2.0) * v0 * v0 / (sigma + v0 * v0);
+        let beta = T::ONE / (alpha * v0);
         let mut v = [T::ZERO; 6];
-        v[kk] = T::ONE;
-        let inv_v0 = T::ONE / v0;
+        v[kk] = v0;
         for i in kk + 1..6 {
-            v[i] = a[i][kk] * inv_v0;
+            v[i] = a[i][kk];
         }
         for j in kk + 1..6 {
-            let mut s = a[kk][j];
+            let mut s = v0 * a[kk][j];
             for i in kk + 1..6 {
                 s += v[i] * a[i][j];
             }
