@@ -21,6 +21,7 @@ use std::ops::{
 };
 
 mod simd4;
+mod trig;
 pub use simd4::F4;
 
 /// A lane mask: which lanes passed a test.
@@ -40,7 +41,7 @@ pub trait Mask:
 }
 
 /// One or several f64 values computed together (module doc). The transcendental functions are
-/// the C library's for `f64` and wide's polynomials (≤ ~2 ulp) for [`F4`].
+/// the C library's for `f64` and the kernel's own polynomials (≤ 2-3 ulp, `lane/trig.rs`) for [`F4`].
 pub trait Lane:
     Copy
     + Default

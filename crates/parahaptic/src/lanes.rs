@@ -17,8 +17,8 @@
 //! matrix in the eigenvalue iteration (multiple extreme eigenvalues, as at the symmetric
 //! poses), a start inside the spectrum, no convergence in [`MAX_STEPS`] steps — is recomputed
 //! by the kernel at `f64` ([`Device::evaluate`]), so every error and edge case is the one-pose
-//! API's. The lanes differ from it only by rounding (wide's polynomial atan2/acos/sin_cos,
-//! ≤ ~2 ulp, against the C library's): the tests bound the differences on random and special
+//! API's. The lanes differ from it only by rounding (the lanes' polynomial atan2/acos/sin_cos,
+//! ≤ 2-3 ulp, against the C library's): the tests bound the differences on random and special
 //! poses (`tests/lanes.rs`).
 //!
 //! Instruction set: the lane type [`F`] is a plain `[f64; 4]` ([`crate::lane::F4`]) so that the
@@ -46,8 +46,8 @@ pub type F = crate::lane::F4;
 /// Number of poses per lane group.
 pub const LANES: usize = 4;
 
-/// Poses with an angle beyond this (rad) go to the one-pose path: wide's sin/cos reduce the
-/// argument in double precision only (accurate far beyond the device's ±π, not for any f64).
+/// Poses with an angle beyond this (rad) go to the one-pose path: the lanes' sin/cos reduce the
+/// argument by π/2 in two parts (accurate far beyond the device's ±π, not for any f64).
 pub const MAX_LANE_ANGLE: f64 = 64.0;
 
 /// Largest number of Laguerre steps per end in the eigenvalue iteration (`crate::eigen`).

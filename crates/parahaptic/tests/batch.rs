@@ -85,7 +85,7 @@ fn ik_into_is_the_one_pose_ik_with_reach_where_it_fails() {
             match dev.ik(p) {
                 Ok(s) => {
                     reached += 1;
-                    // The lanes (wide's atan2/acos) against the C library's: rounding.
+                    // The lanes (their own polynomial atan2/acos) against the C library's: rounding.
                     assert!(rel6(&q[k], &s.q_a(), 1.0) < LANES_TOL, "pose {k}");
                     let (a, b) = (passive[k].as_flattened(), s.passive());
                     assert!(rel6(a, b.as_flattened(), 1.0) < LANES_TOL, "pose {k}");

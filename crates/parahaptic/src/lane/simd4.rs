@@ -4,9 +4,9 @@
 //! x86-64 target), so it cannot follow a runtime feature check. [`F4`] holds `[f64; 4]` and
 //! writes every operation lane by lane; inlined into a function compiled with
 //! `#[target_feature(enable = "avx2,fma")]` these become 256-bit instructions, and on the
-//! baseline the same source becomes SSE2 pairs. The method names are wide's, so the kernel reads
-//! the same with either type. The transcendental functions (atan2, acos, sin/cos) are wide's
-//! polynomial ones, called through a conversion.
+//! baseline the same source becomes SSE2 pairs. The method names are wide's (`cmp_gt`, `blend`,
+//! `move_mask`, …). The transcendental functions (atan2, acos, sin/cos) are in `trig`, written
+//! the same way.
 //!
 //! Masks follow wide's convention: a lane is all ones (true) or all zeros (false), held in an
 //! `F4`, combined with `&`, `|`, `!` and used by [`F4::blend`].
@@ -15,7 +15,6 @@ use std::ops::{
     Add, AddAssign, BitAnd, BitAndAssign, BitOr, BitOrAssign, Div, Mul, MulAssign, Neg, Not, Sub,
     SubAssign,
 };
-use wide::f64x4;
 
 /// Four f64 lanes (or a mask of four lanes).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -162,25 +161,6 @@ impl F4 {
     pub fn none(self) -> bool {
         self.move_mask() == 0
     }
-
-    /// atan2(self, x) lanewise (wide's polynomial).
-    #[inline(always)]
-    pub fn atan2(self, x: F4) -> F4 {
-        F4(f64x4::from(self.0).atan2(f64x4::from(x.0)).to_array())
-    }
-
-    /// acos lanewise (wide's polynomial).
-    #[inline(always)]
-    pub fn acos(self) -> F4 {
-        F4(f64x4::from(self.0).acos().to_array())
-    }
-
-    /// (sin, cos) lanewise (wide's polynomial).
-    #[inline(always)]
-    pub fn sin_cos(self) -> (F4, F4) {
-        let (s, c) = f64x4::from(self.0).sin_cos();
-        (F4(s.to_array()), F4(c.to_array()))
-    }
 }
 
 impl From<[f64; 4]> for F4 {
@@ -268,15 +248,15 @@ impl Not for F4 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use wide::{CmpGe, CmpLt};
 
     #[test]
-    fn masks_and_blends_follow_wide() {
+    fn masks_and_blends_follow_the_all_ones_convention() {
         let a = F4([1.0, f64::NAN, -0.0, 3.0]);
         let b = F4::splat(1.0);
-        let w = |x: F4| f64x4::from(x.0);
-        assert_eq!(a.cmp_ge(b).move_mask(), w(a).cmp_ge(w(b)).move_mask());
-        assert_eq!(a.cmp_lt(b).move_mask(), w(a).cmp_lt(w(b)).move_mask());
+        assert_eq!(a.cmp_ge(b).move_mask(), 0b1001);
+        assert_eq!(a.cmp_lt(b).move_mask(), 0b0100);
+        assert_eq!(a.cmp_ge(b).0[0].to_bits(), u64::MAX);
+        assert_eq!(a.cmp_ge(b).0[1].to_bits(), 0);
         assert_eq!(a.is_finite().move_mask(), 0b1101);
         assert_eq!((!a.is_finite()).move_mask(), 0b0010);
         let m = a.cmp_gt(F4::ZERO);
