@@ -17,27 +17,6 @@ use parahaptic::{Servo, StepFlags, StepInput, StepOutput, StepStatus};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-/// Every status in code order (`StepStatus as u32` is the index).
-const STATUSES: [StepStatus; 6] = [
-    StepStatus::Ok,
-    StepStatus::NonFiniteInput,
-    StepStatus::SensorInconsistent,
-    StepStatus::MotorFkNotConverged,
-    StepStatus::Singular,
-    StepStatus::PoseLost,
-];
-
-fn status_name(s: StepStatus) -> &'static str {
-    match s {
-        StepStatus::Ok => "ok",
-        StepStatus::NonFiniteInput => "non_finite_input",
-        StepStatus::SensorInconsistent => "sensor_inconsistent",
-        StepStatus::MotorFkNotConverged => "motor_fk_not_converged",
-        StepStatus::Singular => "singular",
-        StepStatus::PoseLost => "pose_lost",
-    }
-}
-
 fn fixed<const K: usize>(a: &PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<[f64; K]> {
     let v = a.as_array();
     if v.len() != K {
@@ -66,7 +45,7 @@ fn vec6<'py>(py: Python<'py>, v: [f64; 6]) -> Bound<'py, PyArray1<f64>> {
 impl PyServoStep {
     #[getter]
     fn status(&self) -> &'static str {
-        status_name(self.inner.status)
+        self.inner.status.name()
     }
     /// status == "ok".
     #[getter]
@@ -252,7 +231,7 @@ impl PyServoLoop {
     /// The status names indexed by the codes of `run` (as `STATUS_NAMES`).
     #[staticmethod]
     fn status_names() -> Vec<&'static str> {
-        STATUSES.map(status_name).to_vec()
+        StepStatus::NAMES.to_vec()
     }
 
     /// The settings the loop runs with.
@@ -282,10 +261,9 @@ impl PyServoLoop {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyServoLoop>()?;
     m.add_class::<PyServoStep>()?;
-    debug_assert!(STATUSES.iter().enumerate().all(|(k, s)| *s as usize == k));
     m.add(
         "STATUS_NAMES",
-        pyo3::types::PyTuple::new(m.py(), STATUSES.map(status_name))?,
+        pyo3::types::PyTuple::new(m.py(), StepStatus::NAMES)?,
     )?;
     m.add("FLAG_WRENCH_LIMITED", StepFlags::WRENCH_LIMITED)?;
     m.add("FLAG_TORQUE_LIMITED", StepFlags::TORQUE_LIMITED)?;

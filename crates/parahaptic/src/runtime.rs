@@ -416,6 +416,33 @@ pub enum StepStatus {
     PoseLost = 5,
 }
 
+impl StepStatus {
+    /// Every status in code order (`StepStatus as u32` is the index).
+    pub const ALL: [StepStatus; 6] = [
+        StepStatus::Ok,
+        StepStatus::NonFiniteInput,
+        StepStatus::SensorInconsistent,
+        StepStatus::MotorFkNotConverged,
+        StepStatus::Singular,
+        StepStatus::PoseLost,
+    ];
+
+    /// The statuses' names in code order (the bindings' and the report's).
+    pub const NAMES: [&'static str; 6] = [
+        "ok",
+        "non_finite_input",
+        "sensor_inconsistent",
+        "motor_fk_not_converged",
+        "singular",
+        "pose_lost",
+    ];
+
+    /// This status's name ([`StepStatus::NAMES`]).
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
 /// Bit flags of a step (informational; not faults).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct StepFlags(pub u32);

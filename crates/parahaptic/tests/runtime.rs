@@ -812,3 +812,17 @@ fn encoders_off_by_any_multiple_of_two_pi_give_the_same_pose() {
         assert!((m.pose.p - pose.p).norm() < 1e-9, "k = {k}");
     }
 }
+
+#[test]
+fn status_codes_and_names_line_up() {
+    // The C ABI and the bindings index NAMES by `status as u32`.
+    for (k, s) in StepStatus::ALL.iter().enumerate() {
+        assert_eq!(*s as usize, k);
+        assert_eq!(s.name(), StepStatus::NAMES[k]);
+    }
+    assert_eq!(StepStatus::SensorInconsistent.name(), "sensor_inconsistent");
+    let mut names = StepStatus::NAMES.to_vec();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), StepStatus::ALL.len());
+}
