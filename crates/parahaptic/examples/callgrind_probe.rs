@@ -2,11 +2,11 @@
 //! steady on a loaded machine where wall times are not): `evaluate N` runs the batch evaluate
 //! on N poses drawn as benches/bench_python.py draws them (uniform in ±0.1 m, z 0.10-0.20 m,
 //! ±45°, ±45°, ±90°); `designs N` the design indices of Table 2 and N - 1 designs spread over
-//! Table 1's box, at the default workspace settings; `table2 N` Table 2 N times. Run it on one thread:
+//! Table 1's box, at the default workspace settings; `table2 N` Table 2 N times; `gravity N` the batch gravity torques of the evaluate poses. Run it on one thread:
 //! `RAYON_NUM_THREADS=1 valgrind --tool=callgrind target/release/examples/callgrind_probe
 //! evaluate 20000`.
-use parahaptic::batch::{self, EvaluationOut};
-use parahaptic::{Design, Device, LowerMotor, Pose, WorkspaceSettings};
+use parahaptic::batch::{self, EvaluationOut, ValuesOut};
+use parahaptic::{Design, Device, LowerMotor, MassModel, Pose, WorkspaceSettings};
 
 /// A small deterministic generator (splitmix64), uniform in [0, 1).
 struct Uniform(u64);
@@ -66,6 +66,49 @@ fn main() {
             let sum: f64 = ix.iter().filter(|r| r[0].is_finite()).map(|r| r[0]).sum();
             println!("evaluated {ok} of {n}, sum of isotropy {sum:.12e}");
         }
+        "gravity" => {
+            let q = std::f64::consts::FRAC_PI_4;
+            let poses: Vec<Pose> = (0..n)
+                .map(|_| {
+                    Pose::new(
+                        u.range(-0.1, 0.1),
+                        u.range(-0.1, 0.1),
+                        u.range(0.10, 0.20),
+                        u.range(-q, q),
+                        u.range(-q, q),
+                        u.range(-2.0 * q, 2.0 * q),
+                    )
+                })
+                .collect();
+            let dev = Device::paper();
+            let mass = MassModel {
+                plate: 0.2,
+                l1: 0.05,
+                l2: 0.08,
+                l3: 0.06,
+                l4: 0.03,
+                l5: 0.04,
+            };
+            let (mut values, mut ok) = (vec![[0.0; 6]; n], vec![false; n]);
+            batch::gravity_torques_into(
+                &dev,
+                &poses,
+                &mass,
+                ValuesOut {
+                    values: &mut values,
+                    ok: &mut ok,
+                },
+            );
+            let sum: f64 = values
+                .iter()
+                .filter(|r| r[0].is_finite())
+                .map(|r| r[0])
+                .sum();
+            println!(
+                "gravity torques: {} of {n} ok, sum {sum:.12e}",
+                ok.iter().filter(|&&o| o).count()
+            );
+        }
         "designs" | "table2" => {
             let b = Design::bounds();
             let p = Design::paper();
@@ -104,6 +147,6 @@ fn main() {
                 }
             }
         }
-        other => eprintln!("unknown workload {other:?}: evaluate, designs or table2"),
+        other => eprintln!("unknown workload {other:?}: evaluate, gravity, designs or table2"),
     }
 }

@@ -433,7 +433,7 @@ pub fn gravity_torques_into(dev: &Device, poses: &[Pose], mass: &MassModel, out:
             solve: true,
             rhs: None,
         };
-        lanes::run::<true, { lanes::STAGE_G }, true, _>(
+        lanes::run::<false, { lanes::STAGE_G }, true, _>(
             dev,
             &poses[start..start + o.ok.len()],
             NOMINAL_LENGTH,

@@ -128,8 +128,8 @@ impl<T: Lane> MassLanes<T> {
 /// T_u^G = -Σ m_k (∂p_k/∂u)ᵀ g (module doc) from the kernel's IK states and joint-rate maps
 /// (θ̇_upper = [G_θ^c]⁻¹ Ċ, θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper, eq 22-30), written once
 /// over [`Lane`]: the one-pose [`Device::gravity_wrench`] at `f64` and the batch
-/// ([`crate::batch::gravity_torques_into`]) four poses at a time. The states need the passive
-/// angles (θ5). Non-finite where a chain is serially singular.
+/// ([`crate::batch::gravity_torques_into`]) four poses at a time. The states need no passive
+/// angles. Non-finite where a chain is serially singular.
 #[inline(always)]
 pub(crate) fn gravity_wrench_of_rates<T: Lane>(
     k: &KernelConst<T>,
@@ -154,11 +154,14 @@ pub(crate) fn gravity_wrench_of_rates<T: Lane>(
             .scale(row5.dot(u[0]))
             .add(q1.scale(row5.dot(u[1])))
             .add(q2.scale(row5.dot(u[2])));
-        // F - B = l3 (cos θ5 h + sin θ5 n): F moves with θ4 (through h) and θ5.
-        let (s5, c5) = leg.theta[4].sin_cos();
+        // F - B = l3 (cos θ5 h + sin θ5 n): F moves with θ4 (through h) and θ5. The lever's
+        // components l3 cos θ5 = (F - B)·h and l3 sin θ5 = (F - B)·n come from the IK's points,
+        // not from θ5 (so the batch needs no passive angles: fewer inverse trigonometric calls).
         let n = k.legs[i].n;
-        let df_dtheta4_z = k.l3 * c5 * r.cols.dh.z;
-        let df_dtheta5_z = k.l3 * (-s5 * leg.h.z + c5 * n.z);
+        let fb = leg.f.sub(k.legs[i].b);
+        let (l3c5, l3s5) = (fb.dot(leg.h), fb.dot(n));
+        let df_dtheta4_z = l3c5 * r.cols.dh.z;
+        let df_dtheta5_z = -l3s5 * leg.h.z + l3c5 * n.z;
         let dz_f =
             r.x4.scale(df_dtheta4_z)
                 .add(theta5_rate.scale(df_dtheta5_z));

@@ -129,7 +129,7 @@ fn solve_transposed(g: &[[F; 6]; 6], b: &[F; 6]) -> ([F; 6], <F as Lane>::Mask) 
 }
 
 /// The kernel on four poses, up to `STAGE`, with the gravity wrench of `mass` when `GRAVITY`
-/// (which needs `PASSIVE`, for θ5, and `STAGE` ≥ [`STAGE_G`]).
+/// (which needs `STAGE` ≥ [`STAGE_G`]; no passive angles).
 #[inline(always)]
 fn group<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool>(
     k: &KernelConst<F>,

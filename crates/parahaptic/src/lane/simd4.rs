@@ -12,8 +12,8 @@
 //! `F4`, combined with `&`, `|`, `!` and used by [`F4::blend`].
 
 use std::ops::{
-    Add, AddAssign, BitAnd, BitAndAssign, BitOr, BitOrAssign, Div, Mul, MulAssign, Neg, Not, Sub,
-    SubAssign,
+    Add, AddAssign, BitAnd, BitAndAssign, BitOr, BitOrAssign, BitXor, Div, Mul, MulAssign, Neg,
+    Not, Sub, SubAssign,
 };
 
 /// Four f64 lanes (or a mask of four lanes).
@@ -220,6 +220,14 @@ impl BitOr for F4 {
     #[inline(always)]
     fn bitor(self, o: F4) -> F4 {
         self.bits(o, |a, b| a | b)
+    }
+}
+
+impl BitXor for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn bitxor(self, o: F4) -> F4 {
+        self.bits(o, |a, b| a ^ b)
     }
 }
 

@@ -84,42 +84,68 @@ fn horner_monic(x: F4, c: &[f64; 5]) -> F4 {
     acc
 }
 
-/// The sign bit of each lane as a mask (all ones where set).
+/// `f` on the bits of each lane, written out lane by lane (as `F4`'s own operations, so that
+/// it is vectorised with them; `[f64; 4]::map` can be left as a call).
+#[inline(always)]
+fn on_bits(x: F4, f: impl Fn(u64) -> u64) -> F4 {
+    let b = |l: usize| f64::from_bits(f(x.0[l].to_bits()));
+    F4([b(0), b(1), b(2), b(3)])
+}
+
+/// The sign bit of each lane as a mask (all ones where set): 0 - (bits >> 63), logical shifts
+/// and a subtraction, which AVX2 has for 64-bit lanes (an arithmetic shift it has not).
 #[inline(always)]
 fn sign_mask(x: F4) -> F4 {
-    F4(x.0.map(|v| f64::from_bits(((v.to_bits() as i64) >> 63) as u64)))
+    on_bits(x, |b| 0u64.wrapping_sub(b >> 63))
+}
+
+/// Lanes of `v` with their sign flipped where `m` has its sign bit.
+#[inline(always)]
+fn flip_sign(v: F4, m: F4) -> F4 {
+    v ^ (m & F4::splat(-0.0))
+}
+
+/// Each function is compiled twice, for AVX2 + FMA and for the baseline target, outlined, and
+/// picked by the processor's features (std caches the check): inlined into the kernel's largest
+/// loops, the lane-by-lane code was not always turned into vector instructions (callgrind: the
+/// gravity-torque loop ran atan2 in scalar divisions, 1.8× the time of `evaluate`), while a
+/// small function of its own always is.
+macro_rules! dispatched {
+    ($name:ident, $avx2:ident, $base:ident, ($($arg:ident),*) -> $ret:ty) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma")]
+        #[inline(never)]
+        unsafe fn $avx2($($arg: F4),*) -> $ret {
+            $name($($arg),*)
+        }
+
+        #[inline(never)]
+        fn $base($($arg: F4),*) -> $ret {
+            $name($($arg),*)
+        }
+    };
+}
+
+dispatched!(atan2_body, atan2_avx2, atan2_base, (y, x) -> F4);
+dispatched!(sin_cos_body, sin_cos_avx2, sin_cos_base, (x) -> (F4, F4));
+
+/// The processor has AVX2 and FMA (cached by std after the first call).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 impl F4 {
     /// atan2(self, x) lanewise, in [-π, π] (module doc).
     #[inline(always)]
     pub fn atan2(self, x: F4) -> F4 {
-        let (ax, ay) = (x.abs(), self.abs());
-        let swap = ay.cmp_gt(ax);
-        let (lo, hi) = (swap.blend(ax, ay), swap.blend(ay, ax));
-        // atan(lo/hi) = off + atan z, off = π/4 where lo/hi > tan(π/8) (compared without the
-        // division).
-        let medium = lo.cmp_gt(F4::splat(TAN_PI_8) * hi);
-        let z = medium.blend(lo - hi, lo) / medium.blend(lo + hi, hi);
-        let zz = z * z;
-        let p = (z * zz).mul_add(horner(zz, &ATAN_P) / horner_monic(zz, &ATAN_Q), z);
-        // The result is c + e: c a multiple of π/4 (as f64), e = ±atan z plus the low parts of
-        // the multiples of π/2 taken (π/4 = PIO2_HI/2 + PIO2_LO/2).
-        let quarter = F4::splat(0.5 * PIO2_HI);
-        let low_quarter = F4::splat(0.5 * PIO2_LO);
-        let off = medium & quarter;
-        let off_lo = medium & low_quarter;
-        // swap: π/2 - (off + p).
-        let c1 = swap.blend(F4::splat(PIO2_HI) - off, off);
-        let e1 = swap.blend(F4::splat(PIO2_LO) - off_lo - p, off_lo + p);
-        // x < 0 (its sign bit, so that atan2(±0, -0) = ±π): π - (c1 + e1).
-        let neg_x = sign_mask(x);
-        let c2 = neg_x.blend(F4::splat(2.0 * PIO2_HI) - c1, c1);
-        let e2 = neg_x.blend(F4::splat(2.0 * PIO2_LO) - e1, e1);
-        // 0/0 where x = y = 0: atan2 is 0 (or π for x = -0) there.
-        let zero = (ax + ay).cmp_eq(F4::ZERO);
-        let r = zero.blend(neg_x & F4::splat(std::f64::consts::PI), c2 + e2);
-        r.copysign(self)
+        #[cfg(target_arch = "x86_64")]
+        if avx2_fma() {
+            // SAFETY: the processor has AVX2 and FMA (checked just above).
+            return unsafe { atan2_avx2(self, x) };
+        }
+        atan2_base(self, x)
     }
 
     /// acos lanewise, in [0, π]; NaN outside [-1, 1] (module doc).
@@ -131,33 +157,65 @@ impl F4 {
     /// (sin, cos) lanewise (module doc).
     #[inline(always)]
     pub fn sin_cos(self) -> (F4, F4) {
-        let xa = self.abs();
-        let shifted = xa.mul_add(F4::splat(std::f64::consts::FRAC_2_PI), F4::splat(ROUND));
-        let n = shifted - F4::splat(ROUND);
-        let r = (-n).mul_add(F4::splat(PIO2_HI), xa);
-        let r = (-n).mul_add(F4::splat(PIO2_LO), r);
-        let rr = r * r;
-        let s = (r * rr).mul_add(horner(rr, &SIN_S), r);
-        let c = (rr * rr).mul_add(horner(rr, &COS_C), F4::splat(-0.5).mul_add(rr, F4::ONE));
-        // n mod 4 from the low bits of `shifted`: odd n swaps sin and cos; sin changes sign for
-        // n mod 4 ∈ {2, 3} (and with the sign of x), cos for n mod 4 ∈ {1, 2}.
-        let quadrant = shifted.0.map(|v| v.to_bits() & 3);
-        let odd = F4(quadrant.map(|q| f64::from_bits(0u64.wrapping_sub(q & 1))));
-        let sin_sign = F4(quadrant.map(|q| f64::from_bits((q >> 1) << 63)));
-        let cos_sign = F4(quadrant.map(|q| f64::from_bits((((q + 1) >> 1) & 1) << 63)));
-        let flip = |v: F4, m: F4| {
-            F4(std::array::from_fn(|l| {
-                f64::from_bits(v.0[l].to_bits() ^ m.0[l].to_bits())
-            }))
-        };
-        let sin = flip(odd.blend(c, s), sin_sign);
-        let sin = flip(
-            sin,
-            F4(self.0.map(|v| f64::from_bits(v.to_bits() & (1 << 63)))),
-        );
-        let cos = flip(odd.blend(s, c), cos_sign);
-        (sin, cos)
+        #[cfg(target_arch = "x86_64")]
+        if avx2_fma() {
+            // SAFETY: the processor has AVX2 and FMA (checked just above).
+            return unsafe { sin_cos_avx2(self) };
+        }
+        sin_cos_base(self)
     }
+}
+
+/// atan2(y, x) lanewise, in [-π, π] (module doc).
+#[inline(always)]
+fn atan2_body(y: F4, x: F4) -> F4 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let swap = ay.cmp_gt(ax);
+    let (lo, hi) = (swap.blend(ax, ay), swap.blend(ay, ax));
+    // atan(lo/hi) = off + atan z, off = π/4 where lo/hi > tan(π/8) (compared without the
+    // division).
+    let medium = lo.cmp_gt(F4::splat(TAN_PI_8) * hi);
+    let z = medium.blend(lo - hi, lo) / medium.blend(lo + hi, hi);
+    let zz = z * z;
+    let p = (z * zz).mul_add(horner(zz, &ATAN_P) / horner_monic(zz, &ATAN_Q), z);
+    // The result is c + e: c a multiple of π/4 (as f64), e = ±atan z plus the low parts of
+    // the multiples of π/2 taken (π/4 = PIO2_HI/2 + PIO2_LO/2).
+    let quarter = F4::splat(0.5 * PIO2_HI);
+    let low_quarter = F4::splat(0.5 * PIO2_LO);
+    let off = medium & quarter;
+    let off_lo = medium & low_quarter;
+    // swap: π/2 - (off + p).
+    let c1 = swap.blend(F4::splat(PIO2_HI) - off, off);
+    let e1 = swap.blend(F4::splat(PIO2_LO) - off_lo - p, off_lo + p);
+    // x < 0 (its sign bit, so that atan2(±0, -0) = ±π): π - (c1 + e1).
+    let neg_x = sign_mask(x);
+    let c2 = neg_x.blend(F4::splat(2.0 * PIO2_HI) - c1, c1);
+    let e2 = neg_x.blend(F4::splat(2.0 * PIO2_LO) - e1, e1);
+    // 0/0 where x = y = 0: atan2 is 0 (or π for x = -0) there.
+    let zero = (ax + ay).cmp_eq(F4::ZERO);
+    let r = zero.blend(neg_x & F4::splat(std::f64::consts::PI), c2 + e2);
+    r.copysign(y)
+}
+
+/// (sin, cos) lanewise (module doc).
+#[inline(always)]
+fn sin_cos_body(x: F4) -> (F4, F4) {
+    let xa = x.abs();
+    let shifted = xa.mul_add(F4::splat(std::f64::consts::FRAC_2_PI), F4::splat(ROUND));
+    let n = shifted - F4::splat(ROUND);
+    let r = (-n).mul_add(F4::splat(PIO2_HI), xa);
+    let r = (-n).mul_add(F4::splat(PIO2_LO), r);
+    let rr = r * r;
+    let s = (r * rr).mul_add(horner(rr, &SIN_S), r);
+    let c = (rr * rr).mul_add(horner(rr, &COS_C), F4::splat(-0.5).mul_add(rr, F4::ONE));
+    // n mod 4 from the low bits of `shifted`: odd n swaps sin and cos; sin changes sign for
+    // n mod 4 ∈ {2, 3} (and with the sign of x), cos for n mod 4 ∈ {1, 2}.
+    let odd = on_bits(shifted, |b| 0u64.wrapping_sub(b & 1));
+    let sin_neg = on_bits(shifted, |b| ((b >> 1) & 1) << 63);
+    let cos_neg = on_bits(shifted, |b| ((((b & 3) + 1) >> 1) & 1) << 63);
+    let sin = flip_sign(flip_sign(odd.blend(c, s), sin_neg), x);
+    let cos = flip_sign(odd.blend(s, c), cos_neg);
+    (sin, cos)
 }
 
 #[cfg(test)]
@@ -192,6 +250,7 @@ mod tests {
         }
     }
 
+    #[allow(clippy::needless_range_loop)] // lane l of the argument and of the result
     fn check4(
         args: &[[f64; 2]],
         max_ulp: u64,
@@ -217,6 +276,27 @@ mod tests {
             }
         }
         worst
+    }
+
+    /// The two compiled versions give the same bits (the same IEEE operations; FMA is one
+    /// rounding in both).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_and_baseline_versions_agree_bit_for_bit() {
+        if !avx2_fma() {
+            return;
+        }
+        let mut u = Uniform(17);
+        for _ in 0..100_000 {
+            let y = F4(std::array::from_fn(|_| u.spread()));
+            let x = F4(std::array::from_fn(|_| u.spread()));
+            // SAFETY: AVX2 and FMA checked above.
+            let (a, b) = (unsafe { atan2_avx2(y, x) }, atan2_base(y, x));
+            assert_eq!(a.0.map(f64::to_bits), b.0.map(f64::to_bits));
+            let (a, b) = (unsafe { sin_cos_avx2(x) }, sin_cos_base(x));
+            assert_eq!(a.0 .0.map(f64::to_bits), b.0 .0.map(f64::to_bits));
+            assert_eq!(a.1 .0.map(f64::to_bits), b.1 .0.map(f64::to_bits));
+        }
     }
 
     #[test]
@@ -284,6 +364,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // lane l of the argument and of the results
     fn sin_cos_within_two_ulp_of_the_c_library() {
         let mut u = Uniform(13);
         let mut args: Vec<f64> = (0..1_000_000).map(|_| u.spread()).collect();
