@@ -10,7 +10,7 @@
 //! |------|----------|------|
 //! | [`ik_into`] | q_A, passive angles, chain reach (§II.2) | SIMD lanes, IK stage ([`Device::ik`], [`Device::reach`] off the common path) |
 //! | [`g_u_a_into`] | [G_u^A] (eq 32) | SIMD lanes, IK and G stages (no det or indices) |
-//! | [`fk_into`] | pose, residual (eq 3-7) | one-pose FK with the θ5 sensors ([`Device::fk`]) |
+//! | [`fk_into`] | pose, residual (eq 3-7) | SIMD lanes: the FK kernel of [`crate::fk`] ([`Device::fk`] off the common path) |
 //! | [`fk_motors_into`] | pose, convergence (Newton on eq 32) | [`Device::fk_motors`] |
 //! | [`statics_into`] | T_u = [G_u^A]ᵀ T_A (eq 34) | SIMD lanes (IK, G), then [`Device::statics`] |
 //! | [`torques_into`] | T_A = [G_A^u]ᵀ T_u (eq 33-34) | SIMD lanes: IK, G and the solve |
@@ -561,13 +561,21 @@ pub fn indices_into(dev: &Device, poses: &[Pose], nominal_length: f64, out: &mut
     });
 }
 
-/// Forward kinematics with the θ5 sensors (eq 3-7) of every (q_A, θ5) pair.
+/// Forward kinematics with the θ5 sensors (eq 3-7) of every (q_A, θ5) pair: the kernel of
+/// [`crate::fk`] on four rows at a time in SIMD lanes, [`Device::fk`] for the lanes off the
+/// common path and the last rows.
 pub fn fk_into(dev: &Device, q_a: &[[f64; 6]], theta5: &[[f64; 3]], out: FkOut<'_>) {
     assert_eq!(theta5.len(), q_a.len(), "fk: one theta5 row per q_a row");
     out.check(q_a.len());
     fill_rows(out, |start, o| {
-        for k in 0..o.valid.len() {
-            match dev.fk(&q_a[start + k], &theta5[start + k]) {
+        let n = o.valid.len();
+        let (q, t5) = (&q_a[start..start + n], &theta5[start..start + n]);
+        crate::fk::run_emit(dev, q, t5, |k, e| match e {
+            crate::fk::FkEmit::Lane(st, l) => {
+                (o.pose[k], o.residual[k]) = crate::fk::lane_row(st, l);
+                o.valid[k] = true;
+            }
+            crate::fk::FkEmit::OnePose => match dev.fk(&q[k], &t5[k]) {
                 Ok(s) => {
                     o.pose[k] = s.pose.to_array();
                     o.residual[k] = s.residual;
@@ -578,8 +586,8 @@ pub fn fk_into(dev: &Device, q_a: &[[f64; 6]], theta5: &[[f64; 3]], out: FkOut<'
                     o.residual[k] = f64::NAN;
                     o.valid[k] = false;
                 }
-            }
-        }
+            },
+        });
     });
 }
 

@@ -397,27 +397,20 @@ pub(crate) fn leg_columns<T: Lane>(
     }
 }
 
+/// The in-plane axis h of the lower arm plane for a given θ4 (model.md §3):
+/// h = cos θ4 r + sin θ4 other, with other = t (vertical M2, n = z) or z (variant, n = t).
+#[inline(always)]
+pub(crate) fn arm_axis<T: Lane>(g: &LegConst<T>, theta4: T) -> V3<T> {
+    let (s, c) = theta4.sin_cos();
+    g.r.scale(c).add(g.other.scale(s))
+}
+
 /// A 3×3 matrix from three column vectors.
 fn columns(c: &[V3<f64>; 3]) -> Matrix3<f64> {
     Matrix3::from_columns(&c.map(|v| v.to_vector()))
 }
 
 impl Device {
-    /// Lower arm plane axes (h, n, ∂h/∂θ4) for a given θ4 (model.md §3):
-    /// h = cos θ4 r + sin θ4 other with other = t (vertical M2, n = z) or z (variant, n = t).
-    #[inline]
-    pub(crate) fn arm_axes(
-        &self,
-        i: usize,
-        theta4: f64,
-    ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
-        let g = &self.legs[i];
-        let (s, c) = theta4.sin_cos();
-        let h = c * g.frame.r + s * g.other;
-        let dh = -s * g.frame.r + c * g.other;
-        (h, g.n, dh)
-    }
-
     /// Inverse kinematics of leg index `i` (0..3) for the plate contact point `c` in {B}
     /// (model.md §4, `leg_ik` at `f64`). Errors name the leg (1-based) and the chain that
     /// cannot reach.

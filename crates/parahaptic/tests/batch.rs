@@ -147,9 +147,11 @@ fn fk_into_of_ik_into_gives_the_poses_back_and_matches_the_one_pose_fk() {
     for k in 0..n {
         match dev.fk(&q[k], &t5[k]) {
             Ok(s) => {
+                // The FK kernel in lanes (wide's sin/cos/atan2) against it at f64: rounding
+                // (tests/fk_lanes.rs bounds it on more inputs).
                 assert!(valid[k]);
-                assert_eq!(pose[k], s.pose.to_array(), "pose {k}");
-                assert_eq!(residual[k], s.residual, "pose {k}");
+                assert!(rel6(&pose[k], &s.pose.to_array(), 1.0) < 1e-12, "pose {k}");
+                assert!((residual[k] - s.residual).abs() < 1e-12, "pose {k}");
             }
             Err(_) => assert!(!valid[k] && all_nan(&pose[k]) && residual[k].is_nan()),
         }
