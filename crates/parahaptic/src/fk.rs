@@ -35,8 +35,9 @@
 //! non-finite or beyond [`lanes::MAX_LANE_ANGLE`], a leg does not assemble, a leg is within
 //! [`LANE_MIN_MARGIN`] of its assembly boundary or the best plate fit within [`LANE_TIE_GAP`] of
 //! the second best (there the lanes' rounding could change the branch choice or be amplified
-//! beyond the tests' 1e-12 bound), a normalisation is degenerate, or the plate is within
-//! [`LANE_MIN_COS_Y`] of θy = ±90°. Such lanes are rare on sensor data of real poses.
+//! beyond the tests' 1e-12 bound), a normalisation is degenerate or the plate points span less than [`LANE_MIN_PLATE`] of the
+//! plate, the plate is within [`LANE_MIN_COS_Y`] of θy = ±90°, or θx or θz is within [`LANE_BRANCH_CUT`] of ±π (where
+//! rounding picks the sign). Such lanes are rare on sensor data of real poses.
 
 use crate::design::Device;
 use crate::error::{Error, Result};
@@ -71,6 +72,16 @@ pub const LANE_TIE_GAP: f64 = 1e-9;
 /// Lanes only: a plate with cos θy = √(R₀₀² + R₀₁²) below this goes to [`Device::fk`] (near
 /// θy = ±90° θx and θz are ill-conditioned: rounding / cos θy).
 pub const LANE_MIN_COS_Y: f64 = 1e-3;
+
+/// Lanes only: plate points C spanning less than this fraction of the plate's side √3 R_t
+/// (|C₀ - P| below it, or |(C₀ - P) × (C₁ - P)| below its square; a real plate: 0.58 and 0.29)
+/// go to [`Device::fk`]: the plate axes of eq (6-7) divide the points' rounding by these.
+pub const LANE_MIN_PLATE: f64 = 0.1;
+
+/// Lanes only: θx = atan2(-R₁₂, R₂₂) or θz = atan2(-R₀₁, R₀₀) within about this (rad) of its
+/// branch cut at ±π (a negative cosine, a sine below this) goes to [`Device::fk`], whose rounding
+/// decides between +π and -π.
+pub const LANE_BRANCH_CUT: f64 = 1e-9;
 
 /// Constants of the FK kernel beyond [`KernelConst`], from the design.
 #[derive(Clone, Copy)]
@@ -270,8 +281,12 @@ pub(crate) fn fk_kernel<T: Lane>(
     // R = [x y z]: R₀₂ = z.x, R₁₂ = z.y, R₂₂ = z.z, R₀₀ = x.x, R₀₁ = y.x.
     let cos_y = x.x.hypot(y.x);
     let angles = [(-zax.y).atan2(zax.z), zax.x.atan2(cos_y), (-y.x).atan2(x.x)];
-    let mut lane_ok = n1.cmp_gt(T::ZERO) & nz.cmp_gt(T::ZERO);
+    let span = T::splat(LANE_MIN_PLATE) * side;
+    let mut lane_ok = n1.cmp_ge(span) & nz.cmp_ge(span * span);
     lane_ok &= cos_y.cmp_ge(T::splat(LANE_MIN_COS_Y));
+    let cut = T::splat(LANE_BRANCH_CUT);
+    lane_ok &= !(zax.z.cmp_lt(T::ZERO) & zax.y.abs().cmp_lt(cut));
+    lane_ok &= !(x.x.cmp_lt(T::ZERO) & y.x.abs().cmp_lt(cut));
     lane_ok &= (runner_up.sqrt() - best.sqrt()).cmp_ge(T::splat(LANE_TIE_GAP));
     for leg in &legs {
         lane_ok &= leg.margin.cmp_ge(T::splat(LANE_MIN_MARGIN));
