@@ -1,7 +1,8 @@
 //! Pose-parallel evaluation: the kernel (IK, [G_u^A], det [G_u^A] and the local indices,
 //! written once over [`crate::lane::Lane`]) on four poses at a time, one pose per SIMD lane
 //! ([`F`]). This is what the batch functions run; the one-pose functions ([`Device::evaluate`])
-//! are the same kernel at `f64`.
+//! are the same kernel at `f64`. The forward kinematics with the θ5 sensors runs the same way
+//! (its kernel and four-lane loop in [`crate::fk`], called by [`crate::batch::fk_into`]).
 //!
 //! | symbol | here | meaning |
 //! |--------|------|---------|

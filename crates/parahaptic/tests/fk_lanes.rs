@@ -321,7 +321,7 @@ fn near_ties_of_the_branch_choice_follow_the_one_pose_fk() {
                 assert!(s.branch[i], "row {k}: a tie goes to the first combination");
             }
         }
-        eprintln!("{merged} readings with merged candidates");
+        assert!(merged > 10, "{merged} readings with merged candidates");
     }
 }
 
