@@ -32,12 +32,13 @@
 //! θz = atan2(-R₀₁, R₀₀).
 //!
 //! Lanes: a lane leaves the common path (and is recomputed by [`Device::fk`]) when an input is
-//! non-finite or beyond [`lanes::MAX_LANE_ANGLE`], a leg does not assemble, a leg is within
-//! [`LANE_MIN_MARGIN`] of its assembly boundary or the best plate fit within [`LANE_TIE_GAP`] of
-//! the second best (there the lanes' rounding could change the branch choice or be amplified
-//! beyond the tests' 1e-12 bound), a normalisation is degenerate or the plate points span less than [`LANE_MIN_PLATE`] of the
-//! plate, the plate is within [`LANE_MIN_COS_Y`] of θy = ±90°, or θx or θz is within [`LANE_BRANCH_CUT`] of ±π (where
-//! rounding picks the sign). Such lanes are rare on sensor data of real poses.
+//! non-finite or beyond [`lanes::MAX_LANE_ANGLE`], a leg does not assemble or is within
+//! [`LANE_MIN_MARGIN`] of its assembly boundary, the best plate fit is within [`LANE_TIE_GAP`]
+//! of the second best, the plate points span less than [`LANE_MIN_PLATE`] of the plate, the
+//! plate is within [`LANE_MIN_COS_Y`] of θy = ±90°, or θx or θz is within [`LANE_BRANCH_CUT`]
+//! of ±π. There the lanes' rounding could change the branch choice or the sign of ±π, or be
+//! amplified beyond the 1e-12 (m, rad) by which the lanes match the kernel at `f64`
+//! (`tests/fk_lanes.rs`). Such lanes are rare on sensor data of real poses.
 
 use crate::design::Device;
 use crate::error::{Error, Result};
