@@ -24,6 +24,23 @@ impl Uniform {
     }
 }
 
+/// N poses drawn as benches/bench_python.py draws them.
+fn bench_poses(u: &mut Uniform, n: usize) -> Vec<Pose> {
+    let q = std::f64::consts::FRAC_PI_4;
+    (0..n)
+        .map(|_| {
+            Pose::new(
+                u.range(-0.1, 0.1),
+                u.range(-0.1, 0.1),
+                u.range(0.10, 0.20),
+                u.range(-q, q),
+                u.range(-q, q),
+                u.range(-2.0 * q, 2.0 * q),
+            )
+        })
+        .collect()
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let what = args.get(1).map(String::as_str).unwrap_or("evaluate");
@@ -31,19 +48,7 @@ fn main() {
     let mut u = Uniform(1);
     match what {
         "evaluate" => {
-            let q = std::f64::consts::FRAC_PI_4;
-            let poses: Vec<Pose> = (0..n)
-                .map(|_| {
-                    Pose::new(
-                        u.range(-0.1, 0.1),
-                        u.range(-0.1, 0.1),
-                        u.range(0.10, 0.20),
-                        u.range(-q, q),
-                        u.range(-q, q),
-                        u.range(-2.0 * q, 2.0 * q),
-                    )
-                })
-                .collect();
+            let poses = bench_poses(&mut u, n);
             let dev = Device::paper();
             let (mut qa, mut g, mut det, mut ix) = (
                 vec![[0.0; 6]; n],
@@ -67,19 +72,7 @@ fn main() {
             println!("evaluated {ok} of {n}, sum of isotropy {sum:.12e}");
         }
         "gravity" => {
-            let q = std::f64::consts::FRAC_PI_4;
-            let poses: Vec<Pose> = (0..n)
-                .map(|_| {
-                    Pose::new(
-                        u.range(-0.1, 0.1),
-                        u.range(-0.1, 0.1),
-                        u.range(0.10, 0.20),
-                        u.range(-q, q),
-                        u.range(-q, q),
-                        u.range(-2.0 * q, 2.0 * q),
-                    )
-                })
-                .collect();
+            let poses = bench_poses(&mut u, n);
             let dev = Device::paper();
             let mass = MassModel {
                 plate: 0.2,

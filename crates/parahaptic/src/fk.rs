@@ -493,16 +493,7 @@ mod tests {
     fn readings(dev: &Device, n: usize) -> (Vec<[f64; 6]>, Vec<[f64; 3]>) {
         (0..n)
             .map(|k| {
-                let s = (k as f64 * 0.618_033_988_7).fract() - 0.5;
-                let r = (k as f64 * 0.414_213_562_4).fract() - 0.5;
-                let pose = Pose::new(
-                    0.2 * s,
-                    0.2 * r,
-                    0.15 + 0.1 * s * r,
-                    0.9 * r,
-                    0.9 * s,
-                    2.0 * s,
-                );
+                let pose = crate::lanes::tests::spread_pose(k);
                 match dev.ik(&pose) {
                     Ok(ik) => {
                         // Every seventh row's θ5 off by a little: inconsistent sensors.

@@ -587,28 +587,30 @@ pub(crate) fn lane_summary(res: &GroupResult, l: usize) -> PoseSummary {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// Pose k of a deterministic spread over ±0.1 m, 0.1-0.2 m and ±0.45/±0.45/±1 rad (golden-
+    /// ratio sequences): a mix of reachable and unreachable poses for the lane tests.
+    pub(crate) fn spread_pose(k: usize) -> Pose {
+        let s = (k as f64 * 0.618_033_988_7).fract() - 0.5;
+        let r = (k as f64 * 0.414_213_562_4).fract() - 0.5;
+        Pose::new(
+            0.2 * s,
+            0.2 * r,
+            0.15 + 0.1 * s * r,
+            0.9 * r,
+            0.9 * s,
+            2.0 * s,
+        )
+    }
 
     /// The baseline build of the loop and the dispatched one (AVX2 + FMA where the processor has
     /// them) give the same bits: the same IEEE operations, only wider registers.
     #[test]
     fn dispatched_and_baseline_loops_agree_bit_for_bit() {
         let dev = Device::paper();
-        let poses: Vec<Pose> = (0..997)
-            .map(|k| {
-                let s = (k as f64 * 0.618_033_988_7).fract() - 0.5;
-                let r = (k as f64 * 0.414_213_562_4).fract() - 0.5;
-                Pose::new(
-                    0.2 * s,
-                    0.2 * r,
-                    0.15 + 0.1 * s * r,
-                    0.9 * r,
-                    0.9 * s,
-                    2.0 * s,
-                )
-            })
-            .collect();
+        let poses: Vec<Pose> = (0..997).map(spread_pose).collect();
         let collect = |dispatched: bool| {
             let mut out = Vec::new();
             let reference = |p: &Pose| dev.evaluate(p, 0.15).map(|e| PoseSummary::from(&e));

@@ -221,6 +221,7 @@ fn sin_cos_body(x: F4) -> (F4, F4) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{rngs::StdRng, Rng, SeedableRng};
 
     /// Distance in units in the last place (same sign, finite).
     fn ulps(a: f64, b: f64) -> u64 {
@@ -233,17 +234,16 @@ mod tests {
         a.to_bits().abs_diff(b.to_bits())
     }
 
-    /// A small deterministic generator (splitmix64), uniform in [0, 1).
-    struct Uniform(u64);
+    /// Seeded draws: uniform in [0, 1), and `spread`: uniform in [-s, s] with the scale s itself
+    /// log-uniform over 1e-8..1e2.
+    struct Uniform(StdRng);
     impl Uniform {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        fn new(seed: u64) -> Uniform {
+            Uniform(StdRng::seed_from_u64(seed))
         }
-        /// Uniform in [-s, s], with the scale s itself log-uniform over 1e-8..1e2.
+        fn next(&mut self) -> f64 {
+            self.0.gen::<f64>()
+        }
         fn spread(&mut self) -> f64 {
             let s = 10f64.powf(-8.0 + 10.0 * self.next());
             s * (2.0 * self.next() - 1.0)
@@ -286,7 +286,7 @@ mod tests {
         if !avx2_fma() {
             return;
         }
-        let mut u = Uniform(17);
+        let mut u = Uniform::new(17);
         for _ in 0..100_000 {
             let y = F4(std::array::from_fn(|_| u.spread()));
             let x = F4(std::array::from_fn(|_| u.spread()));
@@ -301,7 +301,7 @@ mod tests {
 
     #[test]
     fn atan2_within_two_ulp_of_the_c_library() {
-        let mut u = Uniform(7);
+        let mut u = Uniform::new(7);
         let mut args: Vec<[f64; 2]> = (0..1_000_000).map(|_| [u.spread(), u.spread()]).collect();
         // Octant edges, axes, signed zeros, equal magnitudes.
         let t = TAN_PI_8;
@@ -337,7 +337,7 @@ mod tests {
 
     #[test]
     fn acos_within_three_ulp_of_the_c_library() {
-        let mut u = Uniform(11);
+        let mut u = Uniform::new(11);
         let mut args: Vec<[f64; 2]> = (0..1_000_000)
             .map(|_| [2.0 * u.next() - 1.0, 0.0])
             .collect();
@@ -366,7 +366,7 @@ mod tests {
     #[test]
     #[allow(clippy::needless_range_loop)] // lane l of the argument and of the results
     fn sin_cos_within_two_ulp_of_the_c_library() {
-        let mut u = Uniform(13);
+        let mut u = Uniform::new(13);
         let mut args: Vec<f64> = (0..1_000_000).map(|_| u.spread()).collect();
         let q = std::f64::consts::FRAC_PI_4;
         for k in -90..=90 {
