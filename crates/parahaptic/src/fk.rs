@@ -27,9 +27,8 @@
 //! The kernel forms the two intersections algebraically: with cos β = g_h/ρ, sin β = g_n/ρ and
 //! cos s = K/ρ, sin s = √(1 - (K/ρ)²), α = β ± s has cos α = cos β cos s ∓ sin β sin s and
 //! sin α = sin β cos s ± cos β sin s (no atan2, acos or sin/cos of α). The angles of the
-//! rotation (eq 2's convention, as [`Pose::angles_of`]) are θx = atan2(-R₁₂, R₂₂),
-//! θy = atan2(R₀₂, √(R₀₀² + R₀₁²)) (asin's value for a rotation, without an asin), and
-//! θz = atan2(-R₀₁, R₀₀).
+//! rotation are [`Pose::angles_of`]'s (`pose::angles_of_entries`, written once over the lane
+//! type).
 //!
 //! Lanes: a lane leaves the common path (and is recomputed by [`Device::fk`]) when an input is
 //! non-finite or beyond [`lanes::MAX_LANE_ANGLE`], a leg does not assemble or is within
@@ -45,7 +44,7 @@ use crate::error::{Error, Result};
 use crate::lane::{sqrt_pos, Lane, F4, V3};
 use crate::lanes;
 use crate::leg::{arm_axis, KernelConst, LegConst};
-use crate::pose::Pose;
+use crate::pose::{angles_of_entries, Pose};
 use nalgebra::Vector3;
 
 /// Result of the forward kinematics with sensors.
@@ -280,8 +279,7 @@ pub(crate) fn fk_kernel<T: Lane>(
     let zax = zc.scale(T::ONE / nz);
     let y = zax.cross(x);
     // R = [x y z]: R₀₂ = z.x, R₁₂ = z.y, R₂₂ = z.z, R₀₀ = x.x, R₀₁ = y.x.
-    let cos_y = x.x.hypot(y.x);
-    let angles = [(-zax.y).atan2(zax.z), zax.x.atan2(cos_y), (-y.x).atan2(x.x)];
+    let (angles, cos_y) = angles_of_entries(x.x, y.x, zax.x, zax.y, zax.z);
     let span = T::splat(LANE_MIN_PLATE) * side;
     let mut lane_ok = n1.cmp_ge(span) & nz.cmp_ge(span * span);
     lane_ok &= cos_y.cmp_ge(T::splat(LANE_MIN_COS_Y));

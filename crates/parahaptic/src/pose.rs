@@ -88,13 +88,11 @@ impl Pose {
         Matrix3::from_fn(|i, j| r[i][j])
     }
 
-    /// Inverse of eq (2): the angles (θx, θy, θz) of a rotation matrix, θy in [-π/2, π/2].
+    /// Inverse of eq (2): the angles (θx, θy, θz) of a rotation matrix, θy in [-π/2, π/2]
+    /// (`angles_of_entries`, the lanes' form too).
     pub fn angles_of(r: &Matrix3<f64>) -> Vector3<f64> {
-        let sy = r[(0, 2)].clamp(-1.0, 1.0);
-        let theta_y = sy.asin();
-        let theta_x = (-r[(1, 2)]).atan2(r[(2, 2)]);
-        let theta_z = (-r[(0, 1)]).atan2(r[(0, 0)]);
-        Vector3::new(theta_x, theta_y, theta_z)
+        let (a, _) = angles_of_entries(r[(0, 0)], r[(0, 1)], r[(0, 2)], r[(1, 2)], r[(2, 2)]);
+        Vector3::new(a[0], a[1], a[2])
     }
 
     /// This pose carried by a rotation of the whole scene by `angle` about the base z axis:
@@ -108,6 +106,20 @@ impl Pose {
             angles: Pose::angles_of(&r),
         }
     }
+}
+
+/// Inverse of eq (2) over the lane type, from the entries R₀₀, R₀₁, R₀₂, R₁₂, R₂₂ of
+/// R = Rot(x, θx) Rot(y, θy) Rot(z, θz): θx = atan2(-R₁₂, R₂₂), θy = atan2(R₀₂, cos θy) with
+/// cos θy = √(R₀₀² + R₀₁²) (asin's value for a rotation, without an asin, and defined for a
+/// slightly non-orthonormal R), θz = atan2(-R₀₁, R₀₀). Also returns cos θy (0 at gimbal lock,
+/// where θx and θz are not separable).
+#[inline(always)]
+pub(crate) fn angles_of_entries<T: Lane>(r00: T, r01: T, r02: T, r12: T, r22: T) -> ([T; 3], T) {
+    let cos_y = r00.hypot(r01);
+    (
+        [(-r12).atan2(r22), r02.atan2(cos_y), (-r01).atan2(r00)],
+        cos_y,
+    )
 }
 
 /// eq (2): R = Rot(x, θx) Rot(y, θy) Rot(z, θz) of the angles (θx, θy, θz), row-major.
