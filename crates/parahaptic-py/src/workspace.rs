@@ -14,7 +14,7 @@ use crate::settings::PyWorkspaceSettings;
 use crate::{array2, poses, rows, CoreError, PyDevice};
 use numpy::ndarray::Array1;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
-use parahaptic::{batch, LowerMotor};
+use parahaptic::{batch, Device, LowerMotor, Pose};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -163,10 +163,7 @@ fn limit_margin<'py>(
     device: &PyDevice,
     poses_in: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<CodedValues<'py>> {
-    let ps = poses(&poses_in)?;
-    let dev = device.inner;
-    let out = py.allow_threads(|| parahaptic::limits::limit_margins(&dev, &ps));
-    Ok(coded(py, out))
+    coded_at(py, device, &poses_in, parahaptic::limits::limit_margins)
 }
 
 /// The clearance (m, negative when two bodies intersect) and its pair code (PAIR_NAMES) at
@@ -177,9 +174,22 @@ fn clearance<'py>(
     device: &PyDevice,
     poses_in: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<CodedValues<'py>> {
-    let ps = poses(&poses_in)?;
+    coded_at(py, device, &poses_in, parahaptic::collision::clearances)
+}
+
+/// A core batch measure with its code per pose (`limit_margins`, `clearances`).
+type CodedMeasure = fn(&Device, &[Pose]) -> Vec<parahaptic::Result<(f64, u8)>>;
+
+/// A coded measure `f` of the core at (N, 6) poses, computed with the GIL released.
+fn coded_at<'py>(
+    py: Python<'py>,
+    device: &PyDevice,
+    poses_in: &PyReadonlyArray2<'py, f64>,
+    f: CodedMeasure,
+) -> PyResult<CodedValues<'py>> {
+    let ps = poses(poses_in)?;
     let dev = device.inner;
-    let out = py.allow_threads(|| parahaptic::collision::clearances(&dev, &ps));
+    let out = py.allow_threads(|| f(&dev, &ps));
     Ok(coded(py, out))
 }
 

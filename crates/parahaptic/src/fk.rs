@@ -395,8 +395,7 @@ pub(crate) fn run_emit(
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if crate::lane::avx2_fma() {
             // SAFETY: `run_avx2` only needs AVX2 and FMA, which this processor has (checked
             // just above); it is otherwise the same safe code as `run_impl`.
             return unsafe { run_avx2(dev, q_a, theta5, emit) };

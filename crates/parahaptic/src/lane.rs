@@ -24,6 +24,14 @@ mod simd4;
 mod trig;
 pub use simd4::F4;
 
+/// The processor has AVX2 and FMA, the instruction set of the kernel's dispatched loops and
+/// functions (std caches the check after the first call).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) fn avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
+
 /// A lane mask: which lanes passed a test.
 pub trait Mask:
     Copy

@@ -315,8 +315,7 @@ pub(crate) fn run_emit<const PASSIVE: bool, const STAGE: u8, const GRAVITY: bool
 ) -> usize {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if crate::lane::avx2_fma() {
             // SAFETY: `run_avx2` only needs AVX2 and FMA, which this processor has (checked
             // just above); it is otherwise the same safe code as `run_impl`.
             return unsafe {
@@ -428,8 +427,7 @@ pub(crate) fn reach_rejects(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if crate::lane::avx2_fma() {
             // SAFETY: `reach_rejects_avx2` only needs AVX2 and FMA, which this processor has
             // (checked just above); it is otherwise the same safe code as `reach_rejects_impl`.
             return unsafe { reach_rejects_avx2(dev, nodes, rotations, serial_margin, out) };

@@ -19,6 +19,8 @@
 //! sin/cos (the kernel's lanes hold |angle| ≤ [`crate::lanes::MAX_LANE_ANGLE`]); NaN gives NaN,
 //! other non-finite arguments unspecified values (such lanes leave the common path earlier).
 
+#[cfg(target_arch = "x86_64")]
+use super::avx2_fma;
 use super::F4;
 
 /// π/2 rounded to f64, and the rest π/2 - PIO2_HI.
@@ -128,13 +130,6 @@ macro_rules! dispatched {
 
 dispatched!(atan2_body, atan2_avx2, atan2_base, (y, x) -> F4);
 dispatched!(sin_cos_body, sin_cos_avx2, sin_cos_base, (x) -> (F4, F4));
-
-/// The processor has AVX2 and FMA (cached by std after the first call).
-#[cfg(target_arch = "x86_64")]
-#[inline(always)]
-fn avx2_fma() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-}
 
 impl F4 {
     /// atan2(self, x) lanewise, in [-π, π] (module doc).
