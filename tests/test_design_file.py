@@ -352,3 +352,54 @@ def test_physical_plain_data_round_trips_exactly_through_strict_json():
     for p in (ph.Physical(), ph.Physical.example()):
         text = json.dumps(physical_to_dict(p), allow_nan=False)
         assert physical_from_dict(json.loads(text)) == p
+
+
+def test_a_file_rating_only_the_peak_torque_is_read():
+    """Issue 24 item 7: the default continuous torque is unlimited, so a file giving only
+    ``peak_torque`` used to be refused whatever it said (peak < continuous = inf); the
+    continuous rating is then taken equal to the peak."""
+    m = loads_design_file(_sections('[motors]\npeak_torque = ["1.5 N·m", "3.6 N·m"]\n')).physical
+    assert m.motors.peak_torque == (1.5, 3.6)
+    assert m.motors.continuous_torque == (1.5, 3.6)
+    # a continuous torque above the given peak is still the core's error
+    with pytest.raises(DesignFileError, match=r"\[motors\] .*peak_torque"):
+        loads_design_file(
+            _sections(
+                '[motors]\npeak_torque = ["1.5 N·m", "3.6 N·m"]\n'
+                'continuous_torque = ["2 N·m", "1 N·m"]\n'
+            )
+        )
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        '[links]\nl1 = "５ mm"\n',  # fullwidth 5
+        '[masses]\nplate = "١٢ g"\n',  # Arabic-Indic digits
+        '[links]\nl1 = "1５ mm"\n',
+    ],
+)
+def test_non_ascii_digits_are_refused_in_physical_values(text):
+    with pytest.raises(DesignFileError, match="ASCII digits 0-9"):
+        loads_design_file(_sections(text), where="f.toml")
+
+
+def test_non_ascii_digits_are_refused_in_lengths():
+    with pytest.raises(DesignFileError, match=r"key 'l1' = '８９.3 mm': write the number with"):
+        loads_design(_with(l1='"８９.3 mm"'))
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ('[limits]\ncone_c = "wide"\n', "'wide': not an angle;"),
+        ('[masses]\nplate_inertia = ["x", "1 g·mm²", "1 g·mm²"]\n', "'x': not an inertia;"),
+        ('[links]\nl1 = "x"\n', "'x': not a length;"),
+        ('[limits]\ncone_c = "1 kg"\n', "unknown unit 'kg' for an angle"),
+    ],
+)
+def test_messages_use_the_right_article(text, words):
+    with pytest.raises(DesignFileError) as e:
+        loads_design_file(_sections(text), where="f.toml")
+    assert words in str(e.value)
+    assert " a angle" not in str(e.value) and " a inertia" not in str(e.value)

@@ -10,6 +10,7 @@ References: model.md §1-7; the paper's eq (1)-(41).
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from dataclasses import dataclass
 from typing import Any, Literal, Protocol
 
@@ -83,6 +84,39 @@ def as_rows(x: ArrayLike, width: int, name: str) -> tuple[NDArray[np.float64], b
     if arr.ndim != 2 or arr.shape[1] != width:
         raise ValueError(f"{name} must have shape (N, {width}) or ({width},), got {np.shape(x)}")
     return np.ascontiguousarray(arr, dtype=np.float64), single
+
+
+class PoseUnitsWarning(UserWarning):
+    """Every pose of a call lies orders of magnitude beyond the device's reach: most likely
+    positions given in mm (the library is SI: m and rad)."""
+
+
+#: A call warns when every pose's position is farther than this many times the device's size
+#: (the sum of its lengths, ~0.7 m for Table 2): no pose that far can be reached, and a pose in
+#: mm (150 for 0.15 m) is ~200 times it.
+FAR_FACTOR = 10.0
+
+
+def _far_scale(design: _core.Design) -> float:
+    return FAR_FACTOR * float(sum(abs(v) for v in design.to_dict().values()))
+
+
+def warn_if_all_far(arr: NDArray[np.float64], scale: float, stacklevel: int = 3) -> None:
+    """A :class:`PoseUnitsWarning` when every row of ``arr`` (poses, m) has a position
+    coordinate beyond ``scale`` m. Checks the first row first: a call whose first pose is near
+    costs nothing more."""
+    if len(arr) == 0 or bool(np.max(np.abs(arr[0, :3])) <= scale):
+        return
+    far = np.any(np.abs(arr[:, :3]) > scale, axis=1)
+    if bool(np.all(far)):
+        p = arr[0, :3]
+        warnings.warn(
+            f"every pose of this call is more than {scale:g} m from the base (the first at "
+            f"({p[0]:g}, {p[1]:g}, {p[2]:g}) m), far beyond the device's reach: poses are in m "
+            "and rad (a position in mm? divide by 1000, e.g. [0, 0, 0.15, 0, 0, 0] for home)",
+            PoseUnitsWarning,
+            stacklevel=stacklevel,
+        )
 
 
 def as_vector(x: ArrayLike, width: int, name: str) -> NDArray[np.float64]:
@@ -430,6 +464,13 @@ class Device:
                 f"physical must be a parahaptic.Physical or None, got {type(physical).__name__}"
             )
         self._inner = _core.Device(design, lower_motor, physical)
+        self._far = _far_scale(design)
+
+    def _poses(self, poses: ArrayLike) -> tuple[NDArray[np.float64], bool]:
+        """``poses`` as rows (:func:`as_rows`), with the :class:`PoseUnitsWarning` check."""
+        arr, single = as_rows(poses, 6, "poses")
+        warn_if_all_far(arr, self._far, stacklevel=4)
+        return arr, single
 
     @classmethod
     def paper(
@@ -471,10 +512,11 @@ class Device:
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self._inner = _core.Device(state["design"], state["lower_motor"], state.get("physical"))
+        self._far = _far_scale(state["design"])
 
     def ik(self, poses: ArrayLike) -> IkResult:
         """Closed-form inverse kinematics (model.md §4) of poses (N, 6) or (6,)."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         return IkResult(*_squeeze(single, *self._inner.ik(arr)))
 
     def fk(self, q_a: ArrayLike, theta5: ArrayLike) -> FkResult:
@@ -486,19 +528,19 @@ class Device:
 
     def jacobian(self, poses: ArrayLike) -> np.ndarray:
         """G_u^A (N, 6, 6) in SI, columns (v in m/s, ω in rad/s) (eq 31-32); NaN if unreachable."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         return _squeeze(single, self._inner.jacobian(arr))[0]
 
     def indices(self, poses: ArrayLike, nominal_length: float = NOMINAL_LENGTH) -> Indices:
         """Local indices (eq 37-41) with l_NL = ``nominal_length`` (m)."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         return Indices.from_columns(
             _squeeze(single, self._inner.indices(arr, float(nominal_length)))[0]
         )
 
     def evaluate(self, poses: ArrayLike, nominal_length: float = NOMINAL_LENGTH) -> Evaluation:
         """IK, G_u^A, its determinant and the local indices in one pass."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         q, g, det, ix = _squeeze(single, *self._inner.evaluate(arr, float(nominal_length)))
         # A row of q_a is all NaN (not evaluated) or all finite: its first column says which
         # (a tenth of the time of np.all(np.isfinite(q), axis=-1), ~3 ms on 200 000 poses).
@@ -514,14 +556,14 @@ class Device:
     ) -> Singularities:
         """Serial (per leg and chain) and parallel singularities (model.md §6), with the
         tolerances of :class:`SingularityTolerance`."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         tol = SingularityTolerance(float(serial_margin), float(parallel_isotropy))
         out = self._inner.singularities(arr, tol, float(nominal_length))
         return Singularities(*_squeeze(single, *out))
 
     def statics(self, poses: ArrayLike, torques: ArrayLike) -> np.ndarray:
         """eq (34): the plate wrench T_u = G_u^Aᵀ T_A (N, 6) for motor torques T_A (N, 6)."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         t, single_t = as_rows(torques, 6, "torques")
         arr, t = broadcast_rows(arr, t, ("poses", "torques"))
         return _squeeze(single and single_t, self._inner.statics(arr, t))[0]
@@ -530,7 +572,7 @@ class Device:
         """Joint points of every leg, (N, 3, 6, 3) in m: leg × [A, B, C, D, E, F] × (x, y, z)
         in {B} (model.md §3); NaN where the pose is unreachable. Links: A–E (l1), E–C (l2),
         E–D (l5), B–F (l3), F–D (l4); the plate is the triangle of the C points."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         pts, _ = self._inner.leg_points(arr)
         return _squeeze(single, pts)[0]
 
@@ -558,7 +600,7 @@ class Device:
         """Motor torques T_A = G_A^uᵀ T_u (N, 6) that make the plate exert the wrenches (N, 6)
         (eq 33-34); one pose or one wrench is repeated for the other's rows. NaN rows where the
         pose is unreachable or singular."""
-        p, single = as_rows(poses, 6, "poses")
+        p, single = self._poses(poses)
         w, single_w = as_rows(wrenches, 6, "wrenches")
         p, w = broadcast_rows(p, w, ("poses", "wrenches"))
         t, _ok = self._inner.torques(p, w)
@@ -568,7 +610,7 @@ class Device:
         """Motor torques T^G (N, 6) that hold the device static against gravity (model.md §9,
         by virtual work) at poses (N, 6) or (6,), for a :class:`MassModel` or
         ``(plate, l1, l2, l3, l4, l5)`` kg. NaN rows where unreachable or singular."""
-        p, single = as_rows(poses, 6, "poses")
+        p, single = self._poses(poses)
         t, _ok = self._inner.gravity_torques(p, as_mass(mass))
         return t[0] if single else t
 
@@ -579,7 +621,7 @@ class Device:
 
         References: model.md §11; docs/collision.md. Rust: ``parahaptic::limits``.
         """
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         value, code = _squeeze(single, *_core.limit_margin(self._inner, arr))
         return CodedValues(value, code, LIMIT_NAMES)
 
@@ -590,14 +632,14 @@ class Device:
 
         References: model.md §11; docs/collision.md. Rust: ``parahaptic::collision``.
         """
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         value, code = _squeeze(single, *_core.clearance(self._inner, arr))
         return CodedValues(value, code, PAIR_NAMES)
 
     def feel(self, poses: ArrayLike) -> Feel:
         """Every feel measure (model.md §11, docs/feel.md) at poses (N, 6) or (6,), from this
         device's :attr:`physical` data: a :class:`Feel` of (N,) arrays."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         values, codes, ok = _core.feel(self._inner, arr)
         cols: dict[str, Any] = {name: values[:, k] for k, name in enumerate(FEEL_NAMES)}
         cols["clearance_pair"] = codes[:, 0]
@@ -611,7 +653,7 @@ class Device:
         """Λ(u) and the effective mass and inertia extremes (model.md §11) of the device's
         physical data at poses (N, 6) or (6,). References: docs/dynamics.md; Khatib's
         effective mass."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         lam, values, ok = _core.apparent_mass(self._inner, arr)
         columns = [values[:, k] for k in range(len(APPARENT_MASS_NAMES))]
         return ApparentMass(*_squeeze(single, lam, *columns, ok))
@@ -623,7 +665,7 @@ class Device:
         in u̇ = (v, ω) (T = ½ u̇ᵀ Λ u̇); ``"motors"`` gives M_A = G_A^uᵀ Λ G_A^u in the motor
         rates q̇_A (paper order θ1¹, θ4¹, θ1², θ4², θ1³, θ4³), NaN also at a parallel
         singularity. NaN rows where unreachable."""
-        arr, single = as_rows(poses, 6, "poses")
+        arr, single = self._poses(poses)
         if coordinates == "pose":
             m = _core.apparent_mass(self._inner, arr)[0]
         elif coordinates == "motors":

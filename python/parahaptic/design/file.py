@@ -82,7 +82,10 @@ META = ("name", "lower_motor")
 UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
 #: Largest design file read, bytes (a design file is a few hundred).
 MAX_FILE_BYTES = 64 * 1024
-_LENGTH = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]*)\s*$")
+# ASCII digits only (``\d`` would read fullwidth digits as a number, :mod:`.units`).
+_LENGTH = re.compile(
+    r"^\s*([-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)\s*([A-Za-z]*)\s*$"
+)
 
 
 class DesignFileError(ValueError):
@@ -226,6 +229,10 @@ def physical_from_sections(data: dict[str, Any], where: str = "design file") -> 
                     f"(allowed: {', '.join(keys)})"
                 )
             kwargs[key] = _physical_value(section, key, value, where)
+        if section == "motors" and "peak_torque" in kwargs and "continuous_torque" not in kwargs:
+            # The default continuous torque is unlimited, which no finite peak can be >= : a
+            # file rating only the peak means a motor whose continuous rating is that peak.
+            kwargs["continuous_torque"] = kwargs["peak_torque"]
         try:  # the constructors validate (the rules live in Rust, model.md §11)
             parts[section] = types[section](**kwargs)
         except ValueError as e:
@@ -307,6 +314,11 @@ def parse_length(key: str, value: object, where: str = "design file") -> float:
         raise DesignFileError(
             f"{where}: key '{key}' = {value!r}: missing unit; write a length with its unit, "
             f'e.g. {key} = "{value} mm" (units: {", ".join(UNITS)})'
+        )
+    if any(c.isdecimal() and not c.isascii() for c in value):
+        raise DesignFileError(
+            f"{where}: key '{key}' = {value!r}: write the number with the ASCII digits 0-9 "
+            f'(not fullwidth or other scripts\' digits), e.g. "89.3 mm"'
         )
     m = _LENGTH.match(value)
     if not m:

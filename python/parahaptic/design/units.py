@@ -92,7 +92,9 @@ _ALIASES = {
     "count": "counts",
 }
 
-_NUMBER = r"[-+]?(?:inf|(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
+# ASCII digits only: ``\d`` and ``float`` would also read "１５０" (fullwidth) or Arabic-Indic
+# digits as a number, which a design file should spell out.
+_NUMBER = r"[-+]?(?:inf|(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?)"
 _QUANTITY = re.compile(rf"^\s*({_NUMBER})\s*(.*?)\s*$")
 
 
@@ -127,7 +129,7 @@ def parse_quantity(
     table = UNITS[dimension]
     eg = example or (f'"1 {DISPLAY_UNIT[dimension]}"' if DISPLAY_UNIT[dimension] else "1")
     if isinstance(text, bool):
-        raise QuantityError(f"{text!r} is not a {_what(dimension)}; expected e.g. {eg}")
+        raise QuantityError(f"{text!r} is not {_a(dimension)}; expected e.g. {eg}")
     if isinstance(text, (int, float)):
         if "" not in table:
             raise QuantityError(
@@ -136,20 +138,24 @@ def parse_quantity(
             )
         number, unit = float(text), ""
     elif isinstance(text, str):
+        if any(c.isdecimal() and not c.isascii() for c in text):
+            raise QuantityError(
+                f"{text!r}: write the number with the ASCII digits 0-9 (not fullwidth or "
+                f"other scripts' digits), e.g. {eg}"
+            )
         m = _QUANTITY.match(text)
         if not m:
             raise QuantityError(
-                f'{text!r}: not a {_what(dimension)}; expected "<number> <unit>", e.g. {eg}'
+                f'{text!r}: not {_a(dimension)}; expected "<number> <unit>", e.g. {eg}'
             )
         number, unit = float(m.group(1)), normalise_unit(m.group(2))
     else:
-        raise QuantityError(f"{text!r}: not a {_what(dimension)}; expected e.g. {eg}")
+        raise QuantityError(f"{text!r}: not {_a(dimension)}; expected e.g. {eg}")
     if unit not in table:
         if not unit:
             raise QuantityError(f"{text!r}: missing unit (units: {units_of(dimension)})")
         raise QuantityError(
-            f"{text!r}: unknown unit '{unit}' for a {_what(dimension)} "
-            f"(units: {units_of(dimension)})"
+            f"{text!r}: unknown unit '{unit}' for {_a(dimension)} (units: {units_of(dimension)})"
         )
     if math.isnan(number) or (math.isinf(number) and not allow_inf):
         raise QuantityError(f"{text!r}: not a finite {_what(dimension)}")
@@ -172,3 +178,9 @@ def _what(dimension: str) -> str:
         "ratio": "ratio",
         "dimensionless": "number",
     }.get(dimension, dimension)
+
+
+def _a(dimension: str) -> str:
+    """The dimension's name with its article: "a length", "an angle", "an inertia"."""
+    what = _what(dimension)
+    return f"{'an' if what[0] in 'aeiou' else 'a'} {what}"
