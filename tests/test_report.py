@@ -495,7 +495,7 @@ def test_datasheet_maps_exist_and_hold_feel_values(report):
 def test_capsule_and_cylinder_meshes_are_the_solids_they_name():
     """Every vertex of a capsule lies at its radius from the segment; a cylinder's rim vertices
     at its radius from the axis and its caps in the end planes (independent geometry)."""
-    from parahaptic.report.figures import capsule_mesh, cylinder_mesh
+    from parahaptic.report.meshes import capsule_mesh, cylinder_mesh
 
     p0, p1, radius = np.array([0.01, -0.02, 0.03]), np.array([0.1, 0.05, -0.04]), 0.007
     v, t = capsule_mesh(p0, p1, radius)
@@ -515,7 +515,7 @@ def test_solids_name_the_bodies_the_collision_pairs_name():
     """The 3-D view's bodies carry the names of collision::PAIR_NAMES, so the colliding pair
     can be coloured."""
     import parahaptic as ph
-    from parahaptic.report.figures import body_solids
+    from parahaptic.report.meshes import body_solids
 
     dev = ph.Device(ph.Design.paper(), physical=ph.Physical.example())
     pose = np.array([0, 0, 0.15, 0, 0, 0.0])
@@ -529,13 +529,15 @@ def test_solids_name_the_bodies_the_collision_pairs_name():
 
 
 def test_simulation_hook_is_optional(monkeypatch, tmp_path):
-    """Without report/simulation.py (issue 13) or MuJoCo the report has no simulation
-    section; with a module providing compute_simulation and simulation_context, they are
-    called on the datasheet's device (quick: no Z-width search), and the flag turns it off."""
+    """Without report/simulation.py (issue 13) or MuJoCo the simulation section says why
+    (issue 24: an ImportError named, with what to do); with a module providing
+    compute_simulation and simulation_context, they are called on the datasheet's device
+    (quick: no Z-width search), and the flag leaves the section out."""
     import sys
     import types
 
     from parahaptic.report import _simulation
+    from parahaptic.report.failures import LeftOut, Unavailable
 
     data = types.SimpleNamespace(
         settings=ReportSettings(quick=True, progress=False),
@@ -543,7 +545,9 @@ def test_simulation_hook_is_optional(monkeypatch, tmp_path):
         device="paper device",
     )
     monkeypatch.setitem(sys.modules, "parahaptic.report.simulation", None)
-    assert _simulation(data, tmp_path) is None
+    got = _simulation(data, tmp_path)
+    assert isinstance(got, Unavailable) and got.error == "ModuleNotFoundError", got
+    assert "pip install 'parahaptic[sim]'" in got.what_to_do
     fake = types.ModuleType("parahaptic.report.simulation")
     fake.compute_simulation = lambda device, out, zwidth: (device, out, zwidth)  # type: ignore[attr-defined]
     fake.simulation_context = lambda section: {"section": section}  # type: ignore[attr-defined]
@@ -551,7 +555,7 @@ def test_simulation_hook_is_optional(monkeypatch, tmp_path):
     got = _simulation(data, tmp_path)
     assert got == {"section": ("physical device", tmp_path / "simulation", False)}
     data.settings.simulation = False
-    assert _simulation(data, tmp_path) is None
+    assert isinstance(_simulation(data, tmp_path), LeftOut)
 
 
 def test_cli_report_physical_file(tmp_path, capsys):

@@ -9,7 +9,10 @@ side with the paper) and the outputs of an optimisation run.
 - the figures as PNG: ``design.png``, ``fig10a_workspace.png``, ``fig10_maps.png``,
   ``fig9_gosselin_maps.png``, ``fig9_gosselin_workspace.png``, ``table4_sizing.png``.
 
-The modules: :mod:`.compute` (the numbers, as data), :mod:`.figures` (matplotlib, plotly),
+The modules: :mod:`.compute` (the numbers, as data: one function per section in
+:mod:`.sections`, the differences from the paper in :mod:`.differences`, the datasheet in
+:mod:`.datasheet`), :mod:`.failures` (a section that could not be computed: why, and what to
+do), :mod:`.figures` (matplotlib, plotly) with :mod:`.meshes` (the bodies as surfaces),
 :mod:`.render` (the Jinja2 template ``templates/report.html.j2``), :mod:`.optimization` (the
 files of ``parahaptic optimize``). :mod:`.optimization` needs pymoo and is not imported here.
 
@@ -30,7 +33,8 @@ from tqdm import tqdm
 from .._core import Design
 from ..device import LowerMotor
 from .compute import STEPS, ReportData, ReportSettings, compute_report, jsonable
-from .figures import datasheet_figures, report_figures
+from .failures import ENGINE_FAILURES, LeftOut, Unavailable, attempt
+from .figures import FigureSet, datasheet_figures, report_figures
 from .render import render_html
 
 __all__ = ["Report", "ReportData", "ReportSettings", "build_report", "compute_report"]
@@ -50,28 +54,34 @@ class Report:
 
 
 def _simulation(data: ReportData, out: Path) -> Any:
-    """The simulation section's template data (issue 13) when :mod:`.simulation` (and the
-    engine it needs, MuJoCo) is present: ``compute_simulation`` run on the datasheet's device
-    (the paper's idealisation without a datasheet), its files written in ``out/simulation``
-    (no Z-width search with ``quick``), formatted by ``simulation_context``. None otherwise
-    (the section is then left out), or when ``settings.simulation`` is False; ``{"skipped":
-    reason}`` when the engine cannot model the design (the section then says why)."""
+    """The simulation section (issue 13): the template data of :mod:`.simulation`'s
+    ``compute_simulation`` run on the datasheet's device (the paper's idealisation without a
+    datasheet), its files written in ``out/simulation`` (no Z-width search with ``quick``),
+    formatted by ``simulation_context``. A :class:`~.failures.LeftOut` when
+    ``settings.simulation`` is False; an :class:`~.failures.Unavailable` when the module or the
+    engine it needs (MuJoCo) is missing (ImportError), or when the engine cannot model the
+    design (ValueError, e.g. home out of reach): the section then says why."""
     if not data.settings.simulation:
-        return None
-    try:
+        return LeftOut("left out (ReportSettings.simulation)")
+
+    def run() -> Any:
         module = importlib.import_module(".simulation", __package__)
-    except ImportError:
-        return None
-    compute = getattr(module, "compute_simulation", None)
-    context = getattr(module, "simulation_context", None)
-    if compute is None or context is None:
-        return None
-    device = data.datasheet.device if data.datasheet is not None else data.device
-    try:
-        section = compute(device, out / "simulation", zwidth=not data.settings.quick)
-    except ValueError as e:  # a design the engine cannot model (e.g. home out of reach)
-        return {"skipped": str(e)}
-    return context(section)
+        device = data.datasheet.device if data.datasheet is not None else data.device
+        section = module.compute_simulation(
+            device, out / "simulation", zwidth=not data.settings.quick
+        )
+        return module.simulation_context(section)
+
+    return attempt("simulation", run, ENGINE_FAILURES)
+
+
+def _simulation_part(simulation: Any) -> dict[str, Any]:
+    """The simulation section's part of ``results.json``: its numbers, or why it is not
+    there."""
+    if isinstance(simulation, (Unavailable, LeftOut)):
+        return simulation.to_json()
+    numbers = simulation.get("numbers") if isinstance(simulation, dict) else None
+    return {"numbers": numbers}
 
 
 def build_report(
@@ -86,7 +96,9 @@ def build_report(
     """Analyse ``design`` (default Table 2) and write the report into ``out`` (see module doc).
 
     ``physical`` (a :class:`parahaptic.Physical`, default the realistic example) is used by
-    the datasheet only; the reproduction sections keep the paper's idealisation."""
+    the datasheet only; the reproduction sections keep the paper's idealisation. A section
+    that cannot be computed says so in its place, in the page and in ``results.json``
+    (:mod:`.failures`); the rest is written."""
     settings = settings or ReportSettings()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -97,7 +109,7 @@ def build_report(
         bar.set_postfix_str(f"{step} {seconds:.1f} s")
         bar.update(1)
 
-    data: ReportData = compute_report(
+    data = compute_report(
         design,
         lower_motor,
         name,
@@ -109,11 +121,9 @@ def build_report(
     timings = data.timings
 
     t0 = time.perf_counter()
-    pngs, plotly_html = report_figures(data)
-    sheet_pngs, datasheet_html = datasheet_figures(data)
-    pngs.update(sheet_pngs)
+    figs = datasheet_figures(data, report_figures(data, FigureSet()))
     figures: dict[str, Path] = {}
-    for k, png in pngs.items():
+    for k, png in figs.pngs.items():
         path = out / f"{k}.png"
         path.write_bytes(png)
         figures[k] = path
@@ -122,18 +132,14 @@ def build_report(
 
     t0 = time.perf_counter()
     simulation = _simulation(data, out)
-    if simulation is not None:
+    data.results["simulation"] = _simulation_part(simulation)
+    if not isinstance(simulation, LeftOut):
         timings["simulation"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     timings["total_before_html_s"] = time.perf_counter() - t_start
     html_path = out / "report.html"
-    html_path.write_text(
-        render_html(
-            data.results, pngs, plotly_html, datasheet_html=datasheet_html, simulation=simulation
-        ),
-        encoding="utf-8",
-    )
+    html_path.write_text(render_html(data.results, figs, simulation=simulation), encoding="utf-8")
     timings["html"] = time.perf_counter() - t0
     done("html", timings["html"])
     bar.close()

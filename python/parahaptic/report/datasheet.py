@@ -145,6 +145,10 @@ class DatasheetData:
     reference: DexterousWorkspace | None = None
     kept: DexterousWorkspace | None = None
 
+    def to_json(self) -> dict[str, Any]:
+        """The datasheet's part of ``results.json``."""
+        return self.results
+
 
 def _summary_value(summary: Any, kind: str, name: str) -> float:
     """``kind`` ("worst" or "mean") of measure ``name`` from :func:`parahaptic.feel_summary`'s
@@ -221,6 +225,90 @@ def _colliding_pose(
     return poses[k], float(c[k]), str(cl.name(k))
 
 
+def _scaled_box(box: OrientationBox, scale: float) -> OrientationBox:
+    """``box`` with its half-ranges scaled by ``scale`` (0: the nominal orientation alone)."""
+    if scale == 0:
+        return OrientationBox(0.0, 0.0, 1, 1)
+    return OrientationBox(
+        tilt=box.tilt * scale,
+        twist=box.twist * scale,
+        n_tilt=box.n_tilt,
+        n_twist=box.n_twist,
+        scheme=box.scheme,
+    )
+
+
+def _workspaces(
+    device: Device, box: OrientationBox, step: float, min_isotropy: float
+) -> tuple[dict[str, DexterousWorkspace], DexterousWorkspace, DexterousWorkspace, float]:
+    """The four workspaces of :data:`WORKSPACES` under ``box``, the pair the measures are
+    summarised over (without and with the limits and collisions) and the box's scale: the
+    report's box, or, when it keeps no node within the limits and collision-free, the largest
+    box of :data:`BOX_SCALES` that keeps one (model choice, README; its pair is added to the
+    workspaces as ``plain_reduced`` and ``both_reduced``)."""
+
+    def workspace(o: OrientationBox, limits: bool, collisions: bool) -> DexterousWorkspace:
+        settings = workspace_settings(
+            step=step,
+            orientations=o,
+            min_isotropy=min_isotropy,
+            within_limits=limits,
+            collision_free=collisions,
+        )
+        return dexterous_workspace(device, settings=settings)
+
+    workspaces = {k: workspace(box, lim, col) for k, (lim, col, _) in WORKSPACES.items()}
+    reference, both = workspaces["plain"], workspaces["both"]
+    if len(both.points):
+        return workspaces, reference, both, 1.0
+    for scale in BOX_SCALES:
+        small = _scaled_box(box, scale)
+        kept = [workspace(small, flag, flag) for flag in (False, True)]
+        if len(kept[1].points):
+            workspaces["plain_reduced"], workspaces["both_reduced"] = kept
+            return workspaces, kept[0], kept[1], scale
+    return workspaces, reference, both, BOX_SCALES[-1]
+
+
+def _measures(summaries: dict[str, Any]) -> dict[str, Any]:
+    """Each measure of :data:`MEASURES`: its worst and mean at θ = 0 and worst over every
+    orientation sample, in SI (``*_si``) and in the unit shown (None without a summary)."""
+    measures: dict[str, Any] = {}
+    for name, label, unit, factor, *_ in MEASURES:
+        m: dict[str, Any] = {"label": label, "unit": unit}
+        for key, over, kind in (
+            ("worst", "nominal", "worst"),
+            ("mean", "nominal", "mean"),
+            ("worst_all", "all", "worst"),
+        ):
+            v = _summary_value(summaries[over], kind, name) if summaries else None
+            m[f"{key}_si"] = v
+            m[key] = v * factor if v is not None else None
+        measures[name] = m
+    return measures
+
+
+def _colliding(
+    device: Device, workspaces: dict[str, DexterousWorkspace]
+) -> tuple[list[tuple[str, np.ndarray]], tuple[str, str] | None, dict[str, Any] | None]:
+    """The poses of the 3-D view (home, and the deepest colliding pose among the nodes the
+    collision criterion removes), the colliding pair's body names and its results part."""
+    poses: list[tuple[str, np.ndarray]] = [("home", np.asarray(HOME, dtype=float))]
+    hit = _colliding_pose(device, workspaces["plain"], workspaces["collisions"])
+    if hit is None:
+        return poses, None, None
+    pose, c, name = hit
+    poses.append(("colliding pose", pose))
+    a, _, b = name.partition("/")
+    colliding = {
+        "position_mm": list(pose[:3] * 1e3),
+        "angles_deg": list(np.degrees(pose[3:])),
+        "clearance_mm": c * 1e3,
+        "pair": name,
+    }
+    return poses, (a, b), colliding
+
+
 def compute_datasheet(
     design: Design,
     lower_motor: LowerMotor,
@@ -241,86 +329,15 @@ def compute_datasheet(
 
     device = Device(design, lower_motor, physical=physical)
     box = OrientationBox(scheme=orientations)
-    workspaces: dict[str, DexterousWorkspace] = {}
-    for key, (limits, collisions, _) in WORKSPACES.items():
-        settings = workspace_settings(
-            step=step,
-            orientations=box,
-            min_isotropy=min_isotropy,
-            within_limits=limits,
-            collision_free=collisions,
-        )
-        workspaces[key] = dexterous_workspace(device, settings=settings)
-    # The workspace the measures are summarised over: within the limits and collision-free
-    # under the report's orientation box, or, when that keeps no node, under the largest box
-    # of BOX_SCALES that keeps one (model choice, README).
-    scale = 1.0
-    reference, both = workspaces["plain"], workspaces["both"]
-    if len(both.points) == 0:
-        for scale in BOX_SCALES:
-            small = (
-                OrientationBox(
-                    tilt=box.tilt * scale,
-                    twist=box.twist * scale,
-                    n_tilt=box.n_tilt,
-                    n_twist=box.n_twist,
-                    scheme=box.scheme,
-                )
-                if scale > 0
-                else OrientationBox(0.0, 0.0, 1, 1)
-            )
-            kept = [
-                dexterous_workspace(
-                    device,
-                    settings=workspace_settings(
-                        step=step,
-                        orientations=small,
-                        min_isotropy=min_isotropy,
-                        within_limits=flag,
-                        collision_free=flag,
-                    ),
-                )
-                for flag in (False, True)
-            ]
-            if len(kept[1].points):
-                reference, both = kept
-                workspaces["plain_reduced"], workspaces["both_reduced"] = kept
-                break
+    workspaces, reference, both, scale = _workspaces(device, box, step, min_isotropy)
     summaries = (
         {over: ph.feel_summary(device, both, over=over) for over in ("nominal", "all")}
         if len(both.points)
         else {}
     )
-    measures: dict[str, Any] = {}
-    for name, label, unit, factor, *_ in MEASURES:
-        m: dict[str, Any] = {"label": label, "unit": unit}
-        for key, over, kind in (
-            ("worst", "nominal", "worst"),
-            ("mean", "nominal", "mean"),
-            ("worst_all", "all", "worst"),
-        ):
-            v = _summary_value(summaries[over], kind, name) if summaries else None
-            m[f"{key}_si"] = v
-            m[key] = v * factor if v is not None else None
-        measures[name] = m
     home = device.feel(np.asarray(HOME))
     maps = feel_map(device, map_z, map_step)
-    poses: list[tuple[str, np.ndarray]] = [("home", np.asarray(HOME, dtype=float))]
-    pair: tuple[str, str] | None = None
-    hit = _colliding_pose(device, workspaces["plain"], workspaces["collisions"])
-    colliding: dict[str, Any] | None = None
-    if hit is not None:
-        pose, c, name = hit
-        poses.append(("colliding pose", pose))
-        a, _, b = name.partition("/")
-        pair = (a, b)
-        colliding = {
-            "position_mm": list(pose[:3] * 1e3),
-            "angles_deg": list(np.degrees(pose[3:])),
-            "clearance_mm": c * 1e3,
-            "pair": name,
-        }
-    ws_plain = reference
+    poses, pair, colliding = _colliding(device, workspaces)
     results: dict[str, Any] = {
         "physical_source": physical_source,
         "physical_is_paper": bool(physical.is_paper()),
@@ -339,9 +356,9 @@ def compute_datasheet(
             "samples": int(len(both.orientations.samples())),
         },
         "kept_fraction": (
-            len(both.points) / len(ws_plain.points) if len(ws_plain.points) else None
+            len(both.points) / len(reference.points) if len(reference.points) else None
         ),
-        "measures": measures,
+        "measures": _measures(summaries),
         "home": {name: _scalar(getattr(home, name)) for name, *_ in MEASURES},
         "home_clearance_pair": str(home.clearance_pair_name()),
         "colliding": colliding,

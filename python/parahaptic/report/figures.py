@@ -4,7 +4,8 @@ plotly for the 3D view).
 Every function takes SI data and labels its axes in mm / degrees (V in cm³, Σ_F in mm for the
 optimisation figures); it returns a matplotlib ``Figure`` (or an HTML fragment for plotly) or
 writes a PNG, and never shows it. :func:`report_figures` draws every figure of the report from
-a :class:`~.compute.ReportData`.
+a :class:`~.compute.ReportData` into a :class:`FigureSet` (a figure whose section was not
+computed is a note instead). The bodies' meshes are :mod:`.meshes`'.
 
 References: the paper's Fig 9, Fig 10, Table 3, Table 4; model.md §3, §7, §8, §9.
 """
@@ -13,8 +14,10 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import matplotlib
 
@@ -25,14 +28,18 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from numpy.typing import ArrayLike  # noqa: E402
 
 from .. import HOME  # noqa: E402
 from ..sizing import PAPER_TABLE_4  # noqa: E402
-from .compute import SINGULAR_AZIMUTHS, ReportData, slice_at  # noqa: E402
+from .compute import ReportData, slice_at  # noqa: E402
+from .failures import Unavailable, attempt  # noqa: E402
+from .meshes import body_solids  # noqa: E402
+from .sections import SINGULAR_AZIMUTHS  # noqa: E402
 
 if TYPE_CHECKING:
     from ..design.optimize import OptimizeResult
+
+T = TypeVar("T")
 
 #: Links of one leg by point index in [A, B, C, D, E, F] (Device.leg_points).
 LINKS = ((0, 4), (4, 2), (4, 3), (1, 5), (5, 3))
@@ -445,109 +452,6 @@ def workspace_shrink_figure(
     return fig
 
 
-def _frame(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors perpendicular to the unit vector ``u`` and to each other."""
-    a = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(u, a)
-    e1 /= np.linalg.norm(e1)
-    return e1, np.cross(u, e1)
-
-
-Mesh = tuple[np.ndarray, np.ndarray]
-
-
-def _rings_mesh(rings: list[tuple[np.ndarray, float]], u: np.ndarray, n: int) -> Mesh:
-    """Vertices and triangles of the surface through circles (centre, radius) about the axis
-    ``u``, each with ``n`` points; consecutive circles joined by two triangles per segment."""
-    e1, e2 = _frame(u)
-    t = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    verts = np.array(
-        [c + r * (np.cos(a) * e1 + np.sin(a) * e2) for c, r in rings for a in t]
-    ).reshape(-1, 3)
-    tri = []
-    for k in range(len(rings) - 1):
-        for q in range(n):
-            a0, a1 = k * n + q, k * n + (q + 1) % n
-            b0, b1 = a0 + n, a1 + n
-            tri += [(a0, a1, b1), (a0, b1, b0)]
-    return verts, np.array(tri)
-
-
-def capsule_mesh(p0: ArrayLike, p1: ArrayLike, r: float, n: int = 14, m: int = 5) -> Mesh:
-    """A capsule (segment p0–p1 swept by a ball of radius ``r``) as vertices (V, 3) and
-    triangles (T, 3)."""
-    a, b = np.asarray(p0, float), np.asarray(p1, float)
-    d = b - a
-    length = float(np.linalg.norm(d))
-    u = d / length if length > 0 else np.array([0.0, 0.0, 1.0])
-    phis = np.linspace(-np.pi / 2, 0, m + 1)
-    rings = [(a + u * r * np.sin(f), r * np.cos(f)) for f in phis]
-    rings += [(b + u * r * np.sin(f), r * np.cos(f)) for f in -phis[::-1]]
-    return _rings_mesh(rings, u, n)
-
-
-def cylinder_mesh(c0: ArrayLike, c1: ArrayLike, r: float, n: int = 28) -> Mesh:
-    """A closed cylinder of radius ``r`` between the centres c0 and c1, as vertices and
-    triangles."""
-    a, b = np.asarray(c0, float), np.asarray(c1, float)
-    d = b - a
-    u = d / np.linalg.norm(d)
-    return _rings_mesh([(a, 0.0), (a, r), (b, r), (b, 0.0)], u, n)
-
-
-def _rotation(angles: np.ndarray) -> np.ndarray:
-    """R = Rot(x, θx) Rot(y, θy) Rot(z, θz) (eq 2)."""
-    ax, ay, az = angles
-    cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
-    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return rx @ ry @ rz
-
-
-#: The capsules of one leg: body name stem, (point indices in [A, B, C, D, E, F]), radius field
-#: of LinkGeometry.
-CAPSULES = (
-    ("l1", (0, 4), "l1"),
-    ("lever", (2, 3), "lever"),
-    ("l3", (1, 5), "l3"),
-    ("l4", (5, 3), "l4"),
-)
-
-
-def body_solids(
-    points: np.ndarray, pose: np.ndarray, links: Any, lower_motor: str = "vertical"
-) -> dict[str, tuple[str, Any]]:
-    """The bodies of the device at one pose as solids: name -> ("mesh", (verts, tris)) or
-    ("line", (2, 3) points) for a link of zero radius. Names as the collision pairs name them:
-    ``l1_m``, ``lever_m``, ``l3_m``, ``l4_m`` (m = 1, 2, 3), ``plate``, ``base``, ``motor_m``.
-    ``points`` (3, 6, 3) from :meth:`Device.leg_points`; ``links`` a LinkGeometry (m). The
-    solids of collision.rs: the plate disc centred on the plate's x-y plane, the base disc
-    z ∈ [−base_thickness, 0], the housings hanging below B (vertical lower motors only)."""
-    out: dict[str, tuple[str, Any]] = {}
-    for leg in range(3):
-        for stem, (a, b), radius in CAPSULES:
-            r = float(getattr(links, radius))
-            p0, p1 = points[leg, a], points[leg, b]
-            name = f"{stem}_{leg + 1}"
-            out[name] = ("mesh", capsule_mesh(p0, p1, r)) if r > 0 else ("line", np.array([p0, p1]))
-    pr, pt = float(links.plate_radius), float(links.plate_thickness)
-    if pr > 0:
-        n_t = _rotation(np.asarray(pose[3:], float)) @ np.array([0.0, 0.0, 1.0])
-        c = np.asarray(pose[:3], float)
-        h = max(pt, 1e-4) / 2
-        out["plate"] = ("mesh", cylinder_mesh(c - h * n_t, c + h * n_t, pr))
-    br, bt = float(links.base_radius), float(links.base_thickness)
-    if br > 0:
-        out["base"] = ("mesh", cylinder_mesh([0, 0, -max(bt, 1e-4)], [0, 0, 0], br))
-    mr, ml = float(links.motor_radius), float(links.motor_length)
-    if mr > 0 and ml > 0 and lower_motor == "vertical":
-        for leg in range(3):
-            b = points[leg, 1]
-            out[f"motor_{leg + 1}"] = ("mesh", cylinder_mesh(b - [0, 0, ml], b, mr))
-    return out
-
-
 def solids_3d_html(
     scenes: list[tuple[str, dict[str, tuple[str, Any]]]],
     clouds: list[tuple[str, np.ndarray, str]],
@@ -703,113 +607,154 @@ def png(fig: Figure) -> bytes:
     return buf.getvalue()
 
 
-def report_figures(data: ReportData) -> tuple[dict[str, bytes], str]:
-    """The report's figures as PNG bytes by name, and the interactive 3D view (HTML fragment)."""
+@dataclass
+class FigureSet:
+    """The report's figures: PNG bytes by name, the plotly fragments (``plotly_html`` carries
+    plotly.js, ``datasheet_html`` does not), and for each figure not drawn the one line the
+    page shows in its place (name -> why, and what to do)."""
+
+    pngs: dict[str, bytes] = field(default_factory=dict)
+    plotly_html: str = ""
+    datasheet_html: str = ""
+    notes: dict[str, str] = field(default_factory=dict)
+
+    def draw(self, name: str, need: T | None, make: Callable[[T], Figure]) -> None:
+        """Draw PNG ``name`` as ``make(need)`` unless ``need`` (the part of a section it shows)
+        is None (not computed), or the drawing fails with an expected failure
+        (:mod:`.failures`): then a note instead."""
+        if need is None:
+            self.notes[name] = "Not drawn: a section it shows was not computed (see above)."
+            return
+        got = attempt(f"figure {name}", lambda: png(make(need)))
+        if isinstance(got, Unavailable):
+            self.notes[name] = f"Not drawn: {got.reason} ({got.error})."
+        else:
+            self.pngs[name] = got
+
+
+def _sizing_series(sizing: dict[str, Any]) -> dict[str, dict[str, tuple[float, float]]]:
+    """The computed sizings of Table 4's figure, by label (none for an empty workspace)."""
+    labels = {
+        "nominal": "ours, nominal θ",
+        "table3_box": "ours, inside Table 3 box",
+        "home": "ours, at home",
+    }
+    return {label: sizing[k].table() for k, label in labels.items() if k in sizing}
+
+
+def report_figures(data: ReportData, figures: FigureSet | None = None) -> FigureSet:
+    """The report's figures (PNG by name) and the interactive 3D view (HTML fragment); a figure
+    whose sections were not computed is a note instead."""
+    out = figures if figures is not None else FigureSet()
     s = data.settings
-    ws = data.workspace
+    ws, gws = data.workspace, data.gosselin_workspace
     maps, gos_maps = data.maps, data.gosselin_maps
-    sizing = data.sizing
     d = data.design.to_dict()
-    pngs: dict[str, bytes] = {}
     home_pts = data.device.leg_points(HOME)
     tilted = (0.03, -0.02, 0.16, math.radians(15), math.radians(-10), math.radians(30))
-    tilted_pts = data.device.leg_points(tilted)
-    pngs["design"] = png(
-        design_figure(
-            home_pts, {**d, "l2": data.design.l2}, f"{data.name}: mechanism at home (0, 0, 150 mm)"
-        )
+    out.draw(
+        "design",
+        home_pts,
+        lambda pts: design_figure(
+            pts, {**d, "l2": data.design.l2}, f"{data.name}: mechanism at home (0, 0, 150 mm)"
+        ),
     )
-    pngs["fig10a_workspace"] = png(
-        workspace_figure(
-            ws.points,
-            ws.local.isotropy,
+    out.draw(
+        "fig10a_workspace",
+        ws,
+        lambda w: workspace_figure(
+            w.points,
+            w.local.isotropy,
             f"Fig 10(a): dexterous workspace, {data.lower_motor} lower motors "
-            f"({len(ws.points)} nodes, V = {ws.volume * 1e6:.0f} cm³)",
-        )
+            f"({len(w.points)} nodes, V = {w.volume * 1e6:.0f} cm³)",
+        ),
     )
-    z_slice = slice_at(ws.points, s.map_z, s.step)
-    pngs["fig10_maps"] = png(
-        index_maps_figure(
-            maps,
+    out.draw(
+        "fig10_maps",
+        maps,
+        lambda m: index_maps_figure(
+            m,
             f"Fig 10(b)-(e): indices at z = {s.map_z * 1e3:.0f} mm, θ = 0 "
             f"({data.lower_motor} lower motors)",
-            slice_points=z_slice,
-        )
+            slice_points=slice_at(ws.points, s.map_z, s.step) if ws is not None else None,
+        ),
     )
-    pngs["fig9_gosselin_maps"] = png(
-        index_maps_figure(
-            gos_maps,
+    out.draw(
+        "fig9_gosselin_maps",
+        gos_maps,
+        lambda m: index_maps_figure(
+            m,
             f"Fig 9: Gosselin-type variant (horizontal lower motors) at z = "
             f"{s.map_z * 1e3:.0f} mm, θ = 0; dashed: singular planes",
-            slice_points=slice_at(data.gosselin_workspace.points, s.map_z, s.step),
+            slice_points=slice_at(gws.points, s.map_z, s.step) if gws is not None else None,
             singular_azimuths=SINGULAR_AZIMUTHS,
             letters="abcd",
-        )
+        ),
     )
-    gws = data.gosselin_workspace
-    pngs["fig9_gosselin_workspace"] = png(
-        workspace_figure(
-            gws.points,
-            gws.local.isotropy,
-            f"Gosselin-type variant: dexterous workspace ({len(gws.points)} nodes)",
-        )
+    out.draw(
+        "fig9_gosselin_workspace",
+        gws,
+        lambda w: workspace_figure(
+            w.points,
+            w.local.isotropy,
+            f"Gosselin-type variant: dexterous workspace ({len(w.points)} nodes)",
+        ),
     )
-    computed = {}
-    if "nominal" in sizing:  # none for an empty dexterous workspace
-        computed["ours, nominal θ"] = sizing["nominal"].table()
-    if "table3_box" in sizing:
-        computed["ours, inside Table 3 box"] = sizing["table3_box"].table()
-    if "home" in sizing:
-        computed["ours, at home"] = sizing["home"].table()
-    pngs["table4_sizing"] = png(sizing_figure(computed, PAPER_TABLE_4))
-    plotly_html = mechanism_3d_html(
-        [("home", home_pts), ("tilted pose", tilted_pts)],
-        ws.points,
-        ws.local.isotropy,
+    out.draw(
+        "table4_sizing",
+        data.sizing,
+        lambda sizing: sizing_figure(_sizing_series(sizing), PAPER_TABLE_4),
+    )
+    cloud = ws.points if ws is not None else np.zeros((0, 3))
+    values = ws.local.isotropy if ws is not None else np.zeros(0)
+    out.plotly_html = mechanism_3d_html(
+        [("home", home_pts), ("tilted pose", data.device.leg_points(tilted))],
+        cloud,
+        values,
         "mechanism (links A–E–C, E–D, B–F–D per leg; plate) and dexterous workspace",
     )
-    return pngs, plotly_html
+    return out
 
 
-def datasheet_figures(data: ReportData) -> tuple[dict[str, bytes], str]:
+def datasheet_figures(data: ReportData, figures: FigureSet | None = None) -> FigureSet:
     """The datasheet's figures (issue 12): the feel maps at ``map_z`` and the workspace with and
     without the limits and collisions as PNG, and the 3-D view of the bodies as solids (an HTML
-    fragment). Empty when the report has no datasheet."""
+    fragment). None when the report has no datasheet."""
     from .datasheet import MAP_MEASURES
 
+    out = figures if figures is not None else FigureSet()
     sheet = data.datasheet
     if sheet is None:
-        return {}, ""
+        return out
     s = data.settings
-    pngs = {
-        "datasheet_maps": png(
-            feel_maps_figure(
-                sheet.maps,
-                MAP_MEASURES,
-                f"feel at z = {s.map_z * 1e3:.0f} mm, θ = 0, under "
-                f"{sheet.results['physical_source']}",
-                slice_points=slice_at(sheet.kept.points, s.map_z, s.step)
-                if sheet.kept is not None
-                else None,
-            )
-        ),
-    }
     plain = sheet.reference if sheet.reference is not None else sheet.workspaces["plain"]
     both = sheet.kept if sheet.kept is not None else sheet.workspaces["both"]
-    pngs["datasheet_workspace"] = png(
-        workspace_shrink_figure(
+    out.draw(
+        "datasheet_maps",
+        sheet.maps,
+        lambda maps: feel_maps_figure(
+            maps,
+            MAP_MEASURES,
+            f"feel at z = {s.map_z * 1e3:.0f} mm, θ = 0, under {sheet.results['physical_source']}",
+            slice_points=slice_at(both.points, s.map_z, s.step),
+        ),
+    )
+    out.draw(
+        "datasheet_workspace",
+        plain,
+        lambda _: workspace_shrink_figure(
             plain.points,
             both.points,
             "dexterous workspace without and with the joint limits and collisions",
             ("without limits or collisions", "within the limits and collision-free"),
-        )
+        ),
     )
     links = sheet.device.physical.links
-    scenes = []
-    for label, pose in sheet.poses:
-        pts = sheet.device.leg_points(pose)
-        scenes.append((label, body_solids(pts, pose, links, data.lower_motor)))
-    html = solids_3d_html(
+    scenes = [
+        (label, body_solids(sheet.device.leg_points(pose), pose, links, data.lower_motor))
+        for label, pose in sheet.poses
+    ]
+    out.datasheet_html = solids_3d_html(
         scenes,
         [
             ("workspace without limits or collisions", plain.points, "#aaaaaa"),
@@ -818,4 +763,4 @@ def datasheet_figures(data: ReportData) -> tuple[dict[str, bytes], str]:
         sheet.colliding_pair,
         "the device as solids (capsules, plate, base, motor housings) and its workspace",
     )
-    return pngs, html
+    return out

@@ -15,6 +15,8 @@ from typing import Any
 import jinja2
 from markupsafe import Markup
 
+from .failures import Unavailable, is_unavailable
+
 #: Table 2 of the paper (mm), the column the design is shown against.
 PAPER_TABLE_2_MM = {
     "l1": 89.3,
@@ -46,6 +48,7 @@ def fmt(v: Any, spec: str = ".3g") -> str:
 
 
 _ENV.filters["f"] = fmt
+_ENV.tests["unavailable"] = is_unavailable
 
 
 def _range(v: Any) -> str:
@@ -55,17 +58,31 @@ def _range(v: Any) -> str:
     return f"{v[0]:.0f} .. {v[1]:.0f}"
 
 
-def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
-    """The cells of the report's tables, formatted as shown."""
-    ws, wv = r["workspace"], r["variant_workspace"]
+def _available(part: Any) -> bool:
+    """Whether a section's part of the document was computed."""
+    return not is_unavailable(part)
+
+
+def _base_triangles(pm: dict[str, float]) -> str:
+    """The two base triangles (mm): R_B1 is the radius of the upper-motor (θ1) circle, R_B2 of
+    the lower-motor (θ4) circle (model.md §2; crates/parahaptic/src/model/design.rs)."""
+    upper, lower = pm["r_b1"], pm["r_b2"]
+    return (
+        f"{math.sqrt(3) * lower:.0f} × {1.5 * lower:.0f} (R_B2 = {lower:.0f}); upper motors "
+        f"{math.sqrt(3) * upper:.0f} × {1.5 * upper:.0f} (R_B1 = {upper:.0f})"
+    )
+
+
+def table3_rows(r: dict[str, Any]) -> list[list[Any]]:
+    """Table 3 beside the computed workspace (none when the workspace was not computed)."""
+    ws = r["workspace"]
+    if not _available(ws):
+        return []
     pm = r["design"]["parameters_mm"]
-    design = [
-        [k, fmt(pm[k], ".1f"), fmt(PAPER_TABLE_2_MM.get(k), ".1f")]
-        for k in ("l1", "l2", "l3", "l4", "l5", "r_t", "r_b2", "h_b", "r_b1", "l12")
-    ]
     t3 = r["paper"]["table3"]
-    st = r["strict"]["largest_box_at_home"]
-    table3 = [
+    st = r["strict"].get("largest_box_at_home") if _available(r["strict"]) else None
+    o = ws["orientations"]
+    return [
         ["max width (mm)", fmt(ws["max_width_mm"], ".0f"), fmt(t3["max_width_m"] * 1e3, ".0f")],
         ["max height (mm)", fmt(ws["max_height_mm"], ".0f"), fmt(t3["max_height_m"] * 1e3, ".0f")],
         ["x range (mm)", _range(ws["x_mm"]), "—"],
@@ -75,35 +92,39 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
         ["volume V (m³)", fmt(ws["volume_m3"], ".3e"), "—"],
         [
             "rotation box (criterion paper)",
-            f"±{ws['orientations']['tilt_deg']:.0f}° / ±{ws['orientations']['tilt_deg']:.0f}° / "
-            f"±{ws['orientations']['twist_deg']:.0f}° ({ws['orientations']['samples']} samples, "
-            f"{ws['orientations']['scheme']}; σ_min = {r['settings']['min_isotropy']:g})",
+            f"±{o['tilt_deg']:.0f}° / ±{o['tilt_deg']:.0f}° / ±{o['twist_deg']:.0f}° "
+            f"({o['samples']} samples, {o['scheme']}; σ_min = {r['settings']['min_isotropy']:g})",
             "±45° / ±45° / ±90°",
         ],
         [
             "base triangle through the lower motors, side × height (mm)",
-            f"{math.sqrt(3) * pm['r_b1']:.0f} × {1.5 * pm['r_b1']:.0f} "
-            f"(R_B1 = {pm['r_b1']:.0f}); upper motors {math.sqrt(3) * pm['r_b2']:.0f} × "
-            f"{1.5 * pm['r_b2']:.0f} (R_B2 = {pm['r_b2']:.0f})",
+            _base_triangles(pm),
             "120 × 120 (equilateral triangle width & height)",
         ],
         [
             "largest singularity-free box at home (strict)",
             f"±{fmt(st['tilt_deg'], '.1f')}° / ±{fmt(st['tilt_deg'], '.1f')}° / "
-            f"±{fmt(st['twist_deg'], '.1f')}°",
+            f"±{fmt(st['twist_deg'], '.1f')}°"
+            if st is not None
+            else "—",
             "—",
         ],
         ["payload", "20 N / 1 N·m", "20 N / 1 N·m"],
     ]
-    global_indices = []
-    variant_label = (
-        f"{wv['lower_motor']} (Gosselin type)"
-        if wv["lower_motor"] == "horizontal"
-        else wv["lower_motor"]
-    )
+
+
+def global_index_rows(r: dict[str, Any]) -> list[list[Any]]:
+    """Section 5: the global indices of the design and of the variant (each when computed)."""
+    ws, wv = r["workspace"], r["variant_workspace"]
+    other = "horizontal" if r["design"]["lower_motor"] == "vertical" else "vertical"
+    variant_label = f"{other} (Gosselin type)" if other == "horizontal" else other
+    rows = []
     for label, w in ((f"{r['design']['lower_motor']} (proposed)", ws), (variant_label, wv)):
+        if not _available(w):
+            rows.append([label, w["line"], "", "", "", "", "", "", ""])
+            continue
         g = w["global_indices"]
-        global_indices.append(
+        rows.append(
             [
                 label,
                 w["nodes"],
@@ -116,37 +137,72 @@ def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
                 fmt(g["force_ratio_r"], ".3f"),
             ]
         )
+    return rows
+
+
+def _torque(sz: dict[str, Any], region: str, case: str, key: str, spec: str) -> str:
+    """The torque (N·m) of ``region``'s sizing, or "—" when that region was not sized."""
+    part = sz.get(region)
+    if part is None or not _available(part):
+        return "—"
+    return fmt(part[case][f"{key}_Nm"], spec)
+
+
+def table4_rows(r: dict[str, Any]) -> list[list[Any]]:
+    """Table 4 beside the computed sizing by region (none without a nominal sizing)."""
     sz = r["sizing"]
+    if not _available(sz) or "nominal" not in sz:
+        return []
     t4 = r["paper"]["table4_Nm"]
-    table4 = []
-    for case in ("force", "moment", "both") if "nominal" in sz else ():
+    rows = []
+    for case in ("force", "moment", "both"):
         for m, motor in (
             (0, Markup("upper θ<sub>1</sub> (T<sub>A1</sub>)")),
             (1, Markup("lower θ<sub>4</sub> (T<sub>A2</sub>)")),
         ):
             key = "upper" if m == 0 else "lower"
             p = sz["nominal"][case][f"{key}_pose"]["position_mm"]
-            table4.append(
+            rows.append(
                 [
                     case,
                     motor,
                     fmt(t4[case][m], ".2f"),
-                    fmt(sz["nominal"][case][f"{key}_Nm"], ".2f"),
-                    fmt(sz["table3_box"][case][f"{key}_Nm"], ".2f") if "table3_box" in sz else "—",
-                    fmt(sz["home"][case][f"{key}_Nm"], ".2f"),
-                    fmt(sz["all"][case][f"{key}_Nm"], ".1f"),
+                    _torque(sz, "nominal", case, key, ".2f"),
+                    _torque(sz, "table3_box", case, key, ".2f"),
+                    _torque(sz, "home", case, key, ".2f"),
+                    _torque(sz, "all", case, key, ".1f"),
                     f"({p[0]:.0f}, {p[1]:.0f}, {p[2]:.0f}) mm, leg "
                     f"{sz['nominal'][case][f'{key}_leg']}",
                 ]
             )
+    return rows
+
+
+def sizing_notes(r: dict[str, Any]) -> list[str]:
+    """One line per sizing region that could not be sized (the column shows "—")."""
+    sz = r["sizing"]
+    if not _available(sz):
+        return []
+    names = {"home": "at home", "table3_box": "inside Table 3 box"}
+    return [f"{names.get(k, k)}: {v['line']}" for k, v in sz.items() if is_unavailable(v)]
+
+
+def table_rows(r: dict[str, Any]) -> dict[str, list[list[Any]]]:
+    """The cells of the report's tables, formatted as shown."""
+    pm = r["design"]["parameters_mm"]
+    design = [
+        [k, fmt(pm[k], ".1f"), fmt(PAPER_TABLE_2_MM.get(k), ".1f")]
+        for k in ("l1", "l2", "l3", "l4", "l5", "r_t", "r_b2", "h_b", "r_b1", "l12")
+    ]
     differences = [[_get(d, "choice"), _get(d, "effect")] for d in r["differences"]]
     reading, both3, both4 = reading_rows(r)
     timings = [[k, f"{v:.2f}"] for k, v in r["timings_s"].items()]
     return {
         "design": design,
-        "table3": table3,
-        "global_indices": global_indices,
-        "table4": table4,
+        "table3": table3_rows(r),
+        "global_indices": global_index_rows(r),
+        "table4": table4_rows(r),
+        "sizing_notes": [[n] for n in sizing_notes(r)],
         "differences": differences,
         "timings": timings,
         "reading": reading,
@@ -163,7 +219,7 @@ def reading_rows(r: dict[str, Any]) -> tuple[list[list[Any]], list[list[Any]], l
     """The reading study's table, and Tables 3 and 4 under the default and the paper-matching
     readings beside the paper."""
     rd = r.get("reading")
-    if not rd:
+    if not rd or not _available(rd):
         return [], [], []
     rows = rd["rows"]
     out = []
@@ -257,7 +313,7 @@ def datasheet_rows(r: dict[str, Any]) -> dict[str, Any]:
     from .datasheet import MEASURES
 
     d = r.get("datasheet") or {}
-    if "measures" not in d:
+    if not _available(d) or "measures" not in d:
         return {}
     com = d["commercial"]
     refs = {k: n + 1 for n, k in enumerate(com["sources"])}
@@ -335,25 +391,22 @@ def datasheet_rows(r: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def render_html(
-    r: dict[str, Any],
-    pngs: dict[str, bytes],
-    plotly_html: str,
-    datasheet_html: str = "",
-    simulation: Any = None,
-) -> str:
-    """The self-contained HTML page of the report: results document ``r``, figures ``pngs``
-    (name -> PNG bytes), the plotly fragments (the reproduction's, with plotly.js, and the
-    datasheet's) and the simulation section's data (issue 13; None leaves it out, otherwise
-    ``templates/_simulation.html.j2`` is included and sees it as ``simulation``), into
-    ``templates/report.html.j2``."""
-    b64 = {k: base64.b64encode(v).decode("ascii") for k, v in pngs.items()}
+def render_html(r: dict[str, Any], figures: Any, simulation: Any = None) -> str:
+    """The self-contained HTML page of the report: results document ``r``, the figures (a
+    :class:`~.figures.FigureSet`: PNG bytes by name, the plotly fragments — the
+    reproduction's with plotly.js, the datasheet's — and a note for each figure not drawn) and
+    the simulation section (issue 13): its template data (``templates/_simulation.html.j2`` is
+    included and sees it as ``simulation``), a :class:`~.failures.Unavailable` (one line: why,
+    what to do), a :class:`~.failures.LeftOut` or None (left out), into
+    ``templates/report.html.j2``. A section not computed shows its line in its place."""
+    b64 = {k: base64.b64encode(v).decode("ascii") for k, v in figures.pngs.items()}
     return _ENV.get_template("report.html.j2").render(
         r=r,
         rows=table_rows(r),
         sheet=datasheet_rows(r),
         pngs=b64,
-        plotly_html=plotly_html,
-        datasheet_html=datasheet_html,
-        simulation=simulation,
+        figure_notes=figures.notes,
+        plotly_html=figures.plotly_html,
+        datasheet_html=figures.datasheet_html,
+        simulation=simulation if isinstance(simulation, (dict, Unavailable)) else None,
     )
