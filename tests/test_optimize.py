@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -695,7 +696,9 @@ def test_cli_with_physical_file_and_feel_constraint_writes_them_back(tmp_path, c
     argv2 = [*argv, "--resume", "--constraint", "force_capability >= 2 N"]
     assert main(argv2) == 2
     err = capsys.readouterr().err
-    assert "other settings" in err and "constraints" in err and err.count("\n") == 1
+    assert err.count("\n") == 1, err
+    assert "--constraint 'force_capability >= 1 N', 'force_capability >= 2 N': the " in err
+    assert "was written with --constraint 'force_capability >= 1 N';" in err
 
 
 @pytest.mark.parametrize("objective", ["kcdi", "volume,force_capability"])
@@ -717,3 +720,202 @@ def test_constrained_run_with_feel_figures_resumes_to_the_uninterrupted_result(
     other = GaSettings(**{**s.__dict__, "physical": ph.Physical()})
     with pytest.raises(ValueError, match="other settings.*physical"):
         optimize(other, out_dir=tmp_path / "b", resume=True)
+
+
+# --- issue 24: strict checkpoints, non-finite objectives, resume from the checkpoint ----------
+
+
+def _no_constant(name: str) -> float:
+    raise AssertionError(f"not strict JSON: bare {name}")
+
+
+def test_checkpoint_is_strict_json_and_resumes_exactly(tmp_path, bounds):
+    """Item 5: pymoo's crowding distance (inf at a front's ends) and the NaN indices of
+    infeasible designs in the cache are written as the strings "inf" / "nan", not as bare
+    Infinity / NaN tokens; a resume reads them back as the floats and equals the full run."""
+    s = _small(4, "pareto", generations=4)
+    full = optimize(s, out_dir=tmp_path / "a", bounds=bounds)
+    optimize(s, out_dir=tmp_path / "b", bounds=bounds, stop_after=2)
+    text = (tmp_path / "b" / CHECKPOINT).read_text()
+    doc = json.loads(text, parse_constant=_no_constant)
+    data = [i["data"] for i in doc["state"]["pop"]]
+    assert any(d.get("crowding") == "inf" for d in data), data  # what was Infinity
+    assert any(v == "nan" for _, vals, *_ in doc["state"]["cache"] for v in vals)  # was NaN
+    resumed = optimize(s, out_dir=tmp_path / "b", resume=True)
+    assert _comparable(resumed) == _comparable(full)
+    full_ck = (tmp_path / "a" / CHECKPOINT).read_text()
+    json.loads(full_ck, parse_constant=_no_constant)
+
+
+def _as_version_4(text: str) -> str:
+    """A checkpoint as version 4 wrote it: bare NaN / Infinity, digest over that form."""
+    import hashlib
+
+    from parahaptic.design.optimize.checkpoint import NONFINITE
+
+    def back(o):
+        if isinstance(o, str) and o in NONFINITE:
+            return NONFINITE[o]
+        if isinstance(o, dict):
+            return {k: back(v) for k, v in o.items()}
+        if isinstance(o, list):
+            return [back(v) for v in o]
+        return o
+
+    doc = json.loads(text)
+    state = {k: (v if k == "settings" else back(v)) for k, v in doc["state"].items()}
+    canon = json.dumps(state, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    doc.update(version=4, sha256=hashlib.sha256(canon.encode()).hexdigest(), state=state)
+    return json.dumps(doc, allow_nan=True)
+
+
+def test_a_version_4_checkpoint_with_bare_nan_still_resumes(tmp_path, bounds):
+    s = _small(4, "pareto", generations=4)
+    full = optimize(s, out_dir=tmp_path / "a", bounds=bounds)
+    optimize(s, out_dir=tmp_path / "b", bounds=bounds, stop_after=2)
+    ck = tmp_path / "b" / CHECKPOINT
+    old = _as_version_4(ck.read_text())
+    assert "Infinity" in old and "NaN" in old
+    ck.write_text(old)
+    assert _comparable(optimize(s, out_dir=tmp_path / "b", resume=True)) == _comparable(full)
+    # a bare NaN in a version-5 file is not what this code wrote: refused, one line
+    optimize(s, out_dir=tmp_path / "c", bounds=bounds, stop_after=1)
+    ck5 = tmp_path / "c" / CHECKPOINT
+    doc = json.loads(ck5.read_text())
+    doc["state"]["wall"] = float("nan")
+    ck5.write_text(json.dumps(doc))
+    with pytest.raises(CheckpointError, match="checksum mismatch"):
+        optimize(s, out_dir=tmp_path / "c", resume=True)
+
+
+def test_a_non_finite_objective_is_infeasible_never_a_value(bounds):
+    """Item 4: NaN and ±inf objective values violate the feasibility column and are left out
+    of the front; a finite design is never dominated by them."""
+    from parahaptic.design.optimize.evaluation import WORST_F, Evaluated, objectives
+
+    n = 4
+    raw = Evaluated(
+        np.array([1e-4, 2e-4, 3e-4, 4e-4]),
+        np.full(n, 0.02),
+        np.full(n, 0.5),
+        np.array([5, 5, 5, 5]),
+        [None] * n,
+        ("resolution_position",),
+        np.array([[np.nan], [1e-5], [np.inf], [-np.inf]]),
+    )
+    F, G, _ = objectives(raw, bounds, "resolution_position,volume")
+    assert G is not None
+    assert list(G[:, 0] > 0) == [True, False, True, True]
+    assert np.all(F[[0, 2, 3]] == WORST_F) and np.all(np.isfinite(F))
+    np.testing.assert_array_equal(non_dominated(raw, ("resolution_position", "volume")), [1])
+
+
+def _fake_feel(nan_when):
+    """feel_figures replaced: resolution 10 µm, NaN where ``nan_when(row)``."""
+
+    def fake(rows, settings, physical, names, lower_motor="vertical"):
+        rows = np.asarray(rows, dtype=float)
+        out = np.full((len(rows), len(names)), 1e-5)
+        out[[bool(nan_when(r)) for r in rows]] = np.nan
+        return out
+
+    return fake
+
+
+def test_cli_never_prints_a_non_finite_best(tmp_path, monkeypatch, capsys):
+    """Item 4's reproducer: ``--objective resolution_position,volume`` on data giving NaN
+    resolution exited 0 printing ``best nan µm``; now no design is feasible (exit 1, one line
+    naming the measure), and where some designs are finite the best is one of them."""
+    from parahaptic.cli import main
+    from parahaptic.design.optimize import evaluation
+
+    argv = ["optimize", "--objective", "resolution_position,volume", "--population", "10"]
+    argv += ["--generations", "2", "--bits", "6", "--step", "20", "--norm-sample", "4"]
+    argv += ["--no-progress"]
+    monkeypatch.setattr(evaluation, "feel_figures", _fake_feel(lambda r: True))
+    assert main([*argv, "--out", str(tmp_path / "a")]) == 1
+    cap = capsys.readouterr()
+    assert not re.search(r"best +nan|\bnan +µm", cap.out + cap.err), cap
+    assert "NO FEASIBLE DESIGN" in cap.err and "finite resolution_position" in cap.err
+    assert not (tmp_path / "a" / "best.toml").exists()
+    monkeypatch.setattr(evaluation, "feel_figures", _fake_feel(lambda r: r[0] > 0.12))
+    assert main([*argv, "--out", str(tmp_path / "b")]) == 0
+    cap = capsys.readouterr()
+    assert not re.search(r"\bnan\b", cap.out.lower()), cap.out  # no NaN printed at all
+    res = json.loads((tmp_path / "b" / "result.json").read_text())
+    assert res["best"]["figures"]["resolution_position"] == pytest.approx(1e-5)
+    assert all(p["figures"]["resolution_position"] is not None for p in res["pareto_front"])
+
+
+def test_cli_an_infinite_objective_of_the_idealisation_is_no_feasible_design(tmp_path, capsys):
+    """The paper's idealisation has rigid joints: stiffness_t is +inf for every design, which
+    is not a value to optimise (it used to print "best inf N/mm")."""
+    from parahaptic.cli import main
+
+    argv = ["optimize", "--objective", "stiffness_t,volume", "--population", "10"]
+    argv += ["--generations", "1", "--bits", "6", "--step", "20", "--norm-sample", "4"]
+    assert main([*argv, "--no-progress", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "NO FEASIBLE DESIGN" in err and "finite stiffness_t" in err
+
+
+OPT_ARGS = ["--population", "6", "--generations", "3", "--bits", "4", "--step", "40"]
+OPT_ARGS += ["--norm-sample", "4", "--seed", "3", "--orientations", "axes"]
+
+
+def test_cli_resume_reads_the_settings_from_the_checkpoint(tmp_path, capsys):
+    """Item 7: ``parahaptic optimize --out DIR --resume`` as the README shows it (no other
+    flag) continues with the checkpoint's settings; a setting given and different is one
+    line naming the flag and both values; the same value is accepted."""
+    from parahaptic.cli import main
+
+    ref, out = tmp_path / "ref", tmp_path / "run"
+    assert main(["optimize", *OPT_ARGS, "--no-progress", "--out", str(ref)]) == 0
+    capsys.readouterr()
+    s = GaSettings.from_dict(json.loads((ref / "result.json").read_text())["settings"])
+    optimize(s, out_dir=out, stop_after=1)
+    assert main(["optimize", "--out", str(out), "--resume", "--no-progress"]) == 0, (
+        capsys.readouterr().err
+    )
+    a = json.loads((ref / "result.json").read_text())
+    b = json.loads((out / "result.json").read_text())
+    a.pop("timing"), b.pop("timing")
+    assert a == b
+    capsys.readouterr()
+    for flags, words in [
+        (["--population", "7"], "--population 7: the checkpoint in"),
+        (["--step", "20"], "--step 20: the checkpoint in"),
+        (["--orientations", "grid"], "--orientations grid: the checkpoint in"),
+        (["--box", "300,0,400"], "--box 300,0,400: the checkpoint in"),
+    ]:
+        assert main(["optimize", "--out", str(out), "--resume", *flags]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and words in err, err
+        assert "was written with " + flags[0] in err and "{" not in err
+    # the checkpoint's own values are accepted
+    argv = ["optimize", "--out", str(out), "--resume", "--no-progress", "--population", "6"]
+    assert main([*argv, "--step", "40", "--seed", "3"]) == 0
+    # no checkpoint: one line naming where it looked
+    assert main(["optimize", "--out", str(tmp_path / "none"), "--resume"]) == 2
+    assert "--resume: no checkpoint at" in capsys.readouterr().err
+
+
+def test_box_too_small_names_the_flag_that_acts_on_it(tmp_path, capsys):
+    """Item 7: the BoxTooSmallWarning of each design's workspace (raised in the library)
+    becomes one line naming --box, not a warning pointing into an internal file."""
+    from parahaptic.cli import main
+    from parahaptic.cli.optimize import box_mm
+
+    assert box_mm("300,0,400") == ((-0.3, -0.3, 0.0), (0.3, 0.3, 0.4))
+    for bad in ("300,0", "0,0,400", "300,400,0", "a,b,c", "inf,0,1"):
+        with pytest.raises(Exception, match="--box|HALF_XY"):
+            box_mm(bad)
+    argv = ["optimize", "--population", "4", "--generations", "1", "--bits", "4"]
+    argv += ["--step", "40", "--norm-sample", "4", "--no-progress", "--box", "40,100,180"]
+    argv += ["--constraint", "clearance >= 0 mm", "--out", str(tmp_path)]
+    assert main(argv) in (0, 1)
+    err = capsys.readouterr().err
+    assert "enlarge it with --box HALF_XY,ZMIN,ZMAX (mm)" in err and "±40 mm" in err
+    assert "BoxTooSmallWarning" not in err and "constraints.py" not in err
+    settings = json.loads((tmp_path / "result.json").read_text())["settings"]
+    assert settings["workspace"]["box_max"] == [0.04, 0.04, 0.18]

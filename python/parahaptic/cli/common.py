@@ -8,6 +8,7 @@ import argparse
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 #: The CLI's description and the pointer to the model (plain text: argparse shows it as is).
 DESCRIPTION = (
@@ -33,10 +34,12 @@ def step_mm(text: str) -> float:
     return v * 1e-3
 
 
-def add_reading_options(p: argparse.ArgumentParser) -> None:
-    """``--orientations`` and ``--min-isotropy``: the reading of eq (36) (model.md §7)."""
+def add_reading_options(p: argparse.ArgumentParser, action: Any = "store") -> None:
+    """``--orientations`` and ``--min-isotropy``: the reading of eq (36) (model.md §7);
+    ``action`` the argparse action of both (``optimize`` records which were given)."""
     p.add_argument(
         "--orientations",
+        action=action,
         choices=("grid", "axes"),
         default="grid",
         help="how the orientation box of eq (36) is sampled: grid = every combination of "
@@ -45,6 +48,7 @@ def add_reading_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--min-isotropy",
+        action=action,
         type=float,
         default=1e-3,
         metavar="SIGMA",

@@ -8,8 +8,11 @@ when the command runs. Lengths on the command line are in mm (``--step``); ``res
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+import warnings
 from contextlib import ExitStack
+from pathlib import Path
 from typing import Any
 
 from ..design.constraints import MEASURES, Constraint, ConstraintError, display, parse_objective
@@ -28,6 +31,76 @@ DESCRIPTION = (
 DASK_CONNECT_TIMEOUT = 10
 
 
+#: The run's settings on the command line: flag -> the keys of ``GaSettings.to_dict()`` it
+#: sets (dotted into ``workspace``). With ``--resume`` the run's settings are the checkpoint's;
+#: a flag of these given on the command line must agree with them.
+SETTING_FLAGS: dict[str, tuple[str, ...]] = {
+    "--population": ("population",),
+    "--generations": ("generations",),
+    "--seed": ("seed",),
+    "--bits": ("bits",),
+    "--objective": ("objective",),
+    "--constraint": ("constraints",),
+    "--physical": ("physical",),
+    "--step": ("workspace.step",),
+    "--box": ("workspace.box_min", "workspace.box_max"),
+    "--orientations": ("workspace.orientations",),
+    "--min-isotropy": ("workspace.min_isotropy",),
+    "--norm-sample": ("norm_sample",),
+    "--norm-seed": ("norm_seed",),
+    "--crossover-rate": ("crossover_rate",),
+    "--mutation-rate": ("mutation_rate",),
+}
+
+
+class _Given(argparse.Action):
+    """``store`` (or ``append`` with ``nargs=None`` and a list default) that also records the
+    flag in ``namespace.given_flags``: which settings the command line gave explicitly."""
+
+    def __init__(self, *args: Any, append: bool = False, **kwargs: Any) -> None:
+        self.append = append
+        super().__init__(*args, **kwargs)
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        if self.append:
+            values = [*(getattr(namespace, self.dest, None) or []), values]
+        setattr(namespace, self.dest, values)
+        given = set(getattr(namespace, "given_flags", None) or ())
+        given.add(self.option_strings[0])
+        namespace.given_flags = given
+
+
+class _GivenAppend(_Given):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, append=True, **kwargs)
+
+
+def box_mm(text: str) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """``--box HALF_XY,ZMIN,ZMAX`` in mm -> (box_min, box_max) in m: x and y within
+    ±HALF_XY, z within [ZMIN, ZMAX] (symmetric in x and y, as the device is)."""
+    parts = text.split(",")
+    try:
+        half, zmin, zmax = (float(v) for v in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected HALF_XY,ZMIN,ZMAX in mm (e.g. 300,0,400), got {text!r}"
+        ) from None
+    if not (math.isfinite(half) and math.isfinite(zmin) and math.isfinite(zmax)):
+        raise argparse.ArgumentTypeError(f"--box {text}: expected finite lengths in mm")
+    if not (half > 0 and zmax > zmin):
+        raise argparse.ArgumentTypeError(
+            f"--box {text}: expected HALF_XY > 0 and ZMAX > ZMIN (mm), e.g. 300,0,400"
+        )
+    h, lo, hi = half * 1e-3, zmin * 1e-3, zmax * 1e-3
+    return (-h, -h, lo), (h, h, hi)
+
+
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "optimize",
@@ -35,12 +108,19 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         description=DESCRIPTION,
         epilog=EPILOG,
     )
-    p.add_argument("--population", type=int, default=20, help="population size (default 20)")
-    p.add_argument("--generations", type=int, default=100, help="generations (default 100)")
-    p.add_argument("--seed", type=int, default=1, help="GA seed (default 1)")
-    p.add_argument("--bits", type=int, default=10, help="bits per variable, eq 47 (default 10)")
+    p.add_argument(
+        "--population", action=_Given, type=int, default=20, help="population size (default 20)"
+    )
+    p.add_argument(
+        "--generations", action=_Given, type=int, default=100, help="generations (default 100)"
+    )
+    p.add_argument("--seed", action=_Given, type=int, default=1, help="GA seed (default 1)")
+    p.add_argument(
+        "--bits", action=_Given, type=int, default=10, help="bits per variable, eq 47 (default 10)"
+    )
     p.add_argument(
         "--objective",
+        action=_Given,
         default="kcdi",
         metavar="kcdi|pareto|MEASURE[,MEASURE[,MEASURE]]",
         help="kcdi: GA on KCDI (eq 46); pareto: NSGA-II on (V, Σ_i, Σ_F); one measure, or two or "
@@ -49,7 +129,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--constraint",
-        action="append",
+        action=_GivenAppend,
         default=[],
         metavar="'MEASURE >=|<= VALUE UNIT'",
         help="a constraint every design must meet, e.g. 'clearance >= 2 mm', "
@@ -59,12 +139,18 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--physical",
+        action=_Given,
         metavar="FILE",
         help="the physical data ([limits], [links], [masses], [motors] of a design file, e.g. "
         "examples/realistic.toml; its lengths are ignored) (default: the paper's idealisation)",
     )
     p.add_argument("--out", default="out/optimize", help="output directory (default out/optimize)")
-    p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.json")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run of DIR/checkpoint.json with the settings it was written with "
+        "(a setting given with it must be the checkpoint's)",
+    )
     p.add_argument(
         "--dask",
         metavar="ADDRESS|local:N",
@@ -72,28 +158,43 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--step",
+        action=_Given,
         type=step_mm,
         default=0.01,
         metavar="MM",
         help="workspace grid step in mm (default: 10, model.md §7; 20 is ~8x faster)",
     )
-    add_reading_options(p)
+    p.add_argument(
+        "--box",
+        action=_Given,
+        type=box_mm,
+        default=None,
+        metavar="HALF_XY,ZMIN,ZMAX",
+        help="the position box the dexterous workspace is searched in, mm: x and y within "
+        "±HALF_XY, z within [ZMIN, ZMAX] (default: 200,0,320, model.md §7); enlarge it when "
+        "the run says a workspace reached its edge",
+    )
+    add_reading_options(p, action=_Given)
     p.add_argument(
         "--norm-sample",
+        action=_Given,
         type=int,
         default=40,
         help="feasible designs in the normalisation sample (default 40)",
     )
-    p.add_argument("--norm-seed", type=int, default=0, help="seed of that sample (default 0)")
-    p.add_argument("--crossover-rate", type=float, default=0.9, help="default 0.9")
+    p.add_argument(
+        "--norm-seed", action=_Given, type=int, default=0, help="seed of that sample (default 0)"
+    )
+    p.add_argument("--crossover-rate", action=_Given, type=float, default=0.9, help="default 0.9")
     p.add_argument(
         "--mutation-rate",
+        action=_Given,
         type=float,
         default=None,
         help="bit-flip probability per bit (default 1/(7·bits))",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, given_flags=None)
     return p
 
 
@@ -126,18 +227,18 @@ def _client(spec: str, stack: ExitStack) -> Any:
         raise UsageError(f"--dask {spec}: cannot connect to a Dask scheduler ({e})") from None
 
 
-def run(args: argparse.Namespace) -> int:
-    try:
-        import dask.distributed  # noqa: F401
-        import pymoo  # noqa: F401
-    except ImportError as e:
-        raise UsageError(
-            f"needs the optional dependencies pymoo and dask (missing: {e.name}); install them "
-            "with: pip install 'parahaptic[optimize]'"
-        ) from None
-    from ..design.optimize import GaSettings, optimize
-    from ..report.optimization import write_optimize_outputs
-    from ..workspace import OrientationBox, WorkspaceSettings
+def _figure(value: float, name: str) -> str:
+    """A measure for the table; a non-finite one (Table 2's, or a figure no objective needs)
+    as "no value", never "nan"."""
+    if not math.isfinite(value):
+        return "no value" if math.isnan(value) else ("+inf" if value > 0 else "-inf")
+    return display(value, name)
+
+
+def _settings(args: argparse.Namespace) -> Any:
+    """The :class:`GaSettings` of the command line (every input checked before any work)."""
+    from ..design.optimize import GaSettings
+    from ..workspace import DEFAULT_BOX, OrientationBox, WorkspaceSettings
 
     try:
         parse_objective(args.objective)
@@ -152,13 +253,16 @@ def run(args: argparse.Namespace) -> int:
             physical = load_physical(args.physical)
         except DesignFileError as e:
             raise UsageError(f"--physical {e}") from None
+    box_min, box_max = args.box or tuple(tuple(v[i] for v in DEFAULT_BOX) for i in (0, 1))
     try:
         ws = WorkspaceSettings(
             step=args.step,
+            box_min=box_min,
+            box_max=box_max,
             orientations=OrientationBox(scheme=args.orientations),
             min_isotropy=args.min_isotropy,
         )
-        s = GaSettings(
+        return GaSettings(
             population=args.population,
             generations=args.generations,
             seed=args.seed,
@@ -174,10 +278,115 @@ def run(args: argparse.Namespace) -> int:
         )
     except ValueError as e:
         raise UsageError(str(e)) from None
+
+
+def _shown(flag: str, value: Any) -> str:
+    """A setting as the command line writes it (mm for lengths)."""
+    if value is None:
+        return "none" if flag != "--physical" else "the paper's idealisation"
+    if flag == "--physical":
+        return "other physical data"
+    if flag == "--constraint":
+        return ", ".join(f"'{c['text']}'" for c in value) or "(none)"
+    if flag == "--step":
+        return f"{value * 1e3:g}"
+    if flag == "--box":
+        lo, hi = value
+        return f"{hi[0] * 1e3:g},{lo[2] * 1e3:g},{hi[2] * 1e3:g}"
+    if flag == "--orientations" and isinstance(value, dict):
+        return str(value.get("scheme"))
+    return str(value)
+
+
+def _resume_settings(args: argparse.Namespace) -> Any:
+    """With ``--resume``: the settings of the checkpoint in ``--out``; a setting flag given on
+    the command line and different from the checkpoint's is a :class:`UsageError` naming it."""
+    from ..design.optimize import CHECKPOINT, CheckpointError
+    from ..design.optimize import checkpoint as ckpt
+    from ..design.optimize.run import checkpoint_settings, stored_settings
+
+    ck = Path(args.out) / CHECKPOINT
+    if not ck.is_file():
+        raise UsageError(
+            f"--resume: no checkpoint at {ck}; start the run without --resume (or name the "
+            "run's directory with --out)"
+        )
+    try:
+        then = ckpt.load(ck).get("settings")
+        if not isinstance(then, dict):
+            raise CheckpointError(f"checkpoint {ck}: malformed (no settings)")
+        s = checkpoint_settings(then, ck)
+    except CheckpointError as e:
+        raise UsageError(str(e)) from None
+    given = sorted(getattr(args, "given_flags", None) or ())
+    if given:
+        now, then = stored_settings(_settings(args)), stored_settings(s)
+
+        def at(d: dict[str, Any], key: str) -> Any:
+            for k in key.split("."):
+                d = d[k]
+            return d
+
+        for flag in given:
+            keys = SETTING_FLAGS[flag]
+            if all(at(now, k) == at(then, k) for k in keys):
+                continue
+            if flag == "--box":
+                a: Any = (at(now, keys[0]), at(now, keys[1]))
+                b: Any = (at(then, keys[0]), at(then, keys[1]))
+            else:
+                a, b = at(now, keys[0]), at(then, keys[0])
+            raise UsageError(
+                f"{flag} {_shown(flag, a)}: the checkpoint in {args.out} was written with "
+                f"{flag} {_shown(flag, b)}; --resume continues with the checkpoint's settings: "
+                f"drop {flag}, or start a new run in another --out"
+            )
+    return s
+
+
+def _report_box_warnings(caught: list[warnings.WarningMessage], s: Any) -> None:
+    """Say once, naming the flag, that dexterous workspaces reached the position box (the
+    library's BoxTooSmallWarning, raised per design); re-show every other warning."""
+    from ..workspace import BoxTooSmallWarning
+
+    n = 0
+    for w in caught:
+        if issubclass(w.category, BoxTooSmallWarning):
+            n += 1
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    if n:
+        lo, hi = s.workspace.box_min, s.workspace.box_max
+        print(
+            f"parahaptic optimize: the dexterous workspace of {n} design evaluation(s) reached "
+            f"the edge of the position box (x, y within ±{hi[0] * 1e3:g} mm, z "
+            f"{lo[2] * 1e3:g}..{hi[2] * 1e3:g} mm): their volume and worst cases may be cut "
+            f"short; enlarge it with --box HALF_XY,ZMIN,ZMAX (mm), e.g. --box "
+            f"{hi[0] * 1.5e3:g},{lo[2] * 1e3:g},{hi[2] * 1.5e3:g}",
+            file=sys.stderr,
+        )
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        import dask.distributed  # noqa: F401
+        import pymoo  # noqa: F401
+    except ImportError as e:
+        raise UsageError(
+            f"needs the optional dependencies pymoo and dask (missing: {e.name}); install them "
+            "with: pip install 'parahaptic[optimize]'"
+        ) from None
+    from ..design.optimize import optimize
+    from ..report.optimization import write_optimize_outputs
+    from ..workspace import BoxTooSmallWarning
+
+    s = _resume_settings(args) if args.resume else _settings(args)
     output_dir(args.out, create=False)
     with ExitStack() as stack:
         client = _client(args.dask, stack) if args.dask else None
         output_dir(args.out)
+        caught = stack.enter_context(warnings.catch_warnings(record=True))
+        warnings.simplefilter("always", BoxTooSmallWarning)
         try:
             result = optimize(
                 s,
@@ -195,10 +404,20 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
             return 130
+        finally:
+            _report_box_warnings(caught, s)
     b, p, t = result.best, result.paper, result.timing
     if not result.feasible:
         paths = write_optimize_outputs(result, args.out, best_toml=False)
-        if b.reason is None and b.violation > 0:
+        if result.non_finite_objectives:
+            names = ", ".join(result.non_finite_objectives)
+            why = (
+                f"no design of the {t['distinct_designs_evaluated']} evaluated has a finite "
+                f"{names} (NaN or infinite: not a value to optimise; check the physical data "
+                "the measure depends on, e.g. a rigid or ideal part gives an infinite or zero "
+                "figure)"
+            )
+        elif b.reason is None and b.violation > 0:
             unmet = "; ".join(
                 f"{c} (closest: {display(b.value(c.measure), c.measure)})"
                 for c in s.constraints
@@ -237,8 +456,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"Σ_F    {b.global_force_ratio * 1e3:9.1f} {p.global_force_ratio * 1e3:9.1f}  mm")
     for name in b.figures:
         print(
-            f"{name:22s} best {display(b.figures[name], name):>16s}   Table 2 "
-            f"{display(p.figures.get(name, float('nan')), name):>16s}  (worst case)"
+            f"{name:22s} best {_figure(b.figures[name], name):>16s}   Table 2 "
+            f"{_figure(p.figures.get(name, math.nan), name):>16s}  (worst case)"
         )
     for c in s.constraints:
         ok = "met" if c.g(p.value(c.measure)) <= 0 else "NOT met"

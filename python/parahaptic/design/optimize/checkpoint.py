@@ -13,12 +13,21 @@ edited file is a :class:`CheckpointError` naming the file and what is wrong.
 again (so every operator is this code's, not the file's), then the population, offspring,
 counters and generator state put back. Floats round-trip exactly through JSON (shortest repr),
 so a resumed run equals an uninterrupted one bit for bit.
+
+The file is strict JSON (RFC 8259: no ``NaN`` or ``Infinity`` tokens, written with
+``allow_nan=False``): a non-finite float (pymoo's crowding distance ``inf`` of a front's extreme
+designs, the NaN indices of an infeasible design in the cache) is written as the string
+``"nan"``, ``"inf"`` or ``"-inf"`` and read back as that float where the state holds a number
+(array values, individual data, cache values, history); the strings are the spellings of
+:func:`..file.physical_to_dict`. Version 4 files, written before this with the bare tokens, are
+still read.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import time
 from pathlib import Path
@@ -37,7 +46,11 @@ from .settings import GaSettings
 
 CHECKPOINT = "checkpoint.json"
 FORMAT = "parahaptic-optimize-checkpoint"
-VERSION = 4
+VERSION = 5
+#: Older versions :func:`load` still reads (4: non-finite floats as bare NaN/Infinity tokens).
+READABLE_VERSIONS = (4, 5)
+#: How a non-finite float is spelled in the file, and back.
+NONFINITE = {"nan": math.nan, "inf": math.inf, "-inf": -math.inf}
 
 
 class CheckpointError(ValueError):
@@ -48,11 +61,40 @@ def _array(a: np.ndarray) -> dict[str, Any]:
     return {"dtype": a.dtype.str, "shape": list(a.shape), "values": a.ravel().tolist()}
 
 
+def _number(v: Any) -> Any:
+    """A number of the file: ``"nan"``, ``"inf"``, ``"-inf"`` as floats, numbers as they are;
+    anything else is malformed."""
+    if isinstance(v, str):
+        if v not in NONFINITE:
+            raise ValueError(f"number {v!r}")
+        return NONFINITE[v]
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"number {v!r}")
+    return v
+
+
+def strict(obj: Any) -> Any:
+    """``obj`` (plain data) with every non-finite float replaced by its string of
+    :data:`NONFINITE`: what ``json.dumps(..., allow_nan=False)`` accepts."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return "nan" if math.isnan(obj) else ("inf" if obj > 0 else "-inf")
+    if isinstance(obj, dict):
+        return {k: strict(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [strict(v) for v in obj]
+    return obj
+
+
 def _from_array(d: dict[str, Any]) -> np.ndarray:
     dtype = np.dtype(d["dtype"])
     if dtype.kind not in "biuf":
         raise ValueError(f"array of dtype {dtype}")
-    return np.array(d["values"], dtype=dtype).reshape(d["shape"])
+    values = d["values"]
+    if not isinstance(values, list):
+        raise ValueError(f"array values {values!r}")
+    if dtype.kind == "f":
+        values = [_number(v) for v in values]
+    return np.array(values, dtype=dtype).reshape(d["shape"])
 
 
 def _scalar(v: Any) -> Any:
@@ -70,6 +112,8 @@ def _scalar(v: Any) -> Any:
 def _from_scalar(v: Any) -> Any:
     if isinstance(v, dict):
         return _from_array(v["array"])
+    if isinstance(v, str) and v in NONFINITE:
+        return NONFINITE[v]
     if not isinstance(v, (bool, int, float)):
         raise ValueError(f"individual data {v!r}")
     return v
@@ -130,15 +174,17 @@ def state_of(
     }
 
 
-def _digest(payload: dict[str, Any]) -> str:
-    canon = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=True)
+def _digest(payload: dict[str, Any], allow_nan: bool = False) -> str:
+    canon = json.dumps(payload, sort_keys=True, separators=(",", ":"), allow_nan=allow_nan)
     return hashlib.sha256(canon.encode("utf-8")).hexdigest()
 
 
 def save(state: dict[str, Any], path: str | os.PathLike[str]) -> None:
-    """Write the state atomically with its format, version and checksum."""
-    doc = {"format": FORMAT, "version": VERSION, "sha256": _digest(state), "state": state}
-    atomic_write(json.dumps(doc, allow_nan=True) + "\n", path)
+    """Write the state atomically with its format, version and checksum, as strict JSON
+    (non-finite floats as strings, module doc)."""
+    plain = strict(state)
+    doc = {"format": FORMAT, "version": VERSION, "sha256": _digest(plain), "state": plain}
+    atomic_write(json.dumps(doc, allow_nan=False) + "\n", path)
 
 
 def load(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -163,14 +209,21 @@ def load(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise CheckpointError(f"checkpoint {p}: corrupt (nested too deeply)") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise CheckpointError(f"checkpoint {p}: not a parahaptic checkpoint (no format {FORMAT!r})")
-    if doc.get("version") != VERSION:
+    version = doc.get("version")
+    if version not in READABLE_VERSIONS or isinstance(version, bool):
         raise CheckpointError(
-            f"checkpoint {p}: version {doc.get('version')!r}, this parahaptic reads version "
-            f"{VERSION}; start a new run (without --resume) or use the version that wrote it"
+            f"checkpoint {p}: version {version!r}, this parahaptic reads versions "
+            f"{', '.join(map(str, READABLE_VERSIONS))}; start a new run (without --resume) or "
+            "use the version that wrote it"
         )
     state = doc.get("state")
-    if not isinstance(state, dict) or doc.get("sha256") != _digest(state):
+    try:
+        ok = isinstance(state, dict) and doc.get("sha256") == _digest(state, allow_nan=version < 5)
+    except ValueError:  # a bare NaN token in a version-5 file: not what was written
+        ok = False
+    if not ok:
         raise CheckpointError(f"checkpoint {p}: checksum mismatch (the file was edited or damaged)")
+    assert isinstance(state, dict)
     return state
 
 
@@ -187,13 +240,13 @@ def restore(
                 raise ValueError(f"reason {reason!r}")
             if len(feel) != len(ev.feel_names):
                 raise ValueError(f"{len(feel)} feel figures, expected {len(ev.feel_names)}")
-            ev.cache[tuple(float(v) for v in key)] = (
-                float(vals[0]),
-                float(vals[1]),
-                float(vals[2]),
+            ev.cache[tuple(float(_number(v)) for v in key)] = (
+                float(_number(vals[0])),
+                float(_number(vals[1])),
+                float(_number(vals[2])),
                 int(nodes),
                 reason,
-                tuple(float(f) for f in feel),
+                tuple(float(_number(f)) for f in feel),
             )
         ev.n_evaluated = int(state["n_evaluated"])
         ev.seconds = float(state["seconds"])
@@ -212,8 +265,11 @@ def restore(
         algorithm.is_initialized = True
         algorithm.start_time = time.time()  # pymoo's wall clock (not part of the result)
         algorithm._set_optimum()
-        history = list(state["history"])
-        wall = float(state["wall"])
+        history = [
+            {str(k): (v if isinstance(v, int) else _number(v)) for k, v in h.items()}
+            for h in state["history"]
+        ]
+        wall = float(_number(state["wall"]))
     except CheckpointError:
         raise
     except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:

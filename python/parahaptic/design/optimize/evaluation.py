@@ -247,24 +247,34 @@ def objectives(
     if objective == "kcdi":
         return -k[:, None], (cg if constraints else None), k
     feas = raw.feasible
-    G = np.column_stack([(0.5 - raw.dexterous_nodes.astype(float))[:, None], cg])
     names = parse_objective(objective)
+    values = objective_values(raw, names)
+    # A design is valid when it has a dexterous node and every objective is finite: a NaN or
+    # infinite measure (data the model cannot evaluate, an infinite stiffness) is not a value
+    # to rank; it violates the feasibility column like an empty workspace.
+    valid = feas & np.all(np.isfinite(values), axis=1)
+    g0 = np.where(valid, 0.5 - raw.dexterous_nodes.astype(float), 0.5)
+    G = np.column_stack([g0[:, None], cg])
     if objective != "pareto":
-        ev = raw if isinstance(raw, Evaluated) else Evaluated(*_fields(raw))
-        cols = []
-        for n in names:
-            v = ev.value(n) * (-1.0 if MEASURES[n].larger_is_better else 1.0)
-            cols.append(np.nan_to_num(v, nan=WORST_F, posinf=WORST_F, neginf=-WORST_F))
-        return np.column_stack(cols), G, k
+        signed = values * np.array([-1.0 if MEASURES[n].larger_is_better else 1.0 for n in names])
+        return np.where(valid[:, None], signed, WORST_F), G, k
     worst_sf = max(bounds.global_force_ratio[1], 1.0) * 10.0
     F = np.column_stack(
         [
-            -np.where(feas, raw.volume, 0.0),
-            -np.where(feas, raw.global_isotropy, 0.0),
-            np.where(feas, raw.global_force_ratio, worst_sf),
+            -np.where(valid, raw.volume, 0.0),
+            -np.where(valid, raw.global_isotropy, 0.0),
+            np.where(valid, raw.global_force_ratio, worst_sf),
         ]
     )
     return F, G, k
+
+
+def objective_values(raw: RawIndices, names: tuple[str, ...]) -> NDArray[np.float64]:
+    """The measures ``names`` of evaluated designs, (M, len(names)) SI, NaN where infeasible."""
+    ev = raw if isinstance(raw, Evaluated) else Evaluated(*_fields(raw))
+    if not names:
+        return np.zeros((len(raw.reasons), 0))
+    return np.column_stack([ev.value(n) for n in names])
 
 
 class DesignProblem(Problem):

@@ -68,10 +68,22 @@ class OptimizeResult:
 
     @property
     def feasible(self) -> bool:
-        """The best design has a dexterous workspace, meets every constraint and, for the GA,
-        a positive KCDI: false means no feasible design was found."""
-        ok = self.best.meets_constraints
+        """The best design has a dexterous workspace, meets every constraint, has a finite
+        value of every objective and, for the GA, a positive KCDI: false means no feasible
+        design was found."""
+        ok = self.best.meets_constraints and not self.non_finite_objectives
         return ok and (self.best.kcdi > 0 if self.objective == "kcdi" else True)
+
+    @property
+    def non_finite_objectives(self) -> tuple[str, ...]:
+        """The objectives whose value is not finite for the best design (NaN or ±inf: no
+        value; such a design is never a best, so non-empty means none had finite values)."""
+        from ..constraints import parse_objective
+
+        names = ("kcdi",) if self.objective == "kcdi" else parse_objective(self.objective)
+        if self.best.reason is not None:
+            return ()
+        return tuple(n for n in names if not np.isfinite(self.best.value(n)))
 
     @property
     def best_kcdi(self) -> float:
@@ -158,15 +170,14 @@ def non_dominated(
     ``names`` (default: max V, max Σ_i, min Σ_F)."""
     from .evaluation import Evaluated, constraint_g
 
+    ev = raw if isinstance(raw, Evaluated) else Evaluated(*_raw_fields(raw))
+    values = np.column_stack([ev.value(n) for n in names])
     ok = raw.feasible & (np.clip(constraint_g(raw, constraints), 0.0, None).sum(axis=1) <= 0)
+    ok &= np.all(np.isfinite(values), axis=1)  # a non-finite measure is no value (evaluation)
     feas = np.flatnonzero(ok)
     if len(feas) == 0:
         return feas
-    ev = raw if isinstance(raw, Evaluated) else Evaluated(*_raw_fields(raw))
-    F = np.column_stack(
-        [(-1.0 if MEASURES[n].larger_is_better else 1.0) * ev.value(n)[feas] for n in names]
-    )
-    F = np.nan_to_num(F, nan=np.inf)
+    F = values[feas] * np.array([-1.0 if MEASURES[n].larger_is_better else 1.0 for n in names])
     front = NonDominatedSorting().do(F, only_non_dominated_front=True)
     return np.asarray(feas[np.sort(front)], dtype=np.intp)
 

@@ -35,6 +35,52 @@ CHECKPOINT_VERSION = checkpoint.VERSION
 __all__ = ["CHECKPOINT", "CHECKPOINT_VERSION", "CheckpointError", "optimize", "write_checkpoint"]
 
 
+def stored_settings(s: GaSettings) -> dict[str, Any]:
+    """``s.to_dict()`` as a checkpoint stores it (tuples as lists, non-finite floats as
+    strings), for comparison with a checkpoint's settings."""
+    return dict(checkpoint.strict(json.loads(json.dumps(s.to_dict()))))
+
+
+def checkpoint_settings(then: dict[str, Any], path: Path) -> GaSettings:
+    """The :class:`GaSettings` a checkpoint's settings ``then`` describe (a resume without
+    settings continues with them); :class:`CheckpointError` when they cannot be read."""
+    try:
+        return GaSettings.from_dict(then)
+    except (ValueError, TypeError, KeyError) as e:
+        raise CheckpointError(f"checkpoint {path}: malformed settings ({e})") from None
+
+
+def _flat(d: Any, prefix: str = "") -> dict[str, Any]:
+    if isinstance(d, dict) and prefix != "physical.":
+        out: dict[str, Any] = {}
+        for k, v in d.items():
+            out.update(_flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+        return out
+    return {prefix.rstrip("."): d}
+
+
+def settings_diff(now: dict[str, Any], then: dict[str, Any]) -> str:
+    """The settings that differ, one clause each: ``"population 30 (checkpoint: 20)"``;
+    nested ones dotted (``workspace.step``), constraints by their text, the physical data by
+    section."""
+
+    def show(key: str, v: Any) -> str:
+        if key == "constraints" and isinstance(v, list):
+            return "[" + ", ".join(str(c.get("text", c)) for c in v if isinstance(c, dict)) + "]"
+        if key == "physical":
+            return "the paper's idealisation" if v is None else "other physical data"
+        return repr(v) if isinstance(v, str) else str(v)
+
+    a, b = _flat(now), _flat(then)
+    keys = [k for k in dict.fromkeys([*a, *b]) if a.get(k) != b.get(k) and k != "bit_mutation_rate"]
+    keys = keys or [k for k in a if a.get(k) != b.get(k)]
+    parts = []
+    for k in keys:
+        top = k.split(".")[0]
+        parts.append(f"{k} {show(top, a.get(k))} (checkpoint: {show(top, b.get(k))})")
+    return "; ".join(parts)
+
+
 def write_checkpoint(state: dict[str, Any], path: Path) -> None:
     """Write the run state (plain data) atomically (one place, so tests can intercept it)."""
     checkpoint.save(state, path)
@@ -54,8 +100,9 @@ def optimize(
 
     ``out_dir``: where ``checkpoint.json`` (data only, :mod:`.checkpoint`) is written
     atomically after every generation (a killed run loses at most the generation in progress);
-    ``resume=True`` continues from it and gives the same result as an uninterrupted run (the
-    checkpoint must come from the same settings; a spoiled one is a :class:`CheckpointError`).
+    ``resume=True`` continues from it and gives the same result as an uninterrupted run (with
+    ``settings`` None: the checkpoint's own settings; given, they must be the checkpoint's, else
+    a ``ValueError`` naming each that differs; a spoiled one is a :class:`CheckpointError`).
     ``client``: a ``dask.distributed.Client`` to evaluate on. ``stop_after``: return after that
     many generations of this call (as a kill would; for tests). ``bounds``: normalisation bounds
     (default: :func:`estimate_bounds` with ``norm_sample``, ``norm_seed``).
@@ -72,10 +119,13 @@ def optimize(
         then = state.get("settings")
         if not isinstance(then, dict):
             raise CheckpointError(f"checkpoint {ck}: malformed (no settings)")
-        now = json.loads(json.dumps(s.to_dict()))  # as stored: tuples read back as lists
+        if settings is None:  # the run's own settings
+            s = checkpoint_settings(then, ck)
+        now = stored_settings(s)
         if then != now:
-            diff = {k: (v, then.get(k)) for k, v in now.items() if then.get(k) != v}
-            raise ValueError(f"checkpoint {ck} was written with other settings (now, then): {diff}")
+            raise ValueError(
+                f"checkpoint {ck} was written with other settings: {settings_diff(now, then)}"
+            )
         algorithm, ev, bounds, history, wall0 = checkpoint.restore(state, ck, s, client, chunks)
     else:
         bounds = bounds or estimate_bounds(s.norm_sample, s.norm_seed, s.workspace)
@@ -164,16 +214,14 @@ def _result(
         # the least violation first (0: every constraint met), then the largest KCDI; the first
         # of the ties is the elite
         best = min(pop_scores, key=lambda d: (d.violation, -d.kcdi))
-    elif len(names) == 1:
-        best = front[0] if front else min(all_scores, key=lambda d: d.violation)
+    elif front:
+        # one measure: its best; more: the front's design of the largest KCDI (for (V, Σ_i,
+        # Σ_F) a dominated design never has a larger KCDI, so it is the KCDI optimum of the run)
+        best = front[0] if len(names) == 1 else max(front, key=lambda d: d.kcdi)
     else:
-        # the front's design of the largest KCDI (for (V, Σ_i, Σ_F) a dominated design never
-        # has a larger KCDI, so it is the KCDI optimum of the run)
-        best = (
-            max(front, key=lambda d: d.kcdi)
-            if front
-            else min(all_scores, key=lambda d: (d.violation, -d.kcdi))
-        )
+        # no valid design: the closest one (a dexterous workspace first, then the least
+        # violation), which the result reports as infeasible (non-finite objectives named)
+        best = min(all_scores, key=lambda d: (d.reason is not None, d.violation, -d.kcdi))
     t0 = time.perf_counter()
     paper_rows = design_rows(Design.paper())
     paper_raw = evaluate_chunk(paper_rows, s.workspace, ev.feel_names, ev.physical)

@@ -90,6 +90,27 @@ class GaSettings:
         wanted = {*self.objective_names, *(c.measure for c in self.constraints)}
         return tuple(n for n, m in MEASURES.items() if m.source == "feel" and n in wanted)
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> GaSettings:
+        """The inverse of :meth:`to_dict` (as read back from JSON: lists for tuples): the
+        settings a checkpoint or a ``result.json`` was written with. Raises ``ValueError``
+        naming a missing or bad field."""
+        from ..file import physical_from_dict
+        from ..kcdi import workspace_from_dict
+
+        names = {f.name for f in fields(cls)}
+        missing = sorted(names - set(d))
+        if missing:
+            raise ValueError(f"settings without {', '.join(missing)}")
+        kw = {k: d[k] for k in names}
+        try:
+            kw["workspace"] = workspace_from_dict(d["workspace"])
+            kw["constraints"] = tuple(Constraint.from_dict(c) for c in d["constraints"])
+        except (KeyError, TypeError) as e:
+            raise ValueError(f"settings with a bad workspace or constraint ({e})") from None
+        kw["physical"] = None if d["physical"] is None else physical_from_dict(d["physical"])
+        return cls(**kw)
+
     def to_dict(self) -> dict[str, Any]:
         from ..file import physical_to_dict
 
