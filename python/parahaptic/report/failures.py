@@ -47,8 +47,9 @@ HINTS: dict[str, str] = {
     "size over the workspace (the other columns), or pick a design whose home pose is "
     "reachable",
     "sizing_table3_box": "no node inside Table 3's box can be sized: use the other columns",
-    "simulation": "simulate a design whose home pose (0, 0, 150 mm) is reachable and "
-    "non-singular (section 1)",
+    "simulation": "simulate a design whose home pose (0, 0, 150 mm) is reachable, away from "
+    "singularities, within the joint limits and collision-free (sections 1 and 10), or give "
+    "other physical data (--physical)",
 }
 DEFAULT_HINT = "try a design nearer Table 2 (parahaptic report without --design), or a finer --step"
 #: The hint for a missing optional package.
