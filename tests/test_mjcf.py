@@ -327,3 +327,33 @@ def test_bad_device_and_bad_design_file(tmp_path) -> None:
     missing = tmp_path / "missing.toml"
     assert main(["export", "mjcf", "--design", str(missing), "--out", str(tmp_path / "x.xml")]) == 2
     assert main(["simulate", "wall", "--design", str(missing), "--out", str(tmp_path)]) == 2
+
+
+def test_cli_export_out_stdout_trailing_slash_and_help(tmp_path, capsys, monkeypatch) -> None:
+    """Issue 24 item 7: ``--out -`` is standard output (no file named "-"), a path ending in
+    a slash names a directory and is refused (it used to overwrite ``file.xml``), and
+    ``export mjcf --help`` is the format's own help."""
+    from parahaptic.cli import build_parser, main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["export", "mjcf", "--out", "-"]) == 0
+    cap = capsys.readouterr()
+    assert cap.out.startswith("<mujoco") and cap.out.rstrip().endswith("</mujoco>")
+    assert "physical data:" in cap.err and not (tmp_path / "-").exists()
+    mujoco.MjModel.from_xml_string(cap.out)  # the stream is the model, nothing else
+    target = tmp_path / "file.xml"
+    target.write_text("keep me\n")
+    assert main(["export", "mjcf", "--out", "file.xml/"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "a trailing slash names a directory" in err
+    assert target.read_text() == "keep me\n"
+    assert main(["export", "mjcf", "--out", "file.xml"]) == 0  # a file is replaced
+    assert target.read_text().startswith("<mujoco")
+    assert "wrote file.xml" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["export", "mjcf", "--help"])
+    text = capsys.readouterr().out
+    assert text.startswith("usage: parahaptic export mjcf") and "--physical" in text
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["export", "--help"])
+    assert "mjcf" in capsys.readouterr().out

@@ -20,7 +20,9 @@ import parahaptic as ph
 from parahaptic.cli import main
 from parahaptic.engine.simulate import (
     HandSettings,
+    StartPoseError,
     WallSettings,
+    check_start,
     fault_drill,
     quantise,
     simulate_wall,
@@ -151,3 +153,142 @@ def test_bad_wall_settings_are_named() -> None:
         WallSettings(seconds=-1.0)
     with pytest.raises(ValueError, match="WallSettings.fault = 'motor'"):
         WallSettings(fault="motor")  # type: ignore[arg-type]
+
+
+# --- issue 24 item 2: no verdict on a run that did not measure it ------------------------------
+
+#: Inside Table 1, but with Physical.example() its home breaks the limits: θ1 of leg 1 at
+#: −41.2° against −30°, lever 1 through the base (issue 24).
+OUT_OF_LIMITS = """\
+l1 = "56.364 mm"
+l3 = "106.857 mm"
+l4 = "93.443 mm"
+l5 = "110.007 mm"
+r_t = "42.654 mm"
+r_b2 = "38.721 mm"
+h_b = "95.954 mm"
+"""
+
+
+def _design(tmp_path: Path, text: str, name: str = "d.toml") -> str:
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def test_a_start_outside_the_limits_is_refused_naming_the_limit_and_the_pair(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from parahaptic.design.file import load_design
+
+    design, _, _ = load_design(_design(tmp_path, OUT_OF_LIMITS))
+    dev = ph.Device(design, physical=ph.Physical.example())
+    with pytest.raises(StartPoseError) as e:
+        simulate_wall(dev, WallSettings(seconds=0.1))
+    msg = str(e.value)
+    assert "theta1 of leg 1 at -41.2° against its range [-30.0°, 75.0°]" in msg
+    assert "solids intersect: base/lever_1" in msg and "\n" not in msg
+    out = tmp_path / "sim"
+    argv = ["simulate", "wall", "--design", _design(tmp_path, OUT_OF_LIMITS), "--no-zwidth"]
+    assert main([*argv, "--out", str(out)]) == 2
+    cap = capsys.readouterr()
+    assert cap.err.count("\n") == 1 and "theta1 of leg 1" in cap.err
+    assert "passive" not in cap.out and not out.exists()  # refused before any work
+
+
+def test_a_singular_start_is_refused(capsys: pytest.CaptureFixture[str]) -> None:
+    """The Gosselin-type variant of Table 2 is singular at home (det G_u^A ~ 1e-16): its
+    runs faulted 394 of 400 steps and were still called passive."""
+    free = ph.Physical.example().replace(limits=ph.JointLimits())
+    dev = ph.Device(ph.Design.paper(), "horizontal", physical=free)
+    msg = check_start(dev)
+    assert msg is not None and "near a parallel singularity (isotropy" in msg
+    assert "det G_u^A" in msg and "joint limits" not in msg
+    with pytest.raises(StartPoseError, match="near a parallel singularity"):
+        simulate_wall(dev)
+    assert check_start(ph.Device(ph.Design.paper(), physical=ph.Physical.example())) is None
+
+
+def test_a_run_without_contact_gives_no_verdict(device: ph.Device) -> None:
+    # the hand approaches over 10 s: in 0.3 s the plate never reaches the wall 5 mm below
+    st = WallSettings(seconds=0.3, hand=HandSettings(approach=10.0))
+    run = simulate_wall(device, st)
+    assert np.max(np.abs(run.force)) < 1e-12 and np.max(run.penetration) < 0
+    assert run.passive is None and run.stable is None
+    assert run.no_verdict is not None and "no contact" in run.no_verdict
+    assert run.verdict.startswith("no verdict: no contact")
+    s = run.summary()
+    assert s["passive"] is None and s["stable"] is None and s["faulted_steps"] == 0
+    json.dumps(s, allow_nan=False)
+
+
+def test_faulted_steps_are_counted_and_a_faulting_run_gives_no_verdict(
+    device: ph.Device, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from parahaptic.engine import simulate as sim
+
+    # the drill's faults come after the injected fault: counted, the verdict kept
+    fd = fault_drill(device, "theta5", WallSettings(seconds=0.6, fault_time=0.45, damping=5.0))
+    assert fd.run.faulted_steps == len(fd.run.t) - fd.fault_step
+    assert fd.run.no_verdict is None and fd.run.passive is not None
+    # a sensor that disagrees from the first step: every step faults, zero torque: no verdict
+    real = sim.quantise
+    monkeypatch.setattr(sim, "quantise", lambda q, step: real(q, step) + np.r_[0.05, [0] * 5])
+    run = simulate_wall(device, WallSettings(seconds=0.3, damping=5.0))
+    assert run.faulted_steps == 300 and np.all(run.torques == 0)
+    assert run.passive is None and run.stable is None
+    assert (
+        run.verdict
+        == "no verdict: 300 of 300 steps faulted (zero torque): the wall was not rendered"
+    )
+
+
+def test_cli_prints_the_faulted_steps_and_shares_physical_with_export(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "sim"
+    assert main(["simulate", "wall", "--seconds", "0.3", "--no-zwidth", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "0 of 300 steps faulted" in text
+    assert "physical data: Physical.example() (the design has no physical data" in text
+    data = json.loads((out / "simulation.json").read_text())
+    assert data["wall"]["faulted_steps"] == 0 and data["wall"]["steps"] == 300
+    # export and simulate choose the physical data by the same rule and option
+    realistic = str(Path(__file__).resolve().parents[1] / "examples" / "realistic.toml")
+    for flags, source in [
+        ([], "Physical.example() (the design has no physical data"),
+        (["--physical", "example"], "Physical.example() (--physical example)"),
+        (["--physical", realistic], f"the physical data of {realistic}"),
+    ]:
+        xml = tmp_path / "d.xml"
+        assert main(["export", "mjcf", *flags, "--out", str(xml)]) == 0
+        assert f"physical data: {source}" in capsys.readouterr().out
+        sim = ["simulate", "wall", *flags, "--seconds", "0.05", "--no-zwidth"]
+        main([*sim, "--out", str(tmp_path / "s")])
+        assert f"physical data: {source}" in capsys.readouterr().out
+    a, b = tmp_path / "a.xml", tmp_path / "b.xml"
+    assert main(["export", "mjcf", "--out", str(a)]) == 0
+    assert main(["export", "mjcf", "--physical", "example", "--out", str(b)]) == 0
+    assert a.read_text() == b.read_text()
+    assert main(["simulate", "wall", "--physical", "ideal", "--out", str(out)]) == 2
+    assert "nothing to simulate" in capsys.readouterr().err
+
+
+def test_cli_wall_options_and_help(capsys: pytest.CaptureFixture[str]) -> None:
+    from parahaptic.cli import build_parser
+
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["simulate", "wall", "--damping", "-5"])
+    assert "--damping is in N·s/m and must be >= 0" in capsys.readouterr().err
+    assert build_parser().parse_args(["simulate", "wall", "--damping", "0"]).damping == 0.0
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["simulate", "wall", "--help"])
+    help_text = capsys.readouterr().out
+    assert help_text.startswith("usage: parahaptic simulate wall")
+    assert "--stiffness" in help_text and "--damping" in help_text
+    assert main(["simulate", "wall", "--out", "-"]) == 2
+    assert "writes several files" in capsys.readouterr().err
+    with pytest.raises(
+        ValueError, match=r"WallSettings.damping = -1.0: expected a finite number >= 0"
+    ):
+        WallSettings(damping=-1.0)

@@ -64,6 +64,10 @@ class UsageError(Exception):
 def output_dir(path: str, option: str = "--out", create: bool = True) -> Path:
     """``path`` as a writable directory (created if missing), or :class:`UsageError` naming it.
     With ``create=False`` only checked: nothing is written (for a check before any work)."""
+    if path == "-":
+        raise UsageError(
+            f"{option} -: this command writes several files, not a stream; name a directory"
+        )
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise UsageError(f"{option} {path}: exists and is not a directory; name a directory")
@@ -83,3 +87,74 @@ def output_dir(path: str, option: str = "--out", create: bool = True) -> Path:
             f"{option} {path}: cannot write there ({e.strerror}); name a writable directory"
         ) from None
     return p
+
+
+#: ``--physical`` values that are not files.
+PHYSICAL_WORDS = ("example", "ideal")
+
+
+def add_physical_option(p: argparse.ArgumentParser, ideal: bool = True) -> None:
+    """``--physical FILE|example|ideal``: the physical data of ``export`` and ``simulate``
+    (one rule for both, :func:`device_with_physical`)."""
+    p.add_argument(
+        "--physical",
+        metavar="FILE|example" + ("|ideal" if ideal else ""),
+        help="the physical data (limits, solids, masses, motors; model.md §11): the [limits], "
+        "[links], [masses] and [motors] sections of FILE, 'example' for Physical.example() "
+        "(examples/realistic.toml)"
+        + (", 'ideal' for the paper's idealisation (massless, rigid)" if ideal else "")
+        + " (default: the --design file's sections if it has any, else example)",
+    )
+
+
+def device_with_physical(
+    design_file: str | None, physical: str | None, allow_ideal: bool = True
+) -> tuple[Any, str]:
+    """The device of ``--design FILE`` (Table 2 when None) with the physical data of
+    ``--physical``, and a phrase naming that data for the output. The rule, shared by
+    ``export`` and ``simulate``: ``--physical FILE`` (its physical sections), ``example``
+    (``Physical.example()``), ``ideal`` (the paper's idealisation; refused where
+    ``allow_ideal`` is false); without it the design file's sections when it has any, else
+    ``Physical.example()``. A bad file is a :class:`UsageError` naming it."""
+    from .._core import Design, Physical
+    from ..design import file as design_file_module
+    from ..device import Device, LowerMotor
+
+    design, lower_motor = Design.paper(), "vertical"
+    own = None
+    try:
+        if design_file:
+            f = design_file_module.load_design_file(design_file)
+            design, lower_motor = f.design, f.lower_motor
+            own = f.physical if f.physical is not None and not f.physical.is_paper() else None
+        if physical == "ideal":
+            if not allow_ideal:
+                raise UsageError(
+                    "--physical ideal: the paper's idealisation is massless and rigid, there is "
+                    "nothing to simulate; give a FILE or 'example'"
+                )
+            phys, source = Physical(), "the paper's idealisation (--physical ideal)"
+        elif physical == "example":
+            phys, source = Physical.example(), "Physical.example() (--physical example)"
+        elif physical:
+            try:
+                phys = design_file_module.load_physical(physical)
+            except design_file_module.DesignFileError as e:
+                raise UsageError(f"--physical {e}") from None
+            source = f"the physical data of {physical}"
+        elif own is not None:
+            phys, source = own, f"the physical data of {design_file}"
+        else:
+            phys = Physical.example()
+            source = (
+                "Physical.example() (the design has no physical data; --physical FILE to give some)"
+            )
+    except design_file_module.DesignFileError as e:
+        raise UsageError(str(e)) from None
+    if not allow_ideal and phys.is_paper():
+        raise UsageError(
+            f"{source}: the paper's idealisation (no masses, rigid), nothing to simulate; give "
+            "--physical FILE or --physical example"
+        )
+    lm: LowerMotor = "horizontal" if lower_motor == "horizontal" else "vertical"
+    return Device(design, lm, phys), source

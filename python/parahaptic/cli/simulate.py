@@ -4,12 +4,10 @@ the device, with a simulated hand; Z-width and fault drill (issue 13, docs/mjcf.
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
-from .._core import Physical
-from ..device import Device
-from .common import EPILOG, UsageError, output_dir
-from .export import device_from_args
+from .common import EPILOG, UsageError, add_physical_option, device_with_physical, output_dir
 
 
 def _stiffness(text: str) -> float:
@@ -21,6 +19,19 @@ def _stiffness(text: str) -> float:
     if not (v > 0 and v < 1e6):
         raise argparse.ArgumentTypeError(f"--stiffness is in N/mm and must be > 0, got {text}")
     return v * 1e3
+
+
+def _damping(text: str) -> float:
+    """``--damping`` in N·s/m (0 allowed: no virtual damping)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a damping in N·s/m, got {text!r}") from None
+    if not (v >= 0 and v < 1e6):
+        raise argparse.ArgumentTypeError(
+            f"--damping is in N·s/m and must be >= 0 (and below 1e6), got {text}"
+        )
+    return v
 
 
 def _seconds(text: str) -> float:
@@ -36,16 +47,14 @@ def _seconds(text: str) -> float:
 def _wall(args: argparse.Namespace) -> int:
     try:
         from ..engine.outputs import write_simulation
-        from ..engine.simulate import WallSettings
+        from ..engine.simulate import StartPoseError, WallSettings, check_start
     except ImportError as e:
         raise UsageError(f"{e}") from None
 
-    device = device_from_args(args.design)
-    if device.physical.is_paper():
-        # The paper's idealisation is massless and rigid: nothing to simulate. The shipped
-        # example's physical data (ph.Physical.example(), examples/realistic.toml) stand in.
-        device = Device(device.design, device.lower_motor, Physical.example())  # type: ignore[arg-type]
-        print("the design carries no physical data: simulating with Physical.example()")
+    device, source = device_with_physical(args.design, args.physical, allow_ideal=False)
+    problem = check_start(device)
+    if problem:
+        raise UsageError(f"cannot simulate this design with {source}: {problem}")
     try:
         settings = WallSettings(
             stiffness=args.stiffness,
@@ -57,14 +66,18 @@ def _wall(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise UsageError(str(e)) from None
     output_dir(args.out)
-    out = write_simulation(device, args.out, settings, zwidth=not args.no_zwidth)
+    print(f"physical data: {source}")
+    try:
+        out = write_simulation(device, args.out, settings, zwidth=not args.no_zwidth)
+    except StartPoseError as e:
+        raise UsageError(str(e)) from None
     w = out.numbers["wall"]
     assert isinstance(w, dict)
     print(
         f"wall k = {args.stiffness / 1e3:g} N/mm, b = {args.damping:g} N·s/m at {args.rate} Hz: "
-        f"{'passive' if w['passive'] else 'NOT passive'}, "
-        f"{'stable' if w['stable'] else 'NOT stable'}; max penetration "
-        f"{w['max_penetration_m'] * 1e3:.3f} mm, final force {w['final_force_N']:.2f} N"
+        f"{out.wall.verdict}; {w['faulted_steps']} of {w['steps']} steps faulted; max "
+        f"penetration {w['max_penetration_m'] * 1e3:.3f} mm, final force "
+        f"{w['final_force_N']:.2f} N"
     )
     print(
         f"loop: {args.seconds:g} s simulated in {w['wall_seconds']:.2f} s wall; servo step "
@@ -86,6 +99,9 @@ def _wall(args: argparse.Namespace) -> int:
             )
             print(f"Z-width at {rate:g} Hz, N/mm: {cells}")
     print("wrote " + ", ".join(str(p) for p in out.files.values()))
+    if out.wall.no_verdict is not None:
+        print(f"parahaptic simulate: {out.wall.verdict}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -93,22 +109,37 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "simulate",
         help="run the servo loop on the device simulated in MuJoCo (wall: a virtual wall)",
-        description="The project's servo step renders a virtual wall on the MuJoCo model of "
-        "the device while a simulated hand pushes into it; writes the force, penetration and "
-        "energy traces, the fault drill and the Z-width (docs/mjcf.md).",
+        description="Run the project's servo step on the MuJoCo model of the device. Scenes: "
+        "wall (a virtual wall a simulated hand pushes into). 'parahaptic simulate wall --help' "
+        "lists its options.",
         epilog=EPILOG,
     )
-    p.add_argument("scene", choices=("wall",), help="wall: a horizontal virtual wall")
-    p.add_argument("--design", help="design file (TOML, explicit units) (default: Table 2)")
-    p.add_argument("--rate", type=int, choices=(1000, 10000), default=1000, help="servo rate, Hz")
-    p.add_argument(
+    scenes = p.add_subparsers(dest="scene", required=True, metavar="SCENE")
+    w = scenes.add_parser(
+        "wall",
+        help="a horizontal virtual wall 5 mm below home, pushed into by a simulated hand",
+        description="The project's servo step renders a virtual wall on the MuJoCo model of "
+        "the device while a simulated hand pushes into it; writes the force, penetration and "
+        "energy traces, the fault drill and the Z-width (docs/mjcf.md). The start pose (home) "
+        "must be reachable, away from singularities, within the joint limits and free of "
+        "collisions; a run without contact, or with faulted steps, gives no verdict (exit 1).",
+        epilog=EPILOG,
+    )
+    w.add_argument("--design", help="design file (TOML, explicit units) (default: Table 2)")
+    add_physical_option(w, ideal=False)
+    w.add_argument("--rate", type=int, choices=(1000, 10000), default=1000, help="servo rate, Hz")
+    w.add_argument(
         "--stiffness", type=_stiffness, default=2e3, metavar="N/mm", help="wall stiffness (2)"
     )
-    p.add_argument(
-        "--damping", type=float, default=0.0, metavar="Ns/m", help="wall damping, N·s/m (0)"
+    w.add_argument(
+        "--damping",
+        type=_damping,
+        default=0.0,
+        metavar="Ns/m",
+        help="wall damping, N·s/m, >= 0 (0)",
     )
-    p.add_argument("--seconds", type=_seconds, default=1.0, help="simulated time, s (1)")
-    p.add_argument("--no-zwidth", action="store_true", help="skip the Z-width search (~30 s)")
-    p.add_argument("--out", default="out/simulate", help="output directory (default: %(default)s)")
-    p.set_defaults(func=_wall)
+    w.add_argument("--seconds", type=_seconds, default=1.0, help="simulated time, s (1)")
+    w.add_argument("--no-zwidth", action="store_true", help="skip the Z-width search (~30 s)")
+    w.add_argument("--out", default="out/simulate", help="output directory (default: %(default)s)")
+    w.set_defaults(func=_wall)
     return p

@@ -55,8 +55,8 @@ def wall_figure(run: WallRun) -> Figure:
     axes[2].set_xlabel("time (s)")
     fig.suptitle(
         f"virtual wall k = {st.stiffness / 1e3:g} N/mm, b = {st.damping:g} N·s/m at "
-        f"{st.rate:g} Hz: {'passive' if run.passive else 'NOT passive'}, "
-        f"{'stable' if run.stable else 'NOT stable'}"
+        f"{st.rate:g} Hz: {run.verdict}"
+        + (f"; {run.faulted_steps} faulted steps" if run.faulted_steps else "")
     )
     fig.tight_layout()
     return fig

@@ -24,6 +24,14 @@ height's peak-to-peak is at most ``settle`` (m) and the wall force's at most ``c
 F_push — or each has decayed to at most ``decay_ratio`` × its value over the quarter before (a
 sustained or growing oscillation, bouncing or force chatter, is unstable).
 
+A run gives a verdict only when it measured what the verdicts are about: the start pose
+(home) must be reachable, away from a singularity (isotropy ≥ the servo's ``isotropy_full``,
+below which it scales the wrench down) and within the physical design's joint limits with its
+solids apart, else :func:`simulate_wall` raises :class:`StartPoseError` naming the limit, the
+pair or the singularity; and when the wall was never touched, or a step faulted before an
+injected fault, ``passive`` and ``stable`` are None and ``no_verdict`` says why.
+``faulted_steps`` counts the steps whose status is not ``ok`` (the fault drill's included).
+
 Symbols: k, b the wall's stiffness (N/m) and damping (N·s/m); z_w the wall height (m); T the
 servo period (s); Δt the physics step (s).
 
@@ -46,6 +54,8 @@ from .mjcf import MOTOR_NAMES, MjcfSettings, physical_data
 from .mujoco_model import EngineModel
 
 __all__ = [
+    "StartPoseError",
+    "check_start",
     "HandSettings",
     "WallSettings",
     "WallRun",
@@ -128,8 +138,12 @@ class WallSettings:
             "velocity_cutoff",
         ):
             v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0 and (v > 0 or name in ("damping", "stiffness"))):
-                raise ValueError(f"WallSettings.{name} = {v!r}: expected a finite number > 0")
+            zero_ok = name in ("damping", "stiffness")
+            if not (math.isfinite(v) and v >= 0 and (v > 0 or zero_ok)):
+                raise ValueError(
+                    f"WallSettings.{name} = {v!r}: expected a finite number "
+                    f"{'>= 0' if zero_ok else '> 0'}"
+                )
         sub = 1.0 / (self.rate * self.mjcf.timestep)
         if abs(sub - round(sub)) > 1e-9 or round(sub) < 1:
             raise ValueError(
@@ -149,7 +163,9 @@ class WallRun:
     ``t`` s; ``z`` true plate height m; ``penetration`` true, m (z_w − z, > 0 in contact);
     ``force`` the wall force sent to the servo N; ``energy_in`` J; ``torques`` (N, 6) N·m at
     the joints; ``status`` codes (``STATUS_NAMES``); ``latency`` s per step; ``closure`` max
-    connect violation m per step; ``passive``, ``stable``; ``wall_seconds`` for the whole run.
+    connect violation m per step; ``passive``, ``stable`` (None: no verdict, ``no_verdict``
+    says why: no contact, or faulted steps before an injected fault); ``faulted_steps`` the
+    steps whose status is not ``ok``; ``wall_seconds`` for the whole run.
     """
 
     settings: WallSettings
@@ -162,9 +178,21 @@ class WallRun:
     status: NDArray[np.int64]
     latency: NDArray[np.float64]
     closure: NDArray[np.float64]
-    passive: bool
-    stable: bool
+    passive: bool | None
+    stable: bool | None
     wall_seconds: float
+    faulted_steps: int = 0
+    no_verdict: str | None = None
+
+    @property
+    def verdict(self) -> str:
+        """ "passive, stable", "NOT passive, stable", … or "no verdict: <why>"."""
+        if self.no_verdict is not None:
+            return f"no verdict: {self.no_verdict}"
+        return (
+            f"{'passive' if self.passive else 'NOT passive'}, "
+            f"{'stable' if self.stable else 'NOT stable'}"
+        )
 
     def summary(self) -> dict[str, object]:
         """Key numbers, SI (plain data for JSON)."""
@@ -177,6 +205,9 @@ class WallRun:
             "wall_seconds": self.wall_seconds,
             "passive": self.passive,
             "stable": self.stable,
+            "no_verdict": self.no_verdict,
+            "faulted_steps": self.faulted_steps,
+            "steps": len(self.t),
             "min_energy_in_J": float(np.min(self.energy_in)),
             "max_penetration_m": float(np.max(self.penetration)),
             "final_force_N": float(self.force[-1]),
@@ -202,9 +233,71 @@ def quantise(q: NDArray[np.float64], step: NDArray[np.float64]) -> NDArray[np.fl
     return np.where(step > 0, np.round(q / np.where(step > 0, step, 1.0)) * step, q)
 
 
+class StartPoseError(ValueError):
+    """The start pose of a simulated run is unreachable, near a singularity, outside the joint
+    limits or with solids intersecting: the message names which (one line)."""
+
+
+def _deg(x: float) -> str:
+    return f"{math.degrees(x):.1f}°"
+
+
+def check_start(
+    device: Device, pose: tuple[float, ...] = HOME, min_isotropy: float | None = None
+) -> str | None:
+    """What is wrong with ``pose`` as the start of a run on ``device``, one line (None:
+    nothing):
+    unreachable; isotropy below ``min_isotropy`` (default: the servo's ``isotropy_full``, below
+    which it scales the commanded wrench down; det G_u^A named); a joint or cone outside
+    ``device.physical``'s limits (named, with its angle and range); two solids intersecting
+    (the pair and the depth)."""
+    iso_min = ServoSettings().isotropy_full if min_isotropy is None else min_isotropy
+    at = "start pose ({:g}, {:g}, {:g} mm, {:g}°, {:g}°, {:g}°)".format(
+        *(v * 1e3 for v in pose[:3]), *(math.degrees(v) for v in pose[3:])
+    )
+    ev = device.evaluate(pose)
+    if not bool(ev.reachable):
+        return f"{at}: unreachable for this design"
+    problems = []
+    iso = float(ev.indices.isotropy)
+    if not iso >= iso_min:
+        problems.append(
+            f"near a parallel singularity (isotropy {iso:.3g} < {iso_min:g}, det G_u^A = "
+            f"{float(ev.det):.3g}): the servo cannot render a wall there"
+        )
+    lm = device.limit_margin(pose)
+    if float(lm.value) < 0:
+        name = lm.name()
+        joint, _, leg = name.rpartition("_")
+        rng = getattr(device.physical.limits, joint)
+        ik = device.ik(pose)
+        m = int(leg) - 1
+        angles = {
+            "theta1": ik.q_a[2 * m],
+            "theta4": ik.q_a[2 * m + 1],
+            **{f"theta{j}": ik.passive[m][i] for i, j in enumerate((2, 3, 5, 6))},
+        }
+        if joint in angles:
+            what = (
+                f"{joint} of leg {leg} at {_deg(float(angles[joint]))} against its range "
+                f"[{_deg(rng[0])}, {_deg(rng[1])}]"
+            )
+        else:
+            what = f"{joint} of leg {leg} beyond its cone half-angle {_deg(float(rng))}"
+        problems.append(f"outside the joint limits: {what} ({_deg(-float(lm.value))} outside)")
+    cl = device.clearance(pose)
+    if float(cl.value) < 0:
+        problems.append(f"solids intersect: {cl.name()} by {-float(cl.value) * 1e3:.2f} mm")
+    return f"{at}: " + "; ".join(problems) if problems else None
+
+
 def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallRun:
-    """One run of the wall with the hand (module doc)."""
+    """One run of the wall with the hand (module doc). Raises :class:`StartPoseError` when
+    the start pose (home) cannot start a meaningful run (:func:`check_start`)."""
     st = settings or WallSettings()
+    problem = check_start(device)
+    if problem:
+        raise StartPoseError(problem)
     hand = st.hand
     eng = EngineModel(device, st.mjcf)
     mj, m, d = eng.mj, eng.model, eng.data
@@ -247,6 +340,7 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
     wrench = np.zeros(6)
     frc = np.zeros(6)
     weight = hand.mass * st.mjcf.gravity
+    contact_steps = 0  # steps (before an injected fault) at which the wall pushed
     start = time.perf_counter()
     for k in range(n):
         t = k * period
@@ -266,6 +360,8 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
         prev_z = z_hat
         pen = st.wall_height - z_hat
         f = max(st.stiffness * pen - st.damping * vel, 0.0) if pen > 0 else 0.0
+        if f > 0 and k < fault_step:
+            contact_steps += 1
         wrench[2] = f
         out = servo.actuate(wrench)
         out_lat[k] = time.perf_counter() - t0
@@ -312,15 +408,26 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
         a_last = float(np.ptp(x[3 * last // 4 : last]))
         return a_last <= small or a_last <= st.decay_ratio * a_prev
 
-    ok = bool(np.all(out_status[:last] == 0)) and not blew_up
-    stable = (
-        ok
-        and bool(np.all(np.isfinite(out_z)))
-        and float(np.max(out_pen)) <= st.max_penetration
-        and settled(out_z, st.settle)
-        and settled(out_f, st.chatter * hand.push)
-    )
-    passive = bool(np.min(out_e) >= -st.energy_tolerance)
+    faulted = int(np.count_nonzero(out_status != 0))
+    faulted_before = int(np.count_nonzero(out_status[:last] != 0))
+    no_verdict = None
+    if contact_steps == 0:
+        no_verdict = "no contact (the plate never reached the wall)"
+    elif faulted_before:
+        no_verdict = (
+            f"{faulted_before} of {last} steps faulted (zero torque): the wall was not rendered"
+        )
+    stable: bool | None = None
+    passive: bool | None = None
+    if no_verdict is None:
+        stable = (
+            not blew_up
+            and bool(np.all(np.isfinite(out_z)))
+            and float(np.max(out_pen)) <= st.max_penetration
+            and settled(out_z, st.settle)
+            and settled(out_f, st.chatter * hand.push)
+        )
+        passive = bool(np.min(out_e) >= -st.energy_tolerance)
     return WallRun(
         st,
         out_t,
@@ -335,6 +442,8 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
         passive,
         stable,
         wall,
+        faulted,
+        no_verdict,
     )
 
 
@@ -389,7 +498,7 @@ def z_width(
         if key not in cache:
             runs += 1
             cache[key] = simulate_wall(device, replace(st0, rate=rate, damping=b, stiffness=k))
-        return bool(getattr(cache[key], which))
+        return bool(getattr(cache[key], which))  # no verdict counts as not stable/passive
 
     for which, table in out.items():
         for i, rate in enumerate(rates):
