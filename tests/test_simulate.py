@@ -207,6 +207,10 @@ def test_a_singular_start_is_refused(capsys: pytest.CaptureFixture[str]) -> None
     with pytest.raises(StartPoseError, match="near a parallel singularity"):
         simulate_wall(dev)
     assert check_start(ph.Device(ph.Design.paper(), physical=ph.Physical.example())) is None
+    # issue 24 item 1's design, inside Table 1, whose home is out of reach
+    far = ph.Design(0.122577, 0.086162, 0.126493, 0.119823, 0.037903, 0.039808, 0.051087)
+    with pytest.raises(StartPoseError, match=r"unreachable \(the design does not reach the home"):
+        simulate_wall(ph.Device(far, physical=ph.Physical.example()))
 
 
 def test_a_run_without_contact_gives_no_verdict(device: ph.Device) -> None:

@@ -257,7 +257,8 @@ def check_start(
     )
     ev = device.evaluate(pose)
     if not bool(ev.reachable):
-        return f"{at}: unreachable for this design"
+        where = "the home pose" if tuple(pose) == tuple(HOME) else "it"
+        return f"{at}: unreachable (the design does not reach {where})"
     problems = []
     iso = float(ev.indices.isotropy)
     if not iso >= iso_min:
