@@ -102,6 +102,7 @@ fuzz: dev
 	FUZZ_CASES=$(FUZZ_CASES) timeout $(FUZZ_TIMEOUT) cargo test --release -p parahaptic-ffi fuzz_ -- --nocapture
 	timeout $(FUZZ_TIMEOUT) $(PY) fuzz/fuzz_python.py --examples $(FUZZ_EXAMPLES)
 	timeout $(FUZZ_TIMEOUT) $(PY) fuzz/fuzz_resume.py
+	timeout $$((2 * $(FUZZ_TIMEOUT))) $(PY) fuzz/fuzz_report.py --designs 200
 
 clean:
 	rm -rf $(VENV) target out

@@ -39,8 +39,9 @@ Row = Callable[[dict[str, Any]], Difference]
 def _needs(r: dict[str, Any], *keys: str) -> str | None:
     """The effect text when one of the sections ``keys`` of ``r`` was not computed."""
     for k in keys:
-        if is_unavailable(r.get(k)):
-            return f"Not measured: the {k.replace('_', ' ')} section was not computed."
+        part = r.get(k)
+        if is_unavailable(part):
+            return f"The {k.replace('_', ' ')} section: {part['line']}"
     return None
 
 
