@@ -40,7 +40,7 @@ def _needs(r: dict[str, Any], *keys: str) -> str | None:
     """The effect text when one of the sections ``keys`` of ``r`` was not computed."""
     for k in keys:
         part = r.get(k)
-        if is_unavailable(part):
+        if isinstance(part, dict) and is_unavailable(part):
             return f"The {k.replace('_', ' ')} section: {part['line']}"
     return None
 
