@@ -47,11 +47,13 @@ dev: $(VENV)/.built
 
 # rustdoc with warnings as errors (broken links, private links from public docs).
 RUSTDOCFLAGS_LINT ?= -D warnings
-PY_SOURCES := python tests benches examples fuzz
+PY_SOURCES := python tests benches examples fuzz tools
 
 # stubtest imports the compiled module, so lint builds it first (dev).
 lint: dev
 	cargo fmt --all --check
+	# No module of a crate uses another in a circle, at the top and inside each folder.
+	$(PY) tools/module_cycles.py crates/parahaptic/src crates/parahaptic-py/src crates/parahaptic-ffi/src
 	cargo clippy $(CARGO_PROFILE) --workspace --all-targets -- -D warnings
 	# One crate per call: the ffi crate's lib is also named `parahaptic` (the same output path).
 	# Not parahaptic-py: rustdoc 1.95 ICEs on it ("no resolution for ToPyArray::to_pyarray

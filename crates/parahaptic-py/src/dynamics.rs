@@ -1,4 +1,4 @@
-//! Bindings of the apparent mass (`parahaptic::dynamics`, model.md §11).
+//! Bindings of the apparent mass (`parahaptic::analysis`, model.md §11).
 //!
 //! | Python (`parahaptic._core`) | core |
 //! |-----------------------------|------|

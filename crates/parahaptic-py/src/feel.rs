@@ -1,15 +1,15 @@
-//! Bindings of the feel measures (`parahaptic::feel`, model.md §11, docs/feel.md).
+//! Bindings of the feel measures (`parahaptic::analysis`, model.md §11, docs/feel.md).
 //!
 //! | Python (`parahaptic._core`) | core |
 //! |-----------------------------|------|
 //! | `feel(device, poses (N, 6))` → (values (N, 15), codes (N, 2) uint8, ok (N,)) | [`parahaptic::batch::feel_into`] |
-//! | `feel_summary_at(device, positions (K, 3), orientations (M, 3))` | [`parahaptic::feel::summary_at`] |
-//! | `FEEL_NAMES`, `limit_joint_name(code)`, `clearance_pair_name(code)`, `NO_CODE` | [`parahaptic::Feel::NAMES`], [`parahaptic::feel`] |
+//! | `feel_summary_at(device, positions (K, 3), orientations (M, 3))` | [`parahaptic::analysis::summary_at`] |
+//! | `FEEL_NAMES`, `limit_joint_name(code)`, `clearance_pair_name(code)`, `NO_CODE` | [`parahaptic::Feel::NAMES`], [`parahaptic::analysis`] |
 
 use crate::{array2, poses, rows, CoreError, PyDevice};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
+use parahaptic::analysis::{self as core_feel, Feel};
 use parahaptic::batch::{self, FeelOut};
-use parahaptic::feel::{self as core_feel, Feel};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -67,7 +67,7 @@ type SummaryOut<'py> = (
 );
 
 /// Worst case and mean of every feel measure over every (position, orientation) pair
-/// (`parahaptic::feel::summary_at`); a ValueError when no pose can be evaluated.
+/// (`parahaptic::analysis::summary_at`); a ValueError when no pose can be evaluated.
 #[pyfunction]
 fn feel_summary_at<'py>(
     py: Python<'py>,

@@ -8,7 +8,7 @@ use crate::settings::{
     hash_bits, plain, reduce, replaced, repr_fields, settings_class, PyMassModel,
 };
 use crate::CoreResult;
-use parahaptic::physical::UNLIMITED;
+use parahaptic::model::UNLIMITED;
 use parahaptic::{JointLimits, LinkGeometry, Masses, Motors, Physical, Range};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};

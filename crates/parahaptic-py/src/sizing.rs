@@ -1,4 +1,4 @@
-//! Bindings of the actuator sizing (`parahaptic::sizing`, eq 48-51, model.md §9).
+//! Bindings of the actuator sizing (`parahaptic::analysis`, eq 48-51, model.md §9).
 //!
 //! | Python (`parahaptic._core`) | core |
 //! |-----------------------------|------|

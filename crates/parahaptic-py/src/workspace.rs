@@ -1,4 +1,4 @@
-//! Bindings of the dexterous workspace (`parahaptic::workspace`, model.md §7): the workspace
+//! Bindings of the dexterous workspace (`parahaptic::analysis`, model.md §7): the workspace
 //! of a device, whether one position is dexterous, and the global indices of many designs.
 //!
 //! | Python (`parahaptic._core`) | core |
@@ -6,9 +6,9 @@
 //! | `dexterous_workspace(device, settings)` → `Workspace` | [`parahaptic::Device::dexterous_workspace`] |
 //! | `dexterous_at(device, position, settings)` | [`parahaptic::Device::dexterous_at`] |
 //! | `design_indices(designs (M, 9), lower_motor, settings)` | [`parahaptic::design_indices`] |
-//! | `limit_margin(device, poses (N, 6))` → (margins (N,), codes (N,) uint8) | [`parahaptic::limits::limit_margins`] |
-//! | `clearance(device, poses (N, 6))` → (clearances (N,), codes (N,) uint8) | [`parahaptic::collision::clearances`] |
-//! | `LIMIT_NAMES`, `PAIR_NAMES`, `BODY_NAMES`, `limit_name(code)`, `pair_name(code)` | [`parahaptic::limits`], [`parahaptic::collision`] |
+//! | `limit_margin(device, poses (N, 6))` → (margins (N,), codes (N,) uint8) | [`parahaptic::batch::limit_margins`] |
+//! | `clearance(device, poses (N, 6))` → (clearances (N,), codes (N,) uint8) | [`parahaptic::batch::clearances`] |
+//! | `LIMIT_NAMES`, `PAIR_NAMES`, `BODY_NAMES`, `limit_name(code)`, `pair_name(code)` | [`parahaptic::analysis`], [`parahaptic::analysis`] |
 
 use crate::settings::PyWorkspaceSettings;
 use crate::{array2, poses, rows, CoreError, PyDevice};
@@ -163,7 +163,7 @@ fn limit_margin<'py>(
     device: &PyDevice,
     poses_in: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<CodedValues<'py>> {
-    coded_at(py, device, &poses_in, parahaptic::limits::limit_margins)
+    coded_at(py, device, &poses_in, parahaptic::batch::limit_margins)
 }
 
 /// The clearance (m, negative when two bodies intersect) and its pair code (PAIR_NAMES) at
@@ -174,7 +174,7 @@ fn clearance<'py>(
     device: &PyDevice,
     poses_in: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<CodedValues<'py>> {
-    coded_at(py, device, &poses_in, parahaptic::collision::clearances)
+    coded_at(py, device, &poses_in, parahaptic::batch::clearances)
 }
 
 /// A core batch measure with its code per pose (`limit_margins`, `clearances`).
@@ -196,13 +196,13 @@ fn coded_at<'py>(
 /// The name of a limit code ("none" for 255).
 #[pyfunction]
 fn limit_name(code: u8) -> &'static str {
-    parahaptic::limits::limit_name(code)
+    parahaptic::analysis::limit_name(code)
 }
 
 /// The name of a clearance pair code ("none" for 255).
 #[pyfunction]
 fn pair_name(code: u8) -> &'static str {
-    parahaptic::collision::pair_name(code)
+    parahaptic::analysis::pair_name(code)
 }
 
 /// Add the workspace bindings to the compiled module.
@@ -218,15 +218,15 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add(
         "LIMIT_NAMES",
-        PyTuple::new(py, parahaptic::limits::LIMIT_NAMES)?,
+        PyTuple::new(py, parahaptic::analysis::LIMIT_NAMES)?,
     )?;
     m.add(
         "PAIR_NAMES",
-        PyTuple::new(py, parahaptic::collision::PAIR_NAMES)?,
+        PyTuple::new(py, parahaptic::analysis::PAIR_NAMES)?,
     )?;
     m.add(
         "BODY_NAMES",
-        PyTuple::new(py, parahaptic::collision::BODY_NAMES)?,
+        PyTuple::new(py, parahaptic::analysis::BODY_NAMES)?,
     )?;
     Ok(())
 }

@@ -55,7 +55,7 @@ fn kinematics(c: &mut Criterion) {
     one.bench_function("lanes_evaluate", |b| {
         b.iter(|| {
             let mut sum = 0.0;
-            parahaptic::lanes::evaluate_each(&dev, black_box(&poses[..1024]), 0.15, |_, r| {
+            parahaptic::kernel::evaluate_each(&dev, black_box(&poses[..1024]), 0.15, |_, r| {
                 sum += r.map(|e| e.det).unwrap_or(0.0)
             });
             sum
@@ -99,7 +99,7 @@ fn kinematics(c: &mut Criterion) {
     one.bench_function("lanes_summarize", |b| {
         b.iter(|| {
             let mut sum = 0.0;
-            parahaptic::lanes::summarize_each(&dev, black_box(&poses[..1024]), 0.15, |_, r| {
+            parahaptic::kernel::summarize_each(&dev, black_box(&poses[..1024]), 0.15, |_, r| {
                 sum += r.map(|e| e.det).unwrap_or(0.0)
             });
             sum
@@ -203,7 +203,7 @@ fn kinematics(c: &mut Criterion) {
     let real = parahaptic::Device::with_physical(
         parahaptic::Design::paper(),
         parahaptic::LowerMotor::Vertical,
-        parahaptic::physical::Physical::example(),
+        parahaptic::model::Physical::example(),
     )
     .unwrap();
     let flags = |within_limits, collision_free, small: bool| parahaptic::WorkspaceSettings {

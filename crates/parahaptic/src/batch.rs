@@ -10,7 +10,7 @@
 //! |------|----------|------|
 //! | [`ik_into`] | q_A, passive angles, chain reach (§II.2) | SIMD lanes, IK stage ([`Device::ik`], [`Device::reach`] off the common path) |
 //! | [`g_u_a_into`] | [G_u^A] (eq 32) | SIMD lanes, IK and G stages (no det or indices) |
-//! | [`fk_into`] | pose, residual (eq 3-7) | SIMD lanes: the FK kernel of [`crate::fk`] ([`Device::fk`] off the common path) |
+//! | [`fk_into`] | pose, residual (eq 3-7) | SIMD lanes: the FK kernel of [`crate::kernel`] ([`Device::fk`] off the common path) |
 //! | [`fk_motors_into`] | pose, convergence (Newton on eq 32) | [`Device::fk_motors`] |
 //! | [`statics_into`] | T_u = [G_u^A]ᵀ T_A (eq 34) | SIMD lanes (IK, G), then [`Device::statics`] |
 //! | [`torques_into`] | T_A = [G_A^u]ᵀ T_u (eq 33-34) | SIMD lanes: IK, G and the solve |
@@ -36,83 +36,31 @@
 //! The `*_into` functions panic if an output slice does not have one row per input (a caller's
 //! bug, not an input error).
 
-use crate::design::{Design, Device, LowerMotor};
+use crate::analysis::DesignIndices;
+use crate::analysis::WorkspaceSettings;
 use crate::error::Result;
-use crate::fk::FkSolution;
-use crate::gravity::MassModel;
-use crate::ik::{IkSolution, Reach};
-use crate::indices::{LocalIndices, PoseEvaluation, PoseSummary, NOMINAL_LENGTH};
-use crate::jacobian::matrix6;
-use crate::jacobian::SingularityTolerance;
-use crate::lanes;
-use crate::pose::Pose;
-use crate::runtime::MotorFkSettings;
-use crate::workspace::{DesignIndices, WorkspaceSettings};
+use crate::kernel::lanes;
+use crate::kernel::FkSolution;
+use crate::kernel::IkSolution;
+use crate::kernel::LocalIndices;
+use crate::kernel::MotorFkSettings;
+use crate::kernel::PoseEvaluation;
+use crate::kernel::PoseSummary;
+use crate::kernel::Reach;
+use crate::kernel::SingularityTolerance;
+use crate::kernel::NOMINAL_LENGTH;
+use crate::lane::matrix6;
+use crate::model::Design;
+use crate::model::Device;
+use crate::model::LowerMotor;
+use crate::model::MassModel;
+use crate::model::Pose;
 use nalgebra::{Matrix6, Vector6};
 
-/// Smallest number of items handed to one rayon task (a multiple of [`lanes::LANES`]).
-pub const MIN_CHUNK: usize = 256;
-
-/// A 6×6 matrix as rows: `m[i][j]` is row i, column j (numpy's (6, 6) C order).
-pub type Rows6 = [[f64; 6]; 6];
-
-/// Output rows that can be split in two at a row, for the parallel fill: a mutable slice with
-/// one item per pose, or a struct or tuple of such slices of equal length.
-pub trait OutRows: Send + Sized {
-    /// Number of rows.
-    fn rows(&self) -> usize;
-    /// Rows `..mid` and `mid..`.
-    fn split_rows(self, mid: usize) -> (Self, Self);
-}
-
-impl<T: Send> OutRows for &mut [T] {
-    fn rows(&self) -> usize {
-        self.len()
-    }
-    fn split_rows(self, mid: usize) -> (Self, Self) {
-        self.split_at_mut(mid)
-    }
-}
-
-impl<A: OutRows, B: OutRows> OutRows for (A, B) {
-    fn rows(&self) -> usize {
-        self.0.rows()
-    }
-    fn split_rows(self, mid: usize) -> (Self, Self) {
-        let (a0, a1) = self.0.split_rows(mid);
-        let (b0, b1) = self.1.split_rows(mid);
-        ((a0, b0), (a1, b1))
-    }
-}
-
-/// [`OutRows`] for a struct whose fields are all `&mut [T]` of one row per pose.
-macro_rules! out_rows {
-    ($name:ident { $first:ident $(, $field:ident)* }) => {
-        impl OutRows for $name<'_> {
-            fn rows(&self) -> usize {
-                self.$first.len()
-            }
-            fn split_rows(self, mid: usize) -> (Self, Self) {
-                let ($first, rest) = self.$first.split_at_mut(mid);
-                let mut a = $name { $first, $($field: &mut [],)* };
-                let mut b = $name { $first: rest, $($field: &mut [],)* };
-                $(
-                    let (x, y) = self.$field.split_at_mut(mid);
-                    a.$field = x;
-                    b.$field = y;
-                )*
-                (a, b)
-            }
-        }
-        impl $name<'_> {
-            /// Panics unless every field has `n` rows.
-            fn check(&self, n: usize) {
-                assert_eq!(self.$first.len(), n, concat!(stringify!($first), ": one row per input"));
-                $(assert_eq!(self.$field.len(), n, concat!(stringify!($field), ": one row per input"));)*
-            }
-        }
-    };
-}
+use crate::lane::row_major;
+pub use crate::lane::Rows6;
+use crate::par::out_rows;
+pub use crate::par::{fill_rows, map, map_chunked, OutRows, MIN_CHUNK};
 
 /// Rows of [`ik_into`].
 pub struct IkOut<'a> {
@@ -212,75 +160,6 @@ pub struct LegPointsOut<'a> {
     pub reachable: &'a mut [bool],
 }
 out_rows!(LegPointsOut { points, reachable });
-
-/// Run `fill(start, rows)` over the rows of `out` (row k of `out` is input `start + k`), in
-/// parallel chunks of at least [`MIN_CHUNK`] rows when the `rayon` feature is on.
-pub fn fill_rows<O, F>(out: O, fill: F)
-where
-    O: OutRows,
-    F: Fn(usize, O) + Sync,
-{
-    fill_rows_at(0, out, &fill)
-}
-
-fn fill_rows_at<O, F>(start: usize, out: O, fill: &F)
-where
-    O: OutRows,
-    F: Fn(usize, O) + Sync,
-{
-    let n = out.rows();
-    #[cfg(feature = "rayon")]
-    if n >= 2 * MIN_CHUNK {
-        // Split on a chunk boundary, so that lane groups stay whole.
-        let mid = (n / 2 / MIN_CHUNK) * MIN_CHUNK;
-        let (a, b) = out.split_rows(mid);
-        rayon::join(
-            || fill_rows_at(start, a, fill),
-            || fill_rows_at(start + mid, b, fill),
-        );
-        return;
-    }
-    if n > 0 {
-        fill(start, out)
-    }
-}
-
-/// Map `f` over `items`, in parallel when the `rayon` feature is on.
-pub fn map<T, U, F>(items: &[T], f: F) -> Vec<U>
-where
-    T: Sync,
-    U: Send,
-    F: Fn(&T) -> U + Sync + Send,
-{
-    map_chunked(items, MIN_CHUNK, f)
-}
-
-/// Like [`map`], with a caller-chosen minimum chunk (for items that are each expensive).
-pub fn map_chunked<T, U, F>(items: &[T], min_len: usize, f: F) -> Vec<U>
-where
-    T: Sync,
-    U: Send,
-    F: Fn(&T) -> U + Sync + Send,
-{
-    #[cfg(feature = "rayon")]
-    {
-        use rayon::prelude::*;
-        items
-            .par_iter()
-            .with_min_len(min_len.max(1))
-            .map(f)
-            .collect()
-    }
-    #[cfg(not(feature = "rayon"))]
-    {
-        let _ = min_len;
-        items.iter().map(f).collect()
-    }
-}
-
-fn row_major(m: &Matrix6<f64>) -> Rows6 {
-    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
-}
 
 /// Inverse kinematics of every pose (§II.2, model.md §4): q_A and the passive angles, and which
 /// chains reach (all `true` where the IK succeeds, [`Device::reach`] where it fails).
@@ -427,7 +306,7 @@ pub fn torques_into(dev: &Device, poses: &[Pose], wrenches: &[[f64; 6]], out: Va
 pub fn gravity_torques_into(dev: &Device, poses: &[Pose], mass: &MassModel, out: ValuesOut<'_>) {
     out.check(poses.len());
     fill_rows(out, |start, o| {
-        // [G_u^A] and T_u^G in lanes ([`crate::gravity`]'s kernel function), then the solve.
+        // [G_u^A] and T_u^G in lanes ([`crate::kernel`]'s kernel function), then the solve.
         let job = lanes::Job {
             mass: *mass,
             solve: true,
@@ -562,7 +441,7 @@ pub fn indices_into(dev: &Device, poses: &[Pose], nominal_length: f64, out: &mut
 }
 
 /// Forward kinematics with the θ5 sensors (eq 3-7) of every (q_A, θ5) pair: the kernel of
-/// [`crate::fk`] on four rows at a time in SIMD lanes, [`Device::fk`] for the lanes off the
+/// [`crate::kernel`] on four rows at a time in SIMD lanes, [`Device::fk`] for the lanes off the
 /// common path and the last rows.
 pub fn fk_into(dev: &Device, q_a: &[[f64; 6]], theta5: &[[f64; 3]], out: FkOut<'_>) {
     assert_eq!(theta5.len(), q_a.len(), "fk: one theta5 row per q_a row");
@@ -570,12 +449,12 @@ pub fn fk_into(dev: &Device, q_a: &[[f64; 6]], theta5: &[[f64; 3]], out: FkOut<'
     fill_rows(out, |start, o| {
         let n = o.valid.len();
         let (q, t5) = (&q_a[start..start + n], &theta5[start..start + n]);
-        crate::fk::run_emit(dev, q, t5, |k, e| match e {
-            crate::fk::FkEmit::Lane(st, l) => {
-                (o.pose[k], o.residual[k]) = crate::fk::lane_row(st, l);
+        crate::kernel::fk_run_emit(dev, q, t5, |k, e| match e {
+            crate::kernel::FkEmit::Lane(st, l) => {
+                (o.pose[k], o.residual[k]) = crate::kernel::lane_row(st, l);
                 o.valid[k] = true;
             }
-            crate::fk::FkEmit::OnePose => match dev.fk(&q[k], &t5[k]) {
+            crate::kernel::FkEmit::OnePose => match dev.fk(&q[k], &t5[k]) {
                 Ok(s) => {
                     o.pose[k] = s.pose.to_array();
                     o.residual[k] = s.residual;
@@ -670,7 +549,7 @@ pub fn g_u_a(dev: &Device, poses: &[Pose]) -> Vec<Result<Matrix6<f64>>> {
     out
 }
 
-/// Local indices of every pose (four poses per SIMD lane group, [`crate::lanes`]).
+/// Local indices of every pose (four poses per SIMD lane group, [`crate::kernel`]).
 pub fn indices(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<LocalIndices>> {
     let mut out = vec![Ok(LocalIndices::default()); poses.len()];
     summarize_into(dev, poses, nominal_length, &mut out, 1, |r, slot| {
@@ -680,7 +559,7 @@ pub fn indices(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<
 }
 
 /// IK, [G_u^A] and indices of every pose in one pass (four poses per SIMD lane group,
-/// [`crate::lanes`]; the same results as [`Device::evaluate`] to rounding).
+/// [`crate::kernel`]; the same results as [`Device::evaluate`] to rounding).
 pub fn evaluate(dev: &Device, poses: &[Pose], nominal_length: f64) -> Vec<Result<PoseEvaluation>> {
     // Every slot is overwritten; the placeholder only sizes the Vec once.
     let mut out = vec![Err(crate::Error::Singular { det: f64::NAN }); poses.len()];
@@ -739,23 +618,23 @@ pub fn fk(dev: &Device, inputs: &[([f64; 6], [f64; 3])]) -> Vec<Result<FkSolutio
 
 /// Rows of [`feel_into`].
 pub struct FeelOut<'a> {
-    /// Every feel measure ([`crate::feel::Feel`]); [`crate::feel::Feel::INVALID`] where not
+    /// Every feel measure ([`crate::analysis::Feel`]); [`crate::analysis::Feel::INVALID`] where not
     /// computed.
-    pub rows: &'a mut [crate::feel::Feel],
+    pub rows: &'a mut [crate::analysis::Feel],
     /// The pose is reachable and not singular.
     pub ok: &'a mut [bool],
 }
 out_rows!(FeelOut { rows, ok });
 
 /// Every feel measure (model.md §11, [`Device::feel`]) at every pose, one-pose path in parallel
-/// chunks; [`crate::feel::Feel::INVALID`] and `ok = false` where unreachable or singular.
+/// chunks; [`crate::analysis::Feel::INVALID`] and `ok = false` where unreachable or singular.
 pub fn feel_into(dev: &Device, poses: &[Pose], out: FeelOut<'_>) {
     out.check(poses.len());
     fill_rows(out, |start, o| {
         for (k, p) in poses[start..start + o.ok.len()].iter().enumerate() {
             let r = dev.feel(p);
             o.ok[k] = r.is_ok();
-            o.rows[k] = r.unwrap_or(crate::feel::Feel::INVALID);
+            o.rows[k] = r.unwrap_or(crate::analysis::Feel::INVALID);
         }
     });
 }
@@ -806,4 +685,14 @@ pub fn motor_mass_matrix_into(dev: &Device, poses: &[Pose], out: (&mut [Rows6], 
             m[k] = r.map_or([[f64::NAN; 6]; 6], |x| row_major(&x));
         }
     });
+}
+
+/// [`Device::clearance`] of every pose, in parallel.
+pub fn clearances(dev: &Device, poses: &[Pose]) -> Vec<Result<(f64, u8)>> {
+    map(poses, |p| dev.clearance(p))
+}
+
+/// [`Device::limit_margin`] of every pose, in parallel.
+pub fn limit_margins(dev: &Device, poses: &[Pose]) -> Vec<Result<(f64, u8)>> {
+    map(poses, |p| dev.limit_margin(p))
 }

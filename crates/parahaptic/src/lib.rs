@@ -18,63 +18,53 @@
 //! assert!((fk.pose.p - Pose::home().p).norm() < 1e-12);
 //! ```
 //!
-//! Modules, one concept each: [`design`] (Table 1-2, the device), [`pose`] (eq 1-2), [`leg`]
-//! (one leg's chains), [`ik`] (§II.2), [`fk`] (eq 3-7), [`jacobian`] (eq 16-34), [`indices`]
-//! (eq 37-41), [`batch`] (parallel evaluation), [`lanes`] (four poses per SIMD lane group),
-//! [`gravity`] (mass model, T^G), [`runtime`] (motor-only FK and the servo step), [`sizing`]
-//! (actuator sizing, eq 48-51), [`mechanism`] (joint points for drawing), [`physical`]
-//! (limits, solids, masses, motors: model.md §11), [`feel`] (resolution, force capability,
-//! stiffness and every feel measure at a pose, model.md §11).
+//! The crate in layers, each reading only the ones before it (a module-dependency check in
+//! `make lint` keeps it so):
 //!
-//! One kernel: leg IK ([`leg`]), the influence coefficients and [G_u^A] ([`jacobian`]), the
-//! rotation ([`pose`]), the indices ([`indices`]) and their eigenvalue extremes are each written
-//! once over the lane type of [`lane`] (`f64` or four lanes); the one-pose methods of [`Device`]
-//! are that kernel at `f64`, [`lanes`] runs it four poses at a time.
+//! | layer | what it holds |
+//! |-------|---------------|
+//! | [`lane`] | the lane type (`f64` or four SIMD lanes), its trig functions, [`Rows6`] |
+//! | [`error`] | the one error type |
+//! | [`model`] | the design (Table 1-2), the device with its data once, the physical data (model.md §11), the pose (eq 1-2) |
+//! | [`kernel`] | leg chains, IK (§II.2), FK with θ5 (eq 3-7) and from the motors, [G_u^A] (eq 16-34), indices and singularities (eq 37-41), gravity (model.md §9), the lane groups |
+//! | [`par`] | the rayon layer: parallel fills and maps |
+//! | [`analysis`] | dexterous workspace and global indices (eq 35-42), sizing (eq 48-51), feel, dynamics, collisions, joint limits |
+//! | [`runtime`] | the servo step: sense, safety, actuate |
+//! | [`batch`] | every call of the device API over many poses (the bindings call these) |
+//!
+//! One kernel: leg IK, the influence coefficients and [G_u^A], the rotation, the indices and
+//! their eigenvalue extremes are each written once over the lane type of [`lane`] (`f64` or four
+//! lanes); the one-pose methods of [`Device`] are that kernel at `f64`, the lane groups of
+//! [`kernel`] run it four poses at a time.
 
 // `!(x >= limit)` is written on purpose throughout: a NaN must fail every admissibility test.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod analysis;
 pub mod batch;
-pub mod collision;
-pub mod design;
-pub mod dynamics;
-mod eigen;
 pub mod error;
-pub mod feel;
-pub mod fk;
-pub mod gravity;
-pub mod ik;
-pub mod indices;
-pub mod jacobian;
+pub mod kernel;
 pub mod lane;
-pub mod lanes;
-pub mod leg;
-pub mod limits;
-pub mod mechanism;
-pub mod physical;
-pub mod pose;
+pub mod model;
+pub mod par;
 pub mod runtime;
-pub mod sizing;
-pub mod workspace;
 
-pub use design::{Design, DesignBounds, Device, LegFrame, LowerMotor};
-pub use dynamics::ApparentMass;
-pub use error::{Chain, Error, Result};
-pub use feel::{Feel, FeelSummary};
-pub use fk::FkSolution;
-pub use gravity::{MassModel, GRAVITY};
-pub use ik::{IkSolution, Reach};
-pub use indices::{local_indices, LocalIndices, PoseEvaluation, PoseSummary, NOMINAL_LENGTH};
-pub use jacobian::{Singularities, SingularityTolerance};
-pub use leg::LegIk;
-pub use mechanism::LegPoints;
-pub use physical::{JointLimits, LinkGeometry, Masses, Motors, Physical, Range};
-pub use pose::Pose;
-pub use runtime::{
-    IsotropyEstimate, MotorFk, MotorFkSettings, Servo, ServoSettings, StepFlags, StepInput,
-    StepOutput, StepStatus,
+pub use analysis::{
+    design_indices, ActuatorTorques, ApparentMass, CaseSizing, Criterion, DesignIndices, Feel,
+    FeelSummary, MotorMax, OrientationBox, Over, Payload, Scheme, Sizing, SizingSettings,
+    Workspace, WorkspaceSettings,
 };
-pub use sizing::{ActuatorTorques, CaseSizing, MotorMax, Over, Payload, Sizing, SizingSettings};
-pub use workspace::{
-    design_indices, Criterion, DesignIndices, OrientationBox, Scheme, Workspace, WorkspaceSettings,
+pub use error::{Chain, Error, Result};
+pub use kernel::{
+    local_indices, FkSolution, IkSolution, LegIk, LegPoints, LocalIndices, MotorFk,
+    MotorFkSettings, PoseEvaluation, PoseSummary, Reach, Singularities, SingularityTolerance,
+    NOMINAL_LENGTH,
+};
+pub use lane::Rows6;
+pub use model::{
+    Design, DesignBounds, Device, JointLimits, LegFrame, LinkGeometry, LowerMotor, MassModel,
+    Masses, Motors, Physical, Pose, Range, GRAVITY,
+};
+pub use runtime::{
+    IsotropyEstimate, Servo, ServoSettings, StepFlags, StepInput, StepOutput, StepStatus,
 };

@@ -5,9 +5,10 @@
 
 mod common;
 use nalgebra::{Matrix3, Vector3};
-use parahaptic::collision::{self, segment_distance, Solid, PAIR_NAMES};
-use parahaptic::limits::{self, range_margin};
-use parahaptic::physical::Physical;
+use parahaptic::analysis as limits;
+use parahaptic::analysis::range_margin;
+use parahaptic::analysis::{self as collision, segment_distance, Solid, PAIR_NAMES};
+use parahaptic::model::Physical;
 use parahaptic::{Design, Device, LowerMotor, Pose, WorkspaceSettings};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 

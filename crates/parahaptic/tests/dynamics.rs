@@ -6,8 +6,8 @@
 mod common;
 
 use nalgebra::{Matrix3, Matrix6, Rotation3, Vector3, Vector6};
-use parahaptic::dynamics::{apparent_mass_with, kinetic_energy_matrix};
-use parahaptic::physical::{Masses, Motors};
+use parahaptic::analysis::{apparent_mass_with, kinetic_energy_matrix};
+use parahaptic::model::{Masses, Motors};
 use parahaptic::{ApparentMass, Design, Device, LowerMotor, Pose};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 
@@ -415,7 +415,7 @@ fn measures_of_a_non_finite_lambda_are_nan() {
 
 #[test]
 fn the_device_uses_its_own_physical_data() {
-    let ph = parahaptic::physical::Physical {
+    let ph = parahaptic::model::Physical {
         masses: masses(),
         motors: motors(),
         ..Default::default()
@@ -426,7 +426,7 @@ fn the_device_uses_its_own_physical_data() {
         let direct = apparent_mass_with(&dev, &pose, &ik, &masses(), &motors()).unwrap();
         assert_eq!(dev.apparent_mass(&pose).unwrap(), direct);
         assert_eq!(
-            parahaptic::dynamics::apparent_mass(&dev, &pose, &ik).unwrap(),
+            parahaptic::analysis::apparent_mass(&dev, &pose, &ik).unwrap(),
             direct
         );
     }
@@ -441,7 +441,7 @@ fn the_device_uses_its_own_physical_data() {
 #[test]
 fn rotors_alone_in_the_motor_rates_are_diagonal() {
     // Each rotor turns with its own joint: T = ½ Σ J g² q̇_n², whatever the pose.
-    let ph = parahaptic::physical::Physical {
+    let ph = parahaptic::model::Physical {
         motors: motors(),
         ..Default::default()
     };
@@ -455,7 +455,7 @@ fn rotors_alone_in_the_motor_rates_are_diagonal() {
             let ik = dev.ik(&pose).unwrap();
             // Away from parallel singularities, where G_A^u amplifies rounding.
             let g = dev.g_u_a(&pose, &ik).unwrap();
-            if parahaptic::indices::inverse_isotropy(&g, 0.15) < 0.01 {
+            if parahaptic::kernel::inverse_isotropy(&g, 0.15) < 0.01 {
                 continue;
             }
             let m = dev.motor_mass_matrix(&pose, &ik).unwrap();

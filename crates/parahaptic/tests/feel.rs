@@ -6,9 +6,9 @@
 mod common;
 
 use nalgebra::{Matrix3, Vector3, Vector6};
+use parahaptic::analysis::Over;
+use parahaptic::analysis::{self, Feel, NO_CODE};
 use parahaptic::batch::{self, FeelOut};
-use parahaptic::feel::{self, Feel, NO_CODE};
-use parahaptic::sizing::Over;
 use parahaptic::{
     Design, Device, LowerMotor, MotorFkSettings, Motors, Physical, Pose, WorkspaceSettings,
 };
@@ -325,7 +325,7 @@ fn summary_is_the_worst_and_mean_of_the_nodes() {
     };
     let ws = dev.dexterous_workspace(&settings).unwrap();
     assert!(!ws.points.is_empty());
-    let s = feel::summary(&dev, &ws, Over::Nominal).unwrap();
+    let s = analysis::summary(&dev, &ws, Over::Nominal).unwrap();
     let feels: Vec<Feel> = ws
         .points
         .iter()

@@ -11,7 +11,7 @@
 
 mod common;
 use common::angle_between;
-use parahaptic::indices::inverse_isotropy;
+use parahaptic::kernel::inverse_isotropy;
 use parahaptic::{
     Device, MassModel, MotorFkSettings, Pose, Servo, ServoSettings, StepInput, StepStatus,
 };

@@ -23,7 +23,7 @@ fn random_poses(dev: &Device, n: usize, seed: u64) -> Vec<Pose> {
         let Ok(ik) = dev.ik(&p) else { continue };
         let Ok(g) = dev.g_u_a(&p, &ik) else { continue };
         // Away from parallel singularities, where the pose is a smooth function of q_A.
-        if parahaptic::indices::inverse_isotropy(&g, 0.15) > 0.01 {
+        if parahaptic::kernel::inverse_isotropy(&g, 0.15) > 0.01 {
             out.push(p);
         }
     }

@@ -70,13 +70,9 @@ fn home_pose_indices_take_the_off_path_route_and_match_svd() {
     // At home the Gram matrices have multiple extreme eigenvalues (3-fold symmetry), so the
     // Laguerre iteration hands them to QR; the model.md §10 values and the SVD agree.
     let dev = Device::paper();
-    let in_lanes =
-        parahaptic::lanes::summarize_each(
-            &dev,
-            &[Pose::home(); 4],
-            0.15,
-            |_, r| assert!(r.is_ok()),
-        );
+    let in_lanes = parahaptic::kernel::summarize_each(&dev, &[Pose::home(); 4], 0.15, |_, r| {
+        assert!(r.is_ok())
+    });
     assert_eq!(in_lanes, 0, "home leaves the lanes' common path");
     let ev = dev.evaluate(&Pose::home(), 0.15).unwrap();
     let (want, _) = svd_indices(&ev.g_u_a, 0.15).unwrap();

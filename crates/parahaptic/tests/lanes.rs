@@ -3,7 +3,8 @@
 //! poses (home, symmetric, singular, NaN, huge, out of reach) handed to the reference.
 mod common;
 
-use parahaptic::{lanes, Design, Device, LowerMotor, Pose, PoseEvaluation, PoseSummary};
+use parahaptic::kernel as lanes;
+use parahaptic::{Design, Device, LowerMotor, Pose, PoseEvaluation, PoseSummary};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 
 /// Largest differences seen between lanes and reference (for the failure message).
@@ -167,7 +168,7 @@ fn lanes_match_the_reference_on_other_designs() {
     let mut rng = StdRng::seed_from_u64(11);
     let b = Design::bounds();
     for _ in 0..20 {
-        let pick = |rng: &mut StdRng, bd: parahaptic::design::Bound| rng.gen_range(bd.0..bd.1);
+        let pick = |rng: &mut StdRng, bd: parahaptic::model::Bound| rng.gen_range(bd.0..bd.1);
         let design = Design::new(
             pick(&mut rng, b.l1),
             pick(&mut rng, b.l3),

@@ -6,7 +6,7 @@
 mod common;
 use common::angle_between;
 use nalgebra::{Rotation3, Vector3, Vector6};
-use parahaptic::indices::inverse_isotropy;
+use parahaptic::kernel::inverse_isotropy;
 use parahaptic::{
     Device, MassModel, MotorFkSettings, Pose, Servo, ServoSettings, StepFlags, StepInput,
     StepOutput, StepStatus,

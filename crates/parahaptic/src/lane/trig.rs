@@ -16,7 +16,7 @@
 //!
 //! Accuracy (tests below, against the C library on 10⁶ arguments each): ≤ 2 ulp for atan2, ≤ 3
 //! for acos; sin and cos within 2 ulp or 2⁻⁵³ absolute. Arguments: finite, and |x| ≤ 2⁵⁰ for
-//! sin/cos (the kernel's lanes hold |angle| ≤ [`crate::lanes::MAX_LANE_ANGLE`]); NaN gives NaN,
+//! sin/cos (the kernel's lanes hold |angle| ≤ [`crate::kernel::MAX_LANE_ANGLE`]); NaN gives NaN,
 //! other non-finite arguments unspecified values (such lanes leave the common path earlier).
 
 #[cfg(target_arch = "x86_64")]

@@ -12,9 +12,8 @@
 //! | H_B    | `h_b`  | depth of the lower motors below the base plane             |
 //! | l1+l2  | `l12`  | constant total length of the upper chain                   |
 
-use crate::error::{Error, Result};
-use crate::leg::{variant_axes, KernelConst};
-use crate::physical::Physical;
+use crate::error::Error;
+use crate::error::Result;
 use nalgebra::Vector3;
 
 /// Design parameters in metres. Construct with [`Design::new`], which validates.
@@ -226,80 +225,5 @@ impl LegFrame {
             r: Vector3::new(c, s, 0.0),
             t: Vector3::new(-s, c, 0.0),
         }
-    }
-}
-
-/// The device: a validated design, the lower-motor variant, the precomputed leg geometry and
-/// the physical data ([`Device::with_physical`]).
-/// Immutable and cheap to copy; per-call results live in their own structs.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Device {
-    design: Design,
-    lower_motor: LowerMotor,
-    pub(crate) legs: [LegGeometry; 3],
-    /// The same geometry and the link lengths as the kernel reads them ([`crate::leg`]).
-    pub(crate) kernel: KernelConst<f64>,
-    /// Joint limits, solids, masses, motors (model.md §11); [`Physical::default`] from `new`.
-    pub(crate) physical: Physical,
-}
-
-/// Constant geometry of one leg in {B}.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct LegGeometry {
-    pub frame: LegFrame,
-    /// θ1 joint centre A = R_B1 r.
-    pub a: Vector3<f64>,
-    /// θ4 joint centre B = R_B2 r - H_B z.
-    pub b: Vector3<f64>,
-    /// Plate contact point in {T}: c_m = R_t r_m.
-    pub c_local: Vector3<f64>,
-    /// In-plane partner of r about M2's axis: t (vertical M2) or z (variant), model.md §3.
-    pub other: Vector3<f64>,
-    /// Fixed in-plane axis n of the lower arm plane: z (vertical M2) or t (variant).
-    pub n: Vector3<f64>,
-}
-
-impl Device {
-    /// A device of `design` (validated again here, so a hand-built `Design` cannot slip through),
-    /// with the paper's idealised physical data.
-    pub fn new(design: Design, lower_motor: LowerMotor) -> Result<Self> {
-        design.validate()?;
-        let legs = [0, 1, 2].map(|i| {
-            let frame = LegFrame::new(i);
-            let (other, n) = variant_axes(lower_motor, frame.t);
-            LegGeometry {
-                frame,
-                a: design.r_b1 * frame.r,
-                b: design.r_b2 * frame.r - design.h_b * Vector3::z(),
-                c_local: design.r_t * frame.r,
-                other,
-                n,
-            }
-        });
-        Ok(Device {
-            design,
-            lower_motor,
-            legs,
-            kernel: KernelConst::new(&design, &legs),
-            physical: Physical::default(),
-        })
-    }
-
-    /// The paper's device (Table 2, vertical lower motors).
-    pub fn paper() -> Self {
-        Device::new(Design::paper(), LowerMotor::Vertical).expect("Table 2 is a valid design")
-    }
-
-    pub fn design(&self) -> &Design {
-        &self.design
-    }
-
-    pub fn lower_motor(&self) -> LowerMotor {
-        self.lower_motor
-    }
-
-    /// Frame of leg index `i` in 0..3.
-    pub fn leg_frame(&self, i: usize) -> LegFrame {
-        self.legs[i].frame
     }
 }

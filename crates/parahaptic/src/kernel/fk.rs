@@ -39,12 +39,19 @@
 //! amplified beyond the 1e-12 (m, rad) by which the lanes match the kernel at `f64`
 //! (`tests/fk_lanes.rs`). Such lanes are rare on sensor data of real poses.
 
-use crate::design::Device;
-use crate::error::{Error, Result};
-use crate::lane::{sqrt_pos, Lane, F4, V3};
-use crate::lanes;
-use crate::leg::{arm_axis, KernelConst, LegConst};
-use crate::pose::{angles_of_entries, Pose};
+use super::lanes;
+use super::leg::arm_axis;
+use crate::error::Error;
+use crate::error::Result;
+use crate::lane::sqrt_pos;
+use crate::lane::Lane;
+use crate::lane::F4;
+use crate::lane::V3;
+use crate::model::angles_of_entries;
+use crate::model::Device;
+use crate::model::KernelConst;
+use crate::model::LegConst;
+use crate::model::Pose;
 use nalgebra::Vector3;
 
 /// Result of the forward kinematics with sensors.
@@ -490,7 +497,7 @@ mod tests {
     fn readings(dev: &Device, n: usize) -> (Vec<[f64; 6]>, Vec<[f64; 3]>) {
         (0..n)
             .map(|k| {
-                let pose = crate::lanes::tests::spread_pose(k);
+                let pose = super::lanes::tests::spread_pose(k);
                 match dev.ik(&pose) {
                     Ok(ik) => {
                         // Every seventh row's θ5 off by a little: inconsistent sensors.

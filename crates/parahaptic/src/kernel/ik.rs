@@ -5,11 +5,15 @@
 //! | ᵐC = u_t + \[R\] ᵐc | `contact_points` | plate contact points in {B} (eq 10-11) |
 //! | q_A | `IkSolution::q_a` | (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³) (eq 26-27) |
 
-use crate::design::Device;
+use super::leg::leg_ik;
+use super::leg::LegIk;
+use super::leg::LegState;
 use crate::error::Result;
 use crate::lane::V3;
-use crate::leg::{leg_ik, LegIk, LegState};
-use crate::pose::{plate_point, rotation, Pose};
+use crate::model::plate_point;
+use crate::model::rotation;
+use crate::model::Device;
+use crate::model::Pose;
 use nalgebra::Vector3;
 
 /// The inverse-kinematics solution at one pose: every leg reached.
@@ -57,7 +61,7 @@ impl Device {
             .map(|g| plate_point(p, &rot, g.c_local).to_vector())
     }
 
-    /// The kernel's IK of the three legs at a pose ([`crate::leg::leg_ik`] at `f64`), with the
+    /// The kernel's IK of the three legs at a pose ([`super::leg::leg_ik`] at `f64`), with the
     /// passive angles if `PASSIVE`.
     #[inline]
     pub(crate) fn leg_states<const PASSIVE: bool>(&self, pose: &Pose) -> [LegState<f64>; 3] {

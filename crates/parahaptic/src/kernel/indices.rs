@@ -11,15 +11,18 @@
 //!
 //! The singular values are the square roots of the extreme eigenvalues of the Gram matrices
 //! (\[G_u^A\]\[S\]⁻¹)ᵀ(\[G_u^A\]\[S\]⁻¹) and R Rᵀ (R: 3 rows of \[G_A^u\]), computed by
-//! `crate::eigen` (absolute error ≤ ~16 ε σ_max² per eigenvalue, so σ_min has a relative error
+//! `crate::kernel` (absolute error ≤ ~16 ε σ_max² per eigenvalue, so σ_min has a relative error
 //! of ~ε (σ_max/σ_min)²).
 
-use crate::design::Device;
-use crate::eigen::{sym_extremes6, Extremes, MAX_STEPS};
+use super::eigen::sym_extremes6;
+use super::eigen::Extremes;
+use super::eigen::MAX_STEPS;
+use super::ik::IkSolution;
 use crate::error::Result;
-use crate::ik::IkSolution;
-use crate::lane::{sqrt_pos, Lane};
-use crate::pose::Pose;
+use crate::lane::sqrt_pos;
+use crate::lane::Lane;
+use crate::model::Device;
+use crate::model::Pose;
 use nalgebra::Matrix6;
 
 /// Default nominal length l_NL of eq (38), m.
@@ -80,7 +83,7 @@ impl LocalIndices {
 }
 
 /// Extreme singular values (σ_min, σ_max) of a 6×6 matrix, from the extreme eigenvalues of its
-/// Gram matrix MᵀM (`crate::eigen`, no singular vectors, absolute error ≤ ~16 ε σ_max² on
+/// Gram matrix MᵀM (`crate::kernel`, no singular vectors, absolute error ≤ ~16 ε σ_max² on
 /// each eigenvalue). The price of the Gram matrix is a relative accuracy of ~ε/σ_i² on σ_min,
 /// which is ~1e-10 at the default dexterity threshold σ_i = 1e-3 and resolves isotropies down
 /// to ~1e-8. A NaN (non-finite input) gives σ = NaN, which fails every admissibility test.
@@ -92,9 +95,71 @@ fn sv_extremes6(m: &Matrix6<f64>) -> (f64, f64) {
 
 /// Extreme singular values of a 3×6 matrix from the extreme eigenvalues of M Mᵀ (same method
 /// and accuracy).
+/// Settings of the singularity classification (model.md §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SingularityTolerance {
+    /// A chain is serially singular when its reach margin (1 - |cos| of its closing angle)
+    /// falls below this (default 1e-9).
+    pub serial_margin: f64,
+    /// The device is in a parallel singularity when the isotropy of G_u^A (σ_min/σ_max, scaled as
+    /// eq 38) falls below this (default 1e-6: the Gram-matrix singular values resolve isotropy down to ~1e-8).
+    pub parallel_isotropy: f64,
+}
+
+impl Default for SingularityTolerance {
+    fn default() -> Self {
+        SingularityTolerance {
+            serial_margin: 1e-9,
+            parallel_isotropy: 1e-6,
+        }
+    }
+}
+
+/// Singularity classification at a pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Singularities {
+    /// `[leg][0]` upper chain, `[leg][1]` lower chain at a serial singularity.
+    pub serial: [[bool; 2]; 3],
+    /// Reach margins behind `serial` (same layout).
+    pub margin: [[f64; 2]; 3],
+    /// det G_u^A in SI.
+    pub det: f64,
+    /// det G_u^A = 0 within the tolerance: the plate moves with the motors locked.
+    pub parallel: bool,
+}
+
+impl Device {
+    /// Serial and parallel singularities at a reached pose (model.md §6).
+    pub fn singularities(
+        &self,
+        pose: &Pose,
+        ik: &IkSolution,
+        tol: &SingularityTolerance,
+        nominal_length: f64,
+    ) -> Singularities {
+        let margin = ik.legs.map(|l| [l.upper_margin, l.lower_margin]);
+        let serial = margin.map(|m| m.map(|x| x < tol.serial_margin));
+        let (det, parallel) = match self.g_u_a(pose, ik) {
+            // det and σ_i by the kernel's route (Householder QR, as the batch lanes).
+            Ok(g) => {
+                let (ix, det) = indices_and_det(&g, nominal_length);
+                (det, ix.isotropy < tol.parallel_isotropy)
+            }
+            // G_u^A itself is unbounded: a serial singularity, reported in `serial`.
+            Err(_) => (f64::NAN, false),
+        };
+        Singularities {
+            serial,
+            margin,
+            det,
+            parallel,
+        }
+    }
+}
+
 #[cfg(test)]
 fn sv_extremes3(m: &nalgebra::Matrix3x6<f64>) -> (f64, f64) {
-    let (lo, hi) = crate::eigen::sym_extremes3(&(m * m.transpose()));
+    let (lo, hi) = super::eigen::sym_extremes3(&(m * m.transpose()));
     (sqrt_pos(lo), sqrt_pos(hi))
 }
 
@@ -129,7 +194,7 @@ pub(crate) fn indices_and_det(g_u_a: &Matrix6<f64>, nominal_length: f64) -> (Loc
 }
 
 /// The indices at `f64`: [`grams`] and [`from_extremes`] with the eigenvalue extremes resolved
-/// off the common path by QR (`crate::eigen`); a pose at or near a parallel singularity
+/// off the common path by QR (`crate::kernel`); a pose at or near a parallel singularity
 /// (σ_min ≤ 0 by rounding) gets isotropies 0 and infinite force ratios.
 pub(crate) fn indices_of_rows(g: &[[f64; 6]; 6], nominal_length: f64) -> (LocalIndices, f64) {
     let gr = grams(g, nominal_length);
@@ -338,7 +403,7 @@ impl Device {
         let (indices, det) = indices_of_rows(&g, nominal_length);
         Ok(PoseEvaluation {
             ik,
-            g_u_a: crate::jacobian::matrix6(&g),
+            g_u_a: crate::lane::matrix6(&g),
             det,
             indices,
         })

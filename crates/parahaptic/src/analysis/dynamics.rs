@@ -27,8 +27,8 @@
 //! ½ J g² θ̇², on each motor joint (the motors sit on the base, so nothing else of them moves).
 //!
 //! Every point velocity comes from the kernel's joint-rate maps of each leg
-//! ([`crate::jacobian`]: θ̇_upper = [G_θ^c]⁻¹ Ċ, θ̇_lower = [G_{l,θ}^D]⁻¹ Ḋ, eq 22 and 25) and the
-//! influence columns of eq (21) and (24) ([`crate::leg`]), the same ones that give [G_u^A]; so the
+//! ([`crate::kernel`]: θ̇_upper = [G_θ^c]⁻¹ Ċ, θ̇_lower = [G_{l,θ}^D]⁻¹ Ḋ, eq 22 and 25) and the
+//! influence columns of eq (21) and (24) ([`crate::kernel`]), the same ones that give [G_u^A]; so the
 //! rotor term is exactly [G_u^A]ᵀ diag(J g²) [G_u^A].
 //!
 //! Effective masses: the extremes of m_eff(d) over unit d are the eigenvalues of S_t, found
@@ -38,14 +38,17 @@
 //! definite); a direction a pure force accelerates without kinetic energy has effective mass 0. `dynamic_isotropy` = mass_min / mass_max, 1 for
 //! the massless device (mass_max = 0).
 
-use crate::design::Device;
-use crate::error::{Error, Result};
-use crate::ik::IkSolution;
-use crate::jacobian::LegRates;
+use crate::error::Error;
+use crate::error::Result;
+use crate::kernel::IkSolution;
+use crate::kernel::LegRates;
+use crate::kernel::LegState;
 use crate::lane::V3;
-use crate::leg::{LegConst, LegState};
-use crate::physical::{Masses, Motors};
-use crate::pose::Pose;
+use crate::model::Device;
+use crate::model::LegConst;
+use crate::model::Masses;
+use crate::model::Motors;
+use crate::model::Pose;
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
 /// An eigenvalue of Λ_rr (Λ_tt) below this × its largest counts as a free direction of the

@@ -7,7 +7,7 @@
 //! | g | [`GRAVITY`] | 9.81 m/s² along -z of {B} |
 //! | p_k | — | position of mass k in {B}, m |
 //! | U = g Σ m_k z_k | [`Device::potential_energy`] | gravitational potential energy, J |
-//! | ∂p_k/∂u | — | 3×6, from the kernel's per-leg joint rates θ̇_upper = [G_θ^c]⁻¹ Ċ (eq 22), θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper (eq 25), [`crate::jacobian`] |
+//! | ∂p_k/∂u | — | 3×6, from the kernel's per-leg joint rates θ̇_upper = [G_θ^c]⁻¹ Ċ (eq 22), θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper (eq 25), [`crate::kernel`] |
 //! | T_u^G = -Σ m_k (∂p_k/∂u)ᵀ g | [`Device::gravity_wrench`] | plate wrench that balances gravity, (N, N·m) |
 //! | [G_u^A], T_u^G | [`Device::g_u_a_and_gravity_wrench`] | both in one pass (shared joint-rate maps) |
 //! | T^G = [G_A^u]ᵀ T_u^G | [`Device::gravity_torques`] | motor torques holding the device static (virtual work, eq 34), N·m |
@@ -19,86 +19,20 @@
 //! Link midpoints per leg (model.md §3): l1 between A and E, l2 between E and C, l5 between E
 //! and D, l3 between B and F, l4 between F and D.
 
-use crate::design::Device;
-use crate::error::{Error, Result};
-use crate::ik::IkSolution;
-use crate::jacobian::{matrix6, over_u, LegRates};
-use crate::lane::{Lane, V3};
-use crate::leg::{KernelConst, LegState};
-use crate::pose::Pose;
+use super::ik::IkSolution;
+use super::jacobian::over_u;
+use super::jacobian::LegRates;
+use super::leg::LegState;
+use crate::error::Error;
+use crate::error::Result;
+use crate::lane::matrix6;
+use crate::lane::Lane;
+use crate::lane::V3;
+use crate::model::Device;
+use crate::model::KernelConst;
+use crate::model::Pose;
+use crate::model::{MassModel, GRAVITY};
 use nalgebra::{Matrix6, Vector6};
-
-/// Gravitational acceleration, m/s², acting along -z of the base frame {B}.
-pub const GRAVITY: f64 = 9.81;
-
-/// Lumped masses in kg (model.md §9). `Default` is all zero (no gravity load).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct MassModel {
-    /// Top plate and handle, at the plate centre.
-    pub plate: f64,
-    /// Link l1 (A-E), at its middle; the same on each of the three legs.
-    pub l1: f64,
-    /// Lever part l2 (E-C), at its middle.
-    pub l2: f64,
-    /// Lower arm l3 (B-F), at its middle.
-    pub l3: f64,
-    /// Lower arm l4 (F-D), at its middle.
-    pub l4: f64,
-    /// Lever extension l5 (E-D), at its middle.
-    pub l5: f64,
-}
-
-impl MassModel {
-    /// A validated mass model (every mass finite and ≥ 0).
-    pub fn new(plate: f64, l1: f64, l2: f64, l3: f64, l4: f64, l5: f64) -> Result<Self> {
-        let m = MassModel {
-            plate,
-            l1,
-            l2,
-            l3,
-            l4,
-            l5,
-        };
-        m.validate()?;
-        Ok(m)
-    }
-
-    /// The masses with their names, in constructor order.
-    pub fn named(&self) -> [(&'static str, f64); 6] {
-        [
-            ("plate", self.plate),
-            ("l1", self.l1),
-            ("l2", self.l2),
-            ("l3", self.l3),
-            ("l4", self.l4),
-            ("l5", self.l5),
-        ]
-    }
-
-    /// Error naming the first mass that is not finite or is negative.
-    pub fn validate(&self) -> Result<()> {
-        for (name, value) in self.named() {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(Error::InvalidOption {
-                    name,
-                    value: format!("{value} kg"),
-                    expected: "a finite mass >= 0 kg",
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// Total moving mass, kg (plate plus three legs).
-    pub fn total(&self) -> f64 {
-        self.plate + 3.0 * (self.l1 + self.l2 + self.l3 + self.l4 + self.l5)
-    }
-
-    /// True when every mass is zero (the gravity load vanishes).
-    pub fn is_zero(&self) -> bool {
-        self.named().iter().all(|(_, m)| *m == 0.0)
-    }
-}
 
 /// The masses of a [`MassModel`] in every lane, for [`gravity_wrench_of_rates`].
 #[derive(Clone, Copy)]
@@ -188,7 +122,10 @@ impl Device {
     pub fn potential_energy(&self, pose: &Pose, ik: &IkSolution, mass: &MassModel) -> f64 {
         let mut weighted_z = mass.plate * pose.p.z;
         for (i, leg) in ik.legs.iter().enumerate() {
-            let (a, b) = (self.legs[i].a, self.legs[i].b);
+            let (a, b) = (
+                self.kernel.legs[i].a.to_vector(),
+                self.kernel.legs[i].b.to_vector(),
+            );
             weighted_z += 0.5
                 * (mass.l1 * (a.z + leg.e.z)
                     + mass.l2 * (leg.e.z + leg.c.z)
@@ -214,7 +151,7 @@ impl Device {
 
     /// [G_u^A] (eq 32) and T_u^G in one pass: the per-leg joint-rate maps that give the link
     /// velocities are the kernel's that give the actuated rows (θ̇_upper = [G_θ^c]⁻¹ Ċ,
-    /// θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper, eq 22-30, [`crate::jacobian`]), so the servo
+    /// θ̇_lower = [G_{l,θ}^D]⁻¹[G_{u,θ}^D] θ̇_upper, eq 22-30, [`crate::kernel`]), so the servo
     /// step pays for them once.
     pub fn g_u_a_and_gravity_wrench(
         &self,

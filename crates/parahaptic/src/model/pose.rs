@@ -6,8 +6,10 @@
 //! | θx, θy, θz   | `angles`    | R = Rot(x,θx)·Rot(y,θy)·Rot(z,θz) (eq 2), rad      |
 //! | [R_b^t]      | `rotation()`| rotation of {T} in {B}                             |
 
-use crate::error::{Error, Result};
-use crate::lane::{Lane, V3};
+use crate::error::Error;
+use crate::error::Result;
+use crate::lane::Lane;
+use crate::lane::V3;
 use nalgebra::{Matrix3, Vector3};
 
 /// A plate pose in SI units. Laid out as the row (x, y, z, θx, θy, θz) ([`Pose::from_rows`]).

@@ -12,8 +12,8 @@
 //! no chain is at a serial singularity and σ_i ≥ σ_min (criterion [`Criterion::Paper`]);
 //! [`Criterion::Strict`] also asks det G_u^A to keep its home-pose sign (no parallel singularity
 //! crossed). With [`WorkspaceSettings::within_limits`] every sample must also keep the joints
-//! within the device's limits ([`crate::limits`]) and with [`WorkspaceSettings::collision_free`]
-//! its bodies apart ([`crate::collision`]), checked after the kinematic test on the same
+//! within the device's limits ([`crate::analysis`]) and with [`WorkspaceSettings::collision_free`]
+//! its bodies apart ([`crate::analysis`]), checked after the kinematic test on the same
 //! evaluation's passive angles and joint points (docs/collision.md). A node stops at its first
 //! failing sample; the samples are visited extreme orientations first, where failures are
 //! likeliest.
@@ -33,13 +33,17 @@
 //! rounding (`lanes::reach_rejects`) is rejected: [`Device::dexterous_at`] would
 //! reject it too. Table 2 at the defaults: 416M -> 230M instructions (callgrind, one thread).
 
-use crate::collision::collides;
-use crate::design::{Design, Device, LowerMotor};
-use crate::error::{Error, Result};
-use crate::ik::IkSolution;
-use crate::indices::LocalIndices;
-use crate::limits::limit_margin_of;
-use crate::pose::{rotation, Pose};
+use super::collision::collides;
+use super::limits::limit_margin_of;
+use crate::error::Error;
+use crate::error::Result;
+use crate::kernel::IkSolution;
+use crate::kernel::LocalIndices;
+use crate::model::rotation;
+use crate::model::Design;
+use crate::model::Device;
+use crate::model::LowerMotor;
+use crate::model::Pose;
 use nalgebra::Vector3;
 
 /// How the orientation box of eq (36) is sampled. The paper does not say; the dexterous
@@ -272,10 +276,10 @@ pub struct WorkspaceSettings {
     /// Reach margin below which a chain counts as serially singular (default 1e-9).
     pub serial_margin: f64,
     /// Also ask every joint to be within the device's limits at every sample: joint-limit
-    /// margin ≥ 0 ([`crate::limits`], model.md §11; default false).
+    /// margin ≥ 0 ([`crate::analysis`], model.md §11; default false).
     pub within_limits: bool,
     /// Also ask no two bodies to intersect at any sample: clearance ≥ 0
-    /// ([`crate::collision`], model.md §11; default false).
+    /// ([`crate::analysis`], model.md §11; default false).
     pub collision_free: bool,
 }
 
@@ -288,7 +292,7 @@ impl Default for WorkspaceSettings {
             orientations: OrientationBox::default(),
             min_isotropy: 1e-3,
             criterion: Criterion::Paper,
-            nominal_length: crate::indices::NOMINAL_LENGTH,
+            nominal_length: crate::kernel::NOMINAL_LENGTH,
             serial_margin: 1e-9,
             within_limits: false,
             collision_free: false,
@@ -420,14 +424,14 @@ impl Device {
         if !dexterous {
             return None;
         }
-        let mut group = [Pose::home(); crate::lanes::LANES];
-        for chunk in rest.chunks(crate::lanes::LANES) {
+        let mut group = [Pose::home(); crate::kernel::LANES];
+        for chunk in rest.chunks(crate::kernel::LANES) {
             for (pose, angles) in group.iter_mut().zip(chunk) {
                 *pose = pose_at(angles);
             }
             let poses = &group[..chunk.len()];
             if physical {
-                crate::lanes::evaluate_each(self, poses, settings.nominal_length, |k, r| {
+                crate::kernel::evaluate_each(self, poses, settings.nominal_length, |k, r| {
                     dexterous &= match r {
                         Ok(e) => {
                             check(Ok(crate::PoseSummary::from(&e)))
@@ -437,7 +441,7 @@ impl Device {
                     }
                 });
             } else {
-                crate::lanes::summarize_each(self, poses, settings.nominal_length, |_, r| {
+                crate::kernel::summarize_each(self, poses, settings.nominal_length, |_, r| {
                     dexterous &= check(r)
                 });
             }
@@ -468,7 +472,7 @@ impl Device {
 
     /// Sign of det G_u^A at the home pose (+1 when the home pose is unreachable or singular).
     pub fn home_sign(&self) -> f64 {
-        match self.evaluate(&Pose::home(), crate::indices::NOMINAL_LENGTH) {
+        match self.evaluate(&Pose::home(), crate::kernel::NOMINAL_LENGTH) {
             Ok(ev) if ev.det < 0.0 => -1.0,
             _ => 1.0,
         }
@@ -508,7 +512,7 @@ impl Device {
             return false;
         }
         let l = &self.physical().limits;
-        let symmetric = |(lo, hi): crate::physical::Range| lo == -hi;
+        let symmetric = |(lo, hi): crate::model::Range| lo == -hi;
         !settings.within_limits || (symmetric(l.theta3) && symmetric(l.theta4))
     }
 
@@ -526,7 +530,7 @@ impl Device {
 
     /// The workspace on the grid (on the rows y ≤ 0 and mirrored if `use_mirror` and
     /// [`Device::mirror_applies`]); with `pretest`, the nodes that fail a chain's reach at one of
-    /// the samples by more than rounding ([`crate::lanes::reach_rejects`]) are rejected before
+    /// the samples by more than rounding ([`crate::kernel::reach_rejects`]) are rejected before
     /// [`Device::dexterous_at`], which would reject them too: the same workspace, faster (most
     /// grid nodes of a design lie out of reach at the extreme orientations).
     fn workspace_on_grid(
@@ -556,15 +560,15 @@ impl Device {
             let positions: Vec<[f64; 3]> = idx.iter().map(|n| settings.node(*n)).collect();
             let rotations: Vec<_> = samples
                 .iter()
-                .map(|a| rotation([a.x, a.y, a.z].map(crate::lanes::F::splat)))
+                .map(|a| rotation([a.x, a.y, a.z].map(crate::kernel::F::splat)))
                 .collect();
-            crate::batch::fill_rows(rejected.as_mut_slice(), |start, out: &mut [bool]| {
+            crate::par::fill_rows(rejected.as_mut_slice(), |start, out: &mut [bool]| {
                 let nodes = &positions[start..start + out.len()];
-                crate::lanes::reach_rejects(self, nodes, &rotations, settings.serial_margin, out)
+                crate::kernel::reach_rejects(self, nodes, &rotations, settings.serial_margin, out)
             });
         }
         let items: Vec<([usize; 3], bool)> = idx.iter().copied().zip(rejected).collect();
-        let results = crate::batch::map_chunked(&items, 4, |(n, rejected)| {
+        let results = crate::par::map_chunked(&items, 4, |(n, rejected)| {
             if *rejected {
                 return None;
             }
@@ -773,10 +777,10 @@ mod tests {
                 samples.sort_by(|a, b| b.norm_squared().total_cmp(&a.norm_squared()));
                 let rotations: Vec<_> = samples
                     .iter()
-                    .map(|a| rotation([a.x, a.y, a.z].map(crate::lanes::F::splat)))
+                    .map(|a| rotation([a.x, a.y, a.z].map(crate::kernel::F::splat)))
                     .collect();
                 let mut rejected = vec![false; nodes.len()];
-                crate::lanes::reach_rejects(
+                crate::kernel::reach_rejects(
                     &dev,
                     &nodes,
                     &rotations,

@@ -22,11 +22,12 @@
 //! its nodes at the nominal orientation ([`Over::Nominal`]) or at every orientation sample
 //! ([`Over::All`]).
 
-use crate::design::Device;
-use crate::error::{Error, Result};
-use crate::gravity::MassModel;
-use crate::pose::Pose;
-use crate::workspace::Workspace;
+use super::workspace::Workspace;
+use crate::error::Error;
+use crate::error::Result;
+use crate::model::Device;
+use crate::model::MassModel;
+use crate::model::Pose;
 use nalgebra::{Matrix6, Vector3, Vector6};
 
 /// The payload cases of Table 4.
@@ -248,7 +249,7 @@ impl Device {
                 })
             })
             .collect();
-        let torques = crate::batch::map(&poses, |p| self.actuator_torques(p, settings).ok());
+        let torques = crate::par::map(&poses, |p| self.actuator_torques(p, settings).ok());
         let empty = MotorMax {
             torque: f64::NEG_INFINITY,
             pose: Pose::home(),
@@ -312,7 +313,7 @@ impl Device {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::workspace::WorkspaceSettings;
+    use crate::analysis::WorkspaceSettings;
 
     #[test]
     fn external_torque_is_the_max_over_the_ellipsoid() {

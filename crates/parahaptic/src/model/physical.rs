@@ -19,10 +19,10 @@
 //! [`Physical::example`] is a realistic device of Table 2's lengths; its doc names the source of
 //! every value.
 
-use crate::design::{Device, LowerMotor, MAX_LENGTH};
-use crate::error::{Error, Result};
-use crate::gravity::MassModel;
-use crate::Design;
+use super::design::Design;
+use super::design::MAX_LENGTH;
+use crate::error::Error;
+use crate::error::Result;
 use std::f64::consts::PI;
 
 /// A closed range `(lower, upper)` of a joint angle, rad; `(-inf, inf)` is unlimited.
@@ -535,23 +535,75 @@ impl Physical {
     }
 }
 
-impl Device {
-    /// A device of `design` with physical data `physical` (both validated).
-    /// [`Device::new`] is this with [`Physical::default`].
-    pub fn with_physical(
-        design: Design,
-        lower_motor: LowerMotor,
-        physical: Physical,
-    ) -> Result<Device> {
-        physical.validate()?;
-        let mut dev = Device::new(design, lower_motor)?;
-        dev.physical = physical;
-        Ok(dev)
+/// Gravitational acceleration, m/s², acting along -z of the base frame {B}.
+pub const GRAVITY: f64 = 9.81;
+
+/// Lumped masses in kg (model.md §9). `Default` is all zero (no gravity load).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MassModel {
+    /// Top plate and handle, at the plate centre.
+    pub plate: f64,
+    /// Link l1 (A-E), at its middle; the same on each of the three legs.
+    pub l1: f64,
+    /// Lever part l2 (E-C), at its middle.
+    pub l2: f64,
+    /// Lower arm l3 (B-F), at its middle.
+    pub l3: f64,
+    /// Lower arm l4 (F-D), at its middle.
+    pub l4: f64,
+    /// Lever extension l5 (E-D), at its middle.
+    pub l5: f64,
+}
+
+impl MassModel {
+    /// A validated mass model (every mass finite and ≥ 0).
+    pub fn new(plate: f64, l1: f64, l2: f64, l3: f64, l4: f64, l5: f64) -> Result<Self> {
+        let m = MassModel {
+            plate,
+            l1,
+            l2,
+            l3,
+            l4,
+            l5,
+        };
+        m.validate()?;
+        Ok(m)
     }
 
-    /// The physical data (model.md §11).
-    pub fn physical(&self) -> &Physical {
-        &self.physical
+    /// The masses with their names, in constructor order.
+    pub fn named(&self) -> [(&'static str, f64); 6] {
+        [
+            ("plate", self.plate),
+            ("l1", self.l1),
+            ("l2", self.l2),
+            ("l3", self.l3),
+            ("l4", self.l4),
+            ("l5", self.l5),
+        ]
+    }
+
+    /// Error naming the first mass that is not finite or is negative.
+    pub fn validate(&self) -> Result<()> {
+        for (name, value) in self.named() {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(Error::InvalidOption {
+                    name,
+                    value: format!("{value} kg"),
+                    expected: "a finite mass >= 0 kg",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Total moving mass, kg (plate plus three legs).
+    pub fn total(&self) -> f64 {
+        self.plate + 3.0 * (self.l1 + self.l2 + self.l3 + self.l4 + self.l5)
+    }
+
+    /// True when every mass is zero (the gravity load vanishes).
+    pub fn is_zero(&self) -> bool {
+        self.named().iter().all(|(_, m)| *m == 0.0)
     }
 }
 

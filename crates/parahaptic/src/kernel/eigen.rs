@@ -1,5 +1,5 @@
 //! Extreme eigenvalues (λ_min, λ_max) of small symmetric positive semi-definite matrices,
-//! eigenvalues only, for the singular values of the local indices ([`crate::indices`]).
+//! eigenvalues only, for the singular values of the local indices ([`crate::kernel`]).
 //!
 //! Method (both sizes): the matrix is scaled by an exact power of two so that its largest entry
 //! lies in [1/2, 2), reduced to tridiagonal form by Householder reflections (Golub & Van Loan,
@@ -25,7 +25,9 @@
 //! characteristic cubic. Non-finite input gives (NaN, NaN); the QR iteration is bounded
 //! (30 steps per eigenvalue) and returns (NaN, NaN) if it ever fails to converge.
 
-use crate::lane::{sqrt_pos, Lane, Mask};
+use crate::lane::sqrt_pos;
+use crate::lane::Lane;
+use crate::lane::Mask;
 #[cfg(test)]
 use nalgebra::Matrix3;
 use nalgebra::Matrix6;

@@ -1,7 +1,7 @@
 //! One leg (Fig 7, model.md §3): closed-form inverse kinematics of its two chains and the
 //! first-order influence coefficients of eq (21) and (24), written once over the lane type
 //! ([`crate::lane`]): `leg_ik` and `leg_columns` run at `f64` for [`Device::leg_ik`] and
-//! in four lanes for [`crate::lanes`].
+//! in four lanes for [`crate::kernel`].
 //!
 //! | symbol | here | meaning |
 //! |--------|------|---------|
@@ -20,9 +20,14 @@
 //! The lower-motor variant (model.md §3) is a property of the leg geometry: its axes `other`
 //! and `n` are set once in [`Device::new`] and every formula below reads them.
 
-use crate::design::{Design, Device, LegGeometry, LowerMotor};
-use crate::error::{Chain, Error, Result};
-use crate::lane::{sqrt_pos, Lane, V3};
+use crate::error::Chain;
+use crate::error::Error;
+use crate::error::Result;
+use crate::lane::sqrt_pos;
+use crate::lane::Lane;
+use crate::lane::V3;
+use crate::model::Device;
+use crate::model::{KernelConst, LegConst};
 use nalgebra::{Matrix3, Vector3};
 
 /// Joint angles and points of one leg at a pose (SI).
@@ -59,112 +64,6 @@ pub(crate) fn wrap<T: Lane>(a: T) -> T {
     let two_pi = T::splat(2.0 * std::f64::consts::PI);
     let a = T::select(a.cmp_gt(pi), a - two_pi, a);
     T::select(a.cmp_le(-pi), a + two_pi, a)
-}
-
-/// Constant geometry of one leg in {B} as the kernel reads it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct LegConst<T> {
-    pub r: V3<T>,
-    pub t: V3<T>,
-    pub a: V3<T>,
-    pub b: V3<T>,
-    pub c_local: V3<T>,
-    /// In-plane partner of r about M2's axis: t for the vertical M2, z for the variant.
-    pub other: V3<T>,
-    /// Fixed in-plane axis n of the lower arm plane: z for the vertical M2, t for the variant.
-    pub n: V3<T>,
-}
-
-/// The device's constants as the kernel reads them: the legs, the link lengths and the
-/// combinations of them that the IK divides by (computed once in [`Device::new`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct KernelConst<T> {
-    pub legs: [LegConst<T>; 3],
-    pub l1: T,
-    pub l2: T,
-    pub l3: T,
-    pub l4: T,
-    pub l5: T,
-    /// l1² - l2².
-    pub l1_sq_minus_l2_sq: T,
-    /// 1/(2 l1).
-    pub inv_2l1: T,
-    /// 1/l2.
-    pub inv_l2: T,
-    /// l3² + l4².
-    pub l3_sq_plus_l4_sq: T,
-    /// 1/(2 l3 l4).
-    pub inv_2l3l4: T,
-    pub z: V3<T>,
-}
-
-/// The axes (other, n) of the lower-motor variant for a leg of radial r, tangential t (model.md
-/// §3): the only place where the variant is told apart.
-pub(crate) fn variant_axes(lm: LowerMotor, t: Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-    match lm {
-        LowerMotor::Vertical => (t, Vector3::z()),
-        LowerMotor::Horizontal => (Vector3::z(), t),
-    }
-}
-
-impl KernelConst<f64> {
-    pub(crate) fn new(dz: &Design, legs: &[LegGeometry; 3]) -> KernelConst<f64> {
-        let v = V3::from_vector;
-        let legs = legs.map(|g| LegConst {
-            r: v(&g.frame.r),
-            t: v(&g.frame.t),
-            a: v(&g.a),
-            b: v(&g.b),
-            c_local: v(&g.c_local),
-            other: v(&g.other),
-            n: v(&g.n),
-        });
-        let (l1, l2, l3, l4) = (dz.l1, dz.l2(), dz.l3, dz.l4);
-        KernelConst {
-            legs,
-            l1,
-            l2,
-            l3,
-            l4,
-            l5: dz.l5,
-            l1_sq_minus_l2_sq: l1 * l1 - l2 * l2,
-            inv_2l1: 1.0 / (2.0 * l1),
-            inv_l2: 1.0 / l2,
-            l3_sq_plus_l4_sq: l3 * l3 + l4 * l4,
-            inv_2l3l4: 1.0 / (2.0 * l3 * l4),
-            z: v(&Vector3::z()),
-        }
-    }
-}
-
-impl<T: Lane> KernelConst<T> {
-    /// The constants broadcast to every lane.
-    #[inline(always)]
-    pub(crate) fn splat(k: &KernelConst<f64>) -> KernelConst<T> {
-        let s = T::splat;
-        KernelConst {
-            legs: k.legs.map(|g| LegConst {
-                r: V3::splat(&g.r),
-                t: V3::splat(&g.t),
-                a: V3::splat(&g.a),
-                b: V3::splat(&g.b),
-                c_local: V3::splat(&g.c_local),
-                other: V3::splat(&g.other),
-                n: V3::splat(&g.n),
-            }),
-            l1: s(k.l1),
-            l2: s(k.l2),
-            l3: s(k.l3),
-            l4: s(k.l4),
-            l5: s(k.l5),
-            l1_sq_minus_l2_sq: s(k.l1_sq_minus_l2_sq),
-            inv_2l1: s(k.inv_2l1),
-            inv_l2: s(k.inv_l2),
-            l3_sq_plus_l4_sq: s(k.l3_sq_plus_l4_sq),
-            inv_2l3l4: s(k.inv_2l3l4),
-            z: V3::splat(&k.z),
-        }
-    }
 }
 
 /// One leg's IK in lanes (the fields of [`LegIk`]) and which lanes reached.
@@ -422,7 +321,7 @@ impl Device {
     /// The fixed in-plane axis n of the lower arm plane: z (vertical M2) or t (variant).
     #[inline]
     pub(crate) fn arm_normal(&self, i: usize) -> Vector3<f64> {
-        self.legs[i].n
+        self.kernel.legs[i].n.to_vector()
     }
 
     /// eq (21): [ᵐG_θ^c], columns ∂C/∂θ1, ∂C/∂θ2, ∂C/∂θ3 of the upper chain.

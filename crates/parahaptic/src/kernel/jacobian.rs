@@ -16,51 +16,26 @@
 //! without multiplying zeros.
 //!
 //! Written once over the lane type ([`crate::lane`]): `leg_rates` (the joint-rate maps of
-//! eq 22 and 25, from the columns of `crate::leg::leg_columns`) and `leg_rows` (eq 26-32)
-//! run at `f64` for [`Device::g_u_a`], the gravity wrench ([`crate::gravity`]) and the servo
-//! runtime, and in four lanes for [`crate::lanes`]. The 3×3 inverses are adjugates over the
+//! eq 22 and 25, from the columns of `super::leg::leg_columns`) and `leg_rows` (eq 26-32)
+//! run at `f64` for [`Device::g_u_a`], the gravity wrench ([`crate::kernel`]) and the servo
+//! runtime, and in four lanes for [`crate::kernel`]. The 3×3 inverses are adjugates over the
 //! determinant (rows (c1×c2, c2×c0, c0×c1)/det of a matrix with columns c0, c1, c2).
 
-use crate::design::Device;
-use crate::error::{Chain, Error, Result};
-use crate::ik::IkSolution;
-use crate::lane::{Lane, V3};
-use crate::leg::{leg_columns, KernelConst, LegColumns, LegConst, LegState};
-use crate::pose::Pose;
+use super::ik::IkSolution;
+use super::leg::leg_columns;
+use super::leg::LegColumns;
+use super::leg::LegState;
+use crate::error::Chain;
+use crate::error::Error;
+use crate::error::Result;
+use crate::lane::Lane;
+use crate::lane::V3;
+use crate::lane::{matrix6, Rows6};
+use crate::model::Device;
+use crate::model::KernelConst;
+use crate::model::LegConst;
+use crate::model::Pose;
 use nalgebra::{Matrix3x6, Matrix6, Vector3, Vector6};
-
-/// Settings of the singularity classification (model.md §6).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SingularityTolerance {
-    /// A chain is serially singular when its reach margin (1 - |cos| of its closing angle)
-    /// falls below this (default 1e-9).
-    pub serial_margin: f64,
-    /// The device is in a parallel singularity when the isotropy of G_u^A (σ_min/σ_max, scaled as
-    /// eq 38) falls below this (default 1e-6: the Gram-matrix singular values resolve isotropy down to ~1e-8).
-    pub parallel_isotropy: f64,
-}
-
-impl Default for SingularityTolerance {
-    fn default() -> Self {
-        SingularityTolerance {
-            serial_margin: 1e-9,
-            parallel_isotropy: 1e-6,
-        }
-    }
-}
-
-/// Singularity classification at a pose.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Singularities {
-    /// `[leg][0]` upper chain, `[leg][1]` lower chain at a serial singularity.
-    pub serial: [[bool; 2]; 3],
-    /// Reach margins behind `serial` (same layout).
-    pub margin: [[f64; 2]; 3],
-    /// det G_u^A in SI.
-    pub det: f64,
-    /// det G_u^A = 0 within the tolerance: the plate moves with the motors locked.
-    pub parallel: bool,
-}
 
 /// eq (17) as a 3×6 block for the vector ᵐr = C_m - u_t.
 #[inline]
@@ -145,15 +120,6 @@ pub(crate) fn leg_rows<T: Lane>(rates: &LegRates<T>, c: V3<T>, p: V3<T>) -> [[T;
     [over_u(rates.q[0], rc), over_u(rates.x4, rc)]
 }
 
-/// [G_u^A] row-major, as the kernel forms it.
-pub(crate) type Rows6 = [[f64; 6]; 6];
-
-/// [G_u^A] as a matrix from its rows.
-#[inline]
-pub(crate) fn matrix6(g: &[[f64; 6]; 6]) -> Matrix6<f64> {
-    Matrix6::from_fn(|i, j| g[i][j])
-}
-
 impl Device {
     /// eq (16-17): [ᵐG_u^c] of leg index `i` at a pose.
     pub fn g_u_c_leg(&self, pose: &Pose, ik: &IkSolution, i: usize) -> Matrix3x6<f64> {
@@ -222,32 +188,5 @@ impl Device {
             .ok_or(Error::Singular {
                 det: g_u_a.determinant(),
             })
-    }
-
-    /// Serial and parallel singularities at a reached pose (model.md §6).
-    pub fn singularities(
-        &self,
-        pose: &Pose,
-        ik: &IkSolution,
-        tol: &SingularityTolerance,
-        nominal_length: f64,
-    ) -> Singularities {
-        let margin = ik.legs.map(|l| [l.upper_margin, l.lower_margin]);
-        let serial = margin.map(|m| m.map(|x| x < tol.serial_margin));
-        let (det, parallel) = match self.g_u_a(pose, ik) {
-            // det and σ_i by the kernel's route (Householder QR, as the batch lanes).
-            Ok(g) => {
-                let (ix, det) = crate::indices::indices_and_det(&g, nominal_length);
-                (det, ix.isotropy < tol.parallel_isotropy)
-            }
-            // G_u^A itself is unbounded: a serial singularity, reported in `serial`.
-            Err(_) => (f64::NAN, false),
-        };
-        Singularities {
-            serial,
-            margin,
-            det,
-            parallel,
-        }
     }
 }

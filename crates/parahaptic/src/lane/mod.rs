@@ -1,8 +1,8 @@
-//! The lane type of the kinematics kernel: every piece of the model (leg IK in [`crate::leg`],
-//! the influence coefficients and [G_u^A] in [`crate::jacobian`], the rotation in
-//! [`crate::pose`], the indices in [`crate::indices`], the eigenvalue extremes in
-//! `crate::eigen`) is written once over [`Lane`], and runs at `f64` (one pose: the public
-//! `Device` methods) and at [`F4`] (four poses, one per lane: [`crate::lanes`]).
+//! The lane type of the kinematics kernel: every piece of the model (leg IK in [`crate::kernel`],
+//! the influence coefficients and [G_u^A] in [`crate::kernel`], the rotation in
+//! [`crate::model`], the indices in [`crate::kernel`], the eigenvalue extremes in
+//! `crate::kernel`) is written once over [`Lane`], and runs at `f64` (one pose: the public
+//! `Device` methods) and at [`F4`] (four poses, one per lane: [`crate::kernel`]).
 //!
 //! As nalgebra's `SimdRealField` / `SimdOption`: a lane that fails a test (out of reach, a
 //! singular block, an iteration that leaves the common path) is not a branch but a cleared lane
@@ -385,6 +385,22 @@ impl V3<F4> {
     pub fn lane(&self, l: usize) -> nalgebra::Vector3<f64> {
         nalgebra::Vector3::new(self.x.0[l], self.y.0[l], self.z.0[l])
     }
+}
+
+/// A 6×6 matrix as rows: `m[i][j]` is row i, column j (numpy's (6, 6) C order); the kernel
+/// forms [G_u^A] in it.
+pub type Rows6 = [[f64; 6]; 6];
+
+/// A matrix from its rows.
+#[inline]
+pub(crate) fn matrix6(g: &Rows6) -> nalgebra::Matrix6<f64> {
+    nalgebra::Matrix6::from_fn(|i, j| g[i][j])
+}
+
+/// The rows of a matrix.
+#[inline]
+pub(crate) fn row_major(m: &nalgebra::Matrix6<f64>) -> Rows6 {
+    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
 }
 
 #[cfg(test)]

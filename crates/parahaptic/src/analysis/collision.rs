@@ -23,7 +23,7 @@
 //! plate and each lever (spherical joint C), the base and each l1 (θ1 hinge at A), l1_m and
 //! lever_m (universal joint E), lever_m and l4_m (spherical joint D), l3_m and l4_m (elbow F),
 //! motor_m and l3_m (θ4 shaft at B) — and the fixed bodies among themselves (base, housings).
-//! The excluded contacts at a joint are what the joint limits of [`crate::limits`] cover.
+//! The excluded contacts at a joint are what the joint limits of [`crate::analysis`] cover.
 //!
 //! Methods: capsule–capsule is the segment–segment distance minus both radii
 //! ([`segment_distance`]: the minimum over the four end-point-to-segment distances and the
@@ -39,11 +39,12 @@
 //! beside the solid). Every pair is first bounded below by the gap between axis-aligned boxes,
 //! and computed only when it can come below the smallest distance found so far.
 
-use crate::design::{Device, LowerMotor};
 use crate::error::Result;
-use crate::mechanism::LegPoints;
-use crate::physical::LinkGeometry;
-use crate::pose::Pose;
+use crate::kernel::LegPoints;
+use crate::model::Device;
+use crate::model::LinkGeometry;
+use crate::model::LowerMotor;
+use crate::model::Pose;
 use nalgebra::{Matrix3, Vector3};
 
 type V = Vector3<f64>;
@@ -642,11 +643,6 @@ impl Device {
         let ik = self.ik(pose)?;
         Ok(clearance(self, &self.leg_points(&ik), &pose.rotation()))
     }
-}
-
-/// [`Device::clearance`] of every pose, in parallel.
-pub fn clearances(dev: &Device, poses: &[Pose]) -> Vec<Result<(f64, u8)>> {
-    crate::batch::map(poses, |p| dev.clearance(p))
 }
 
 #[cfg(test)]

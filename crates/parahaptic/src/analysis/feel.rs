@@ -18,17 +18,18 @@
 //! | C = [G_A^u] diag(1/k) [G_A^u]ᵀ | [`stiffness`] | plate compliance of the joint springs k_n |
 //! | 1/λ_max(C_tt), 1/λ_max(C_rr) | [`stiffness`] | smallest force/deflection (N/m) and moment/rotation (N·m/rad) ratios |
 //!
-//! The clearance ([`crate::collision::clearance`]), the joint-limit margin
-//! ([`crate::limits::limit_margin`]) and the apparent mass ([`crate::dynamics::apparent_mass`])
+//! The clearance ([`super::collision::clearance`]), the joint-limit margin
+//! ([`super::limits::limit_margin`]) and the apparent mass ([`super::dynamics::apparent_mass`])
 //! are written by their own modules; [`Device::feel`] assembles them with the measures here.
 
-use crate::design::Device;
-use crate::error::{Error, Result};
-use crate::ik::IkSolution;
-use crate::physical::Motors;
-use crate::pose::Pose;
-use crate::sizing::Over;
-use crate::workspace::Workspace;
+use super::sizing::Over;
+use super::workspace::Workspace;
+use crate::error::Error;
+use crate::error::Result;
+use crate::kernel::IkSolution;
+use crate::model::Device;
+use crate::model::Motors;
+use crate::model::Pose;
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
 /// The code of "no limit binds" / "no pair" (the margin or clearance is +∞).
@@ -261,19 +262,19 @@ pub fn stiffness(g_a_u: &Matrix6<f64>, k: &[f64; 6]) -> (f64, f64) {
 }
 
 /// The apparent mass (mass_max, mass_min, inertia_max, inertia_min, dynamic_isotropy):
-/// [`crate::dynamics::apparent_mass`] of the device's physical data.
+/// [`super::dynamics::apparent_mass`] of the device's physical data.
 fn apparent_mass(dev: &Device, pose: &Pose, ik: &IkSolution) -> Result<[f64; 5]> {
-    crate::dynamics::apparent_mass(dev, pose, ik).map(|a| a.values())
+    super::dynamics::apparent_mass(dev, pose, ik).map(|a| a.values())
 }
 
-/// The name of a clearance pair code ([`crate::collision::pair_name`]; "none" for [`NO_CODE`]).
+/// The name of a clearance pair code ([`super::collision::pair_name`]; "none" for [`NO_CODE`]).
 pub fn clearance_pair_name(code: u8) -> &'static str {
-    crate::collision::pair_name(code)
+    super::collision::pair_name(code)
 }
 
-/// The name of a limit code ([`crate::limits::limit_name`]; "none" for [`NO_CODE`]).
+/// The name of a limit code ([`super::limits::limit_name`]; "none" for [`NO_CODE`]).
 pub fn limit_joint_name(code: u8) -> &'static str {
-    crate::limits::limit_name(code)
+    super::limits::limit_name(code)
 }
 
 /// Every feel measure at a solved pose from its [G_u^A] (model.md §11).
@@ -288,8 +289,8 @@ pub fn feel_with(dev: &Device, pose: &Pose, ik: &IkSolution, g_u_a: &Matrix6<f64
         capability(&g_a_u, &Motors::per_motor(m.peak_torque));
     let (stiffness_t, stiffness_r) = stiffness(&g_a_u, &Motors::per_motor(m.stiffness));
     let rot = pose.rotation();
-    let (clearance, clearance_pair) = crate::collision::clearance(dev, &dev.leg_points(ik), &rot);
-    let (limit_margin, limit_joint) = crate::limits::limit_margin(dev, ik, &rot);
+    let (clearance, clearance_pair) = super::collision::clearance(dev, &dev.leg_points(ik), &rot);
+    let (limit_margin, limit_joint) = super::limits::limit_margin(dev, ik, &rot);
     let [mass_max, mass_min, inertia_max, inertia_min, dynamic_isotropy] =
         apparent_mass(dev, pose, ik)?;
     Ok(Feel {
@@ -357,7 +358,7 @@ pub fn summary_at(
             })
         })
         .collect();
-    let feels = crate::batch::map(&poses, |p| dev.feel(p).ok());
+    let feels = crate::par::map(&poses, |p| dev.feel(p).ok());
     let mut worst = [f64::NAN; 15];
     let mut worst_pose = [Pose::home(); 15];
     let mut sum = [0.0; 15];

@@ -20,12 +20,13 @@
 //! The codes ([`LIMIT_NAMES`]): leg m's θ1 … θ6 then cone_c, cone_d, leg-major: code 8(m − 1)
 //! + j; [`NO_LIMIT`] when nothing binds (margin +∞).
 
-use crate::design::Device;
 use crate::error::Result;
-use crate::ik::IkSolution;
-use crate::leg::LegIk;
-use crate::physical::{JointLimits, Range};
-use crate::pose::Pose;
+use crate::kernel::IkSolution;
+use crate::kernel::LegIk;
+use crate::model::Device;
+use crate::model::JointLimits;
+use crate::model::Pose;
+use crate::model::Range;
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{PI, TAU};
 
@@ -132,11 +133,6 @@ impl Device {
         let ik = self.ik(pose)?;
         Ok(limit_margin(self, &ik, &pose.rotation()))
     }
-}
-
-/// [`Device::limit_margin`] of every pose, in parallel.
-pub fn limit_margins(dev: &Device, poses: &[Pose]) -> Vec<Result<(f64, u8)>> {
-    crate::batch::map(poses, |p| dev.limit_margin(p))
 }
 
 #[cfg(test)]

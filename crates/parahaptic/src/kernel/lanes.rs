@@ -2,7 +2,7 @@
 //! written once over [`crate::lane::Lane`]) on four poses at a time, one pose per SIMD lane
 //! ([`F`]). This is what the batch functions run; the one-pose functions ([`Device::evaluate`])
 //! are the same kernel at `f64`. The forward kinematics with the θ5 sensors runs the same way
-//! (its kernel and four-lane loop in [`crate::fk`], called by [`crate::batch::fk_into`]).
+//! (its kernel and four-lane loop in [`crate::kernel`], called by [`crate::batch::fk_into`]).
 //!
 //! | symbol | here | meaning |
 //! |--------|------|---------|
@@ -29,16 +29,31 @@
 //! Speed: see `benches/results.md` (`one_thread_1024_poses` and `batch` groups of the
 //! `kinematics` bench).
 
-use crate::design::Device;
-use crate::eigen::{iterate_together, Extremes};
+use super::eigen::iterate_together;
+use super::eigen::Extremes;
+use super::gravity::gravity_wrench_of_rates;
+use super::gravity::MassLanes;
+use super::ik::IkSolution;
+use super::indices::from_extremes;
+use super::indices::grams;
+use super::indices::LocalIndices;
+use super::indices::PoseEvaluation;
+use super::indices::PoseSummary;
+use super::jacobian::leg_rates;
+use super::jacobian::leg_rows;
+use super::jacobian::LegRates;
+use super::leg::leg_ik;
+use super::leg::LegIk;
+use super::leg::LegState;
 use crate::error::Result;
-use crate::gravity::{gravity_wrench_of_rates, MassLanes, MassModel};
-use crate::ik::IkSolution;
-use crate::indices::{from_extremes, grams, LocalIndices, PoseEvaluation, PoseSummary};
-use crate::jacobian::{leg_rates, leg_rows, LegRates};
-use crate::lane::{Lane, V3};
-use crate::leg::{leg_ik, KernelConst, LegIk, LegState};
-use crate::pose::{plate_point, rotation, Pose};
+use crate::lane::Lane;
+use crate::lane::V3;
+use crate::model::plate_point;
+use crate::model::rotation;
+use crate::model::Device;
+use crate::model::KernelConst;
+use crate::model::MassModel;
+use crate::model::Pose;
 use nalgebra::{Matrix6, Vector3};
 
 /// Four f64 lanes ([`crate::lane::F4`]: compiled for AVX2 + FMA when the processor has them).
@@ -51,8 +66,8 @@ pub const LANES: usize = 4;
 /// argument by π/2 in two parts (accurate far beyond the device's ±π, not for any f64).
 pub const MAX_LANE_ANGLE: f64 = 64.0;
 
-/// Largest number of Laguerre steps per end in the eigenvalue iteration (`crate::eigen`).
-pub const MAX_STEPS: usize = crate::eigen::MAX_STEPS;
+/// Largest number of Laguerre steps per end in the eigenvalue iteration (`crate::kernel`).
+pub const MAX_STEPS: usize = super::eigen::MAX_STEPS;
 
 /// How far [`group`] runs the kernel: the IK only, to [G_u^A], or to the indices.
 pub(crate) const STAGE_IK: u8 = 0;
@@ -409,7 +424,7 @@ pub(crate) fn clearly_unreachable(res: &GroupResult, l: usize) -> bool {
     chain_fails(&res.legs, F::splat(-REJECT_SLACK)).move_mask() & (1 << l) != 0
 }
 
-/// The reach pre-test of the dexterous workspace ([`crate::workspace`]): `out[k]` is set when
+/// The reach pre-test of the dexterous workspace ([`crate::analysis`]): `out[k]` is set when
 /// grid node `nodes[k]` fails, at one of the orientations `rotations` (each splatted to all
 /// lanes, in the order the evaluation visits the samples), a chain's reach by more than
 /// [`REJECT_SLACK`]: some leg has upper or lower margin < `serial_margin - REJECT_SLACK`. Such a

@@ -12,8 +12,8 @@
 //! The links are A–E (l1), E–C (l2), E–D (l5), B–F (l3), F–D (l4); the plate is the triangle of
 //! the three C points.
 
-use crate::design::Device;
-use crate::ik::IkSolution;
+use super::ik::IkSolution;
+use crate::model::Device;
 use nalgebra::Vector3;
 
 /// Points A, B, C, D, E, F of each leg in {B}, m.
@@ -23,15 +23,16 @@ impl Device {
     /// The joint points A, B, C, D, E, F of every leg at a solved pose, in {B}, m.
     pub fn leg_points(&self, ik: &IkSolution) -> LegPoints {
         [0, 1, 2].map(|i| {
-            let (g, l) = (&self.legs[i], &ik.legs[i]);
-            [g.a, g.b, l.c, l.d, l.e, l.f]
+            let (g, l) = (&self.kernel.legs[i], &ik.legs[i]);
+            [g.a.to_vector(), g.b.to_vector(), l.c, l.d, l.e, l.f]
         })
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use crate::{Device, Pose};
+    use crate::Device;
+    use crate::Pose;
 
     #[test]
     fn link_lengths_hold_at_home() {

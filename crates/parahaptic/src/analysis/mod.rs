@@ -1,0 +1,37 @@
+//! What a designer asks of a device, over many poses: the dexterous workspace and the design's
+//! global indices (eq 35-42), actuator sizing (eq 48-51), the feel (resolution, force,
+//! stiffness, apparent mass: model.md §11), the dynamics (apparent mass), collisions between the
+//! bodies and the joint limits. It reads [`crate::kernel`] and [`crate::model`]; the parallel
+//! loops come from [`crate::par`].
+
+mod collision;
+mod dynamics;
+mod feel;
+mod limits;
+mod sizing;
+mod workspace;
+
+pub use collision::{
+    clearance, clearance_of, collides, min_distance, pair_name, segment_distance, signed_distance,
+    solid_distance, solids, Solid, BODIES, BODY_NAMES, NO_PAIR, N_PAIRS, PAIRS, PAIR_NAMES,
+    SEARCH_TOLERANCE,
+};
+pub use dynamics::{
+    apparent_mass, apparent_mass_with, kinetic_energy_matrix, ApparentMass, RANK_TOLERANCE,
+};
+pub use feel::{
+    capability, clearance_pair_name, feel_with, limit_joint_name, resolution, stiffness, summary,
+    summary_at, Feel, FeelSummary, Worse, NO_CODE,
+};
+pub use limits::{
+    cone_angles, limit_margin, limit_margin_of, limit_name, range_margin, LIMIT_NAMES, NO_LIMIT,
+    N_LIMITS,
+};
+pub use sizing::{
+    external_torques, required_torques, ActuatorTorques, CaseSizing, MotorMax, Over, Payload,
+    Sizing, SizingSettings,
+};
+pub use workspace::{
+    design_indices, Criterion, DesignIndices, OrientationBox, Scheme, Workspace, WorkspaceSettings,
+    MAX_ORIENTATION_SAMPLES, MIRROR_TOLERANCE,
+};

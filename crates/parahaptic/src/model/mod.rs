@@ -1,0 +1,19 @@
+//! The device's data (model.md §1-3, §9, §11): the design (Table 1-2), the device built from
+//! it with its constant geometry stored once, the physical data (limits, solids, masses, motors,
+//! the lumped mass model) and the pose (eq 1-2). Everything above reads it; it reads only
+//! [`crate::lane`] and [`crate::error`].
+
+mod design;
+mod device;
+mod physical;
+mod pose;
+
+pub use design::{Bound, Design, DesignBounds, LegFrame, LowerMotor, MAX_LENGTH, MIN_LENGTH};
+pub use device::Device;
+pub(crate) use device::{KernelConst, LegConst};
+pub use physical::{
+    JointLimits, LinkGeometry, MassModel, Masses, Motors, Physical, Range, ALUMINIUM_DENSITY,
+    EXAMPLE_TUBE_SECTION, GRAVITY, MOTOR_KINDS, UNLIMITED,
+};
+pub use pose::Pose;
+pub(crate) use pose::{angles_of_entries, plate_point, rotation};

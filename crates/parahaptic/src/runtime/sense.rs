@@ -1,0 +1,165 @@
+//! First half of a step: the pose from the encoders, [G_u^A], the isotropy and the gravity wrench.
+
+use super::safety::{fault, frobenius_isotropy, rotation_distance, smoothstep};
+use super::servo::{AssemblyMode, Sensed, Servo};
+use super::settings::{IsotropyEstimate, StepFlags, StepOutput, StepStatus};
+use crate::kernel::closure_residual;
+use crate::model::Pose;
+use nalgebra::Vector6;
+
+impl Servo {
+    /// First half of a step: the pose from the encoders (motor-only FK warm-started from the
+    /// previous pose, cross-checked against the closed-form FK with the θ5 sensors), [G_u^A],
+    /// its inverse, the isotropy and the gravity wrench. Returns the report with zero torques;
+    /// a renderer computes its wrench from `pose` and then calls [`Servo::actuate`].
+    pub fn sense(&mut self, q_a: &[f64; 6], theta5: &[f64; 3]) -> StepOutput {
+        let (out, sensed) = self.sense_inner(q_a, theta5);
+        self.last = (out, sensed);
+        out
+    }
+
+    fn sense_inner(&mut self, q_a: &[f64; 6], theta5: &[f64; 3]) -> (StepOutput, Option<Sensed>) {
+        let mut out = StepOutput {
+            pose: self.previous.unwrap_or_else(Pose::home),
+            ..StepOutput::default()
+        };
+        let st = &self.settings;
+        let dev = &self.device;
+        // 0. Without θ5 sensors a lost pose stays lost until re-seeded.
+        if self.lost {
+            return (fault(out, StepStatus::PoseLost), None);
+        }
+        // 1. Inputs.
+        let theta5_bad = st.use_theta5 && theta5.iter().any(|v| !v.is_finite());
+        if q_a.iter().any(|v| !v.is_finite()) || theta5_bad {
+            return (fault(out, StepStatus::NonFiniteInput), None);
+        }
+        // 2. Closed-form FK with the θ5 sensors (eq 3-7).
+        let sensor = if st.use_theta5 {
+            match dev.fk(q_a, theta5) {
+                Ok(s) => {
+                    out.fit_residual = s.residual;
+                    Some(s)
+                }
+                Err(_) => return (fault(out, StepStatus::SensorInconsistent), None),
+            }
+        } else {
+            None
+        };
+        // 3. Motor-only FK. When the sensor pose nearly closes the motor loops (max |r| ≤
+        //    sensor_start_residual) Newton starts there (usually 0 updates); otherwise from the
+        //    previous pose, independently of the sensors.
+        let from_sensor = sensor.as_ref().and_then(|s| {
+            let ik = dev.ik(&s.pose).ok()?;
+            (closure_residual(&ik, q_a).1 <= st.sensor_start_residual).then_some((s.pose, ik))
+        });
+        let cold = self.previous.is_none();
+        if cold {
+            out.flags.0 |= StepFlags::COLD_START;
+        }
+        let mfk = match (from_sensor, self.previous) {
+            (Some((start, ik)), _) => dev.fk_motors_from(q_a, &start, ik, &st.motor_fk),
+            (None, Some(previous)) => dev.fk_motors(q_a, &previous, &st.motor_fk),
+            (None, None) => {
+                let start = sensor.map(|s| s.pose).unwrap_or_else(Pose::home);
+                dev.fk_motors(q_a, &start, &st.motor_fk)
+            }
+        };
+        out.fk_iterations = mfk.iterations;
+        let ik = match (mfk.converged, mfk.ik) {
+            (true, Some(ik)) => ik,
+            _ => {
+                self.previous = None;
+                if !st.use_theta5 {
+                    // Nothing can re-seed a motor-only servo but the caller.
+                    self.lost = true;
+                }
+                return (fault(out, StepStatus::MotorFkNotConverged), None);
+            }
+        };
+        let pose = mfk.pose;
+        // 3b. Without θ5 sensors, the pose must be the one continuously connected to the trusted
+        //     start: a step no larger than max_pose_step_* from the previous pose.
+        if !st.use_theta5 {
+            if let Some(previous) = self.previous.filter(|_| !cold) {
+                if (pose.p - previous.p).norm() > st.max_pose_step_position
+                    || rotation_distance(&pose, &previous) > st.max_pose_step_angle
+                {
+                    self.lost = true;
+                    self.previous = None;
+                    return (fault(out, StepStatus::PoseLost), None);
+                }
+            }
+        }
+        let prior = out.pose;
+        out.pose = pose;
+        self.previous = Some(pose);
+        // 4. Sensor consistency.
+        if let Some(s) = &sensor {
+            out.disagreement_position = (s.pose.p - pose.p).norm();
+            out.disagreement_angle = rotation_distance(&s.pose, &pose);
+            if !(s.residual <= st.max_fit_residual
+                && out.disagreement_position <= st.max_disagreement_position
+                && out.disagreement_angle <= st.max_disagreement_angle)
+            {
+                return (fault(out, StepStatus::SensorInconsistent), None);
+            }
+        }
+        // 5. Jacobian (eq 32) with the gravity wrench when compensating (one pass), its inverse
+        //    (eq 33) and the isotropy (eq 39).
+        let gravity = st.gravity_compensation && !self.mass.is_zero();
+        let jac = if gravity {
+            dev.g_u_a_and_gravity_wrench(&pose, &ik, &self.mass)
+        } else {
+            dev.g_u_a(&pose, &ik).map(|g| (g, Vector6::zeros()))
+        };
+        let Ok((g_u_a, w_g)) = jac else {
+            return (fault(out, StepStatus::Singular), None);
+        };
+        // 5b. Without θ5 sensors: the same assembly mode as the trusted start (home after
+        //     new/reset). A singular pose keeps the last known mode.
+        if !st.use_theta5 {
+            let reference = match self.mode {
+                Some(m) => Some(m),
+                None if cold => AssemblyMode::at(dev, &Pose::home()),
+                None => None,
+            };
+            if let Some(mode) = AssemblyMode::of(&ik, &g_u_a) {
+                if reference.is_some_and(|r| r != mode) {
+                    self.lost = true;
+                    self.previous = None;
+                    out.pose = prior;
+                    return (fault(out, StepStatus::PoseLost), None);
+                }
+                self.mode = Some(mode);
+            }
+        }
+        let Some(g_a_u_t) = g_u_a.transpose().lu().try_inverse() else {
+            return (fault(out, StepStatus::Singular), None);
+        };
+        if g_a_u_t.iter().any(|x| !x.is_finite()) {
+            return (fault(out, StepStatus::Singular), None);
+        }
+        out.isotropy = match st.isotropy_estimate {
+            IsotropyEstimate::Exact => crate::kernel::inverse_isotropy(&g_u_a, st.nominal_length),
+            IsotropyEstimate::Frobenius => {
+                frobenius_isotropy(&g_u_a, &g_a_u_t.transpose(), st.nominal_length)
+            }
+        };
+        out.wrench_scale = smoothstep(st.isotropy_stop, st.isotropy_full, out.isotropy);
+        if out.wrench_scale < 1.0 {
+            out.flags.0 |= StepFlags::NEAR_SINGULAR;
+        }
+        // 6. Gravity torques T^G (virtual work).
+        let t_g = g_a_u_t * w_g;
+        out.gravity_torques = t_g.into();
+        (
+            out,
+            Some(Sensed {
+                g_u_a,
+                g_a_u_t,
+                w_g,
+            }),
+        )
+    }
+}

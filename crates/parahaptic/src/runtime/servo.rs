@@ -1,0 +1,150 @@
+//! The servo loop of one device: its state and the whole step (sense, then actuate).
+
+use super::safety::fault;
+use super::settings::{ServoSettings, StepInput, StepOutput, StepStatus};
+use crate::error::Result;
+use crate::kernel::IkSolution;
+use crate::model::Device;
+use crate::model::MassModel;
+use crate::model::Pose;
+use nalgebra::{Matrix6, Vector6};
+
+/// The servo loop of one device: constant description, the previous pose (the warm start) and
+/// what the last [`Servo::sense`] found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Servo {
+    pub(super) device: Device,
+    pub(super) mass: MassModel,
+    pub(super) settings: ServoSettings,
+    pub(super) previous: Option<Pose>,
+    /// Without θ5 sensors: the assembly mode of the trusted pose (None until known).
+    pub(super) mode: Option<AssemblyMode>,
+    /// Without θ5 sensors: the pose was lost; latched until re-seeded.
+    pub(super) lost: bool,
+    /// The last sense: its report and, when it succeeded, the matrices for actuate.
+    pub(super) last: (StepOutput, Option<Sensed>),
+}
+
+impl Servo {
+    /// A servo loop; validates the mass model and the settings.
+    pub fn new(device: Device, mass: MassModel, settings: ServoSettings) -> Result<Self> {
+        mass.validate()?;
+        settings.validate()?;
+        Ok(Servo {
+            device,
+            mass,
+            settings,
+            previous: None,
+            mode: None,
+            lost: false,
+            last: (
+                fault(StepOutput::default(), StepStatus::MotorFkNotConverged),
+                None,
+            ),
+        })
+    }
+
+    pub fn device(&self) -> &Device {
+        &self.device
+    }
+
+    pub fn mass(&self) -> &MassModel {
+        &self.mass
+    }
+
+    pub fn settings(&self) -> &ServoSettings {
+        &self.settings
+    }
+
+    /// The warm start of the next step (None before the first step or after a pose loss).
+    pub fn previous_pose(&self) -> Option<Pose> {
+        self.previous
+    }
+
+    /// Forget the warm start and the last sense: the next step starts from the sensor FK, or
+    /// without θ5 sensors from the homing pose [`Pose::home`] (so call it with the device there).
+    /// Clears a latched [`StepStatus::PoseLost`].
+    pub fn reset(&mut self) {
+        self.previous = None;
+        self.mode = None;
+        self.lost = false;
+        self.last = (
+            fault(StepOutput::default(), StepStatus::MotorFkNotConverged),
+            None,
+        );
+    }
+
+    /// Set the warm start explicitly (for a device started at a known pose without θ5 sensors):
+    /// the trusted start of the next steps. Clears a latched [`StepStatus::PoseLost`]; `None`
+    /// is [`Servo::reset`]'s homing start.
+    pub fn set_previous_pose(&mut self, pose: Option<Pose>) {
+        self.previous = pose.filter(|p| p.check_finite().is_ok());
+        self.mode = self
+            .previous
+            .and_then(|p| AssemblyMode::at(&self.device, &p));
+        self.lost = false;
+    }
+
+    /// Without θ5 sensors: the pose was lost and the servo faults until re-seeded.
+    pub fn pose_lost(&self) -> bool {
+        self.lost
+    }
+
+    /// One servo step: [`Servo::sense`] then [`Servo::actuate`] with the wanted wrench.
+    /// Allocation-free, lock-free and panic-free. On any fault the torques are zero.
+    pub fn step(&mut self, input: &StepInput) -> StepOutput {
+        let sensed = self.sense(&input.q_a, &input.theta5);
+        if input.wrench.iter().any(|v| !v.is_finite()) {
+            return fault(sensed, StepStatus::NonFiniteInput);
+        }
+        if sensed.status != StepStatus::Ok {
+            return sensed;
+        }
+        self.actuate(&input.wrench)
+    }
+}
+
+/// What [`Servo::sense`] established and [`Servo::actuate`] uses: the pose, [G_A^u]ᵀ and the
+/// gravity wrench at that pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Sensed {
+    /// [G_u^A] (eq 32).
+    pub(super) g_u_a: Matrix6<f64>,
+    /// ([G_u^A]ᵀ)⁻¹ = [G_A^u]ᵀ (eq 33).
+    pub(super) g_a_u_t: Matrix6<f64>,
+    /// T_u^G at the pose (zero without gravity compensation).
+    pub(super) w_g: Vector6<f64>,
+}
+
+/// What tells the assembly modes of the closure equations apart along a continuous motion
+/// (model.md §5-6): the sign of det [G_u^A] (it changes only through a parallel singularity)
+/// and, per leg, on which side of the line F→E the lower contact point D lies in the lower arm
+/// plane (which of the two circle-sphere intersections of eq 3-4 the pose uses).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct AssemblyMode {
+    det_positive: bool,
+    branches: [bool; 3],
+}
+
+impl AssemblyMode {
+    pub(super) fn of(ik: &IkSolution, g_u_a: &Matrix6<f64>) -> Option<Self> {
+        let det = g_u_a.determinant();
+        if !(det.is_finite() && det != 0.0) {
+            return None;
+        }
+        let branches = ik.legs.map(|l| {
+            let normal = l.h.cross(&l.n);
+            (l.d - l.f).cross(&(l.e - l.f)).dot(&normal) > 0.0
+        });
+        Some(AssemblyMode {
+            det_positive: det > 0.0,
+            branches,
+        })
+    }
+
+    pub(super) fn at(device: &Device, pose: &Pose) -> Option<Self> {
+        let ik = device.ik(pose).ok()?;
+        let g = device.g_u_a(pose, &ik).ok()?;
+        AssemblyMode::of(&ik, &g)
+    }
+}

@@ -1,0 +1,272 @@
+//! Settings, inputs, outputs and statuses of the servo step.
+
+use crate::error::Result;
+use crate::kernel::{invalid, MotorFkSettings, NOMINAL_LENGTH};
+use crate::model::Pose;
+
+/// How the singularity scaling measures the isotropy σ_i (eq 39).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum IsotropyEstimate {
+    /// σ_min/σ_max from a singular value decomposition of [*G_A^u] (exact, slower).
+    Exact,
+    /// 1/(‖M‖_F ‖M⁻¹‖_F) with M = \[G_u^A\]\[S\]⁻¹: a bound with σ_i/6 ≤ estimate ≤ σ_i, so it never
+    /// overstates the distance from a singularity; costs a few dozen flops given [G_A^u].
+    #[default]
+    Frobenius,
+}
+
+/// Settings of the servo step. Every limit is applied in the step; defaults follow Table 4.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoSettings {
+    pub motor_fk: MotorFkSettings,
+    /// Use the three θ5 sensors (closed-form FK and the consistency checks). Without them the pose
+    /// comes from the motor-only FK alone and no sensor fault can be raised.
+    pub use_theta5: bool,
+    /// Per-motor torque limits |T_A,n| ≤ limit, N·m, paper order (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³).
+    /// When exceeded the whole torque vector is scaled down (its direction kept).
+    pub torque_limits: [f64; 6],
+    /// Largest rendered force |f|, N (Table 4's payload: 20 N).
+    pub max_force: f64,
+    /// Largest rendered moment |m|, N·m (Table 4's payload: 1 N·m).
+    pub max_moment: f64,
+    /// Isotropy at and below which the wanted wrench is scaled to zero.
+    pub isotropy_stop: f64,
+    /// Isotropy at and above which the wanted wrench is rendered in full; between the two the
+    /// scale rises smoothly (C¹ smoothstep).
+    pub isotropy_full: f64,
+    pub isotropy_estimate: IsotropyEstimate,
+    /// l_NL of eq (38), m.
+    pub nominal_length: f64,
+    /// Sensor fault when the plate-fit residual of the sensor FK exceeds this, m.
+    pub max_fit_residual: f64,
+    /// Sensor fault when the sensor FK and the motor-only FK positions differ by more, m.
+    pub max_disagreement_position: f64,
+    /// Sensor fault when their orientations differ by more (angle of R_s R_mᵀ), rad.
+    pub max_disagreement_angle: f64,
+    /// Add the mass model's gravity torques T^G.
+    pub gravity_compensation: bool,
+    /// The motor-only FK starts from the sensor pose when that pose's closure residual
+    /// max |q_A^ik(u_s) - q_A| is at most this, rad; otherwise from the previous pose (then the
+    /// two FK are independent and their disagreement is the sensor check).
+    pub sensor_start_residual: f64,
+    /// Without θ5 sensors: largest plate displacement between two consecutive steps, m; a
+    /// larger jump of the motor-only FK is taken as an assembly-mode change ([`StepStatus::PoseLost`]).
+    pub max_pose_step_position: f64,
+    /// Without θ5 sensors: largest plate rotation between two consecutive steps, rad.
+    pub max_pose_step_angle: f64,
+}
+
+impl Default for ServoSettings {
+    fn default() -> Self {
+        ServoSettings {
+            motor_fk: MotorFkSettings::default(),
+            use_theta5: true,
+            torque_limits: [5.0, 15.0, 5.0, 15.0, 5.0, 15.0],
+            max_force: 20.0,
+            max_moment: 1.0,
+            isotropy_stop: 0.002,
+            isotropy_full: 0.01,
+            isotropy_estimate: IsotropyEstimate::default(),
+            nominal_length: NOMINAL_LENGTH,
+            max_fit_residual: 2e-4,
+            max_disagreement_position: 5e-4,
+            max_disagreement_angle: 5e-3,
+            gravity_compensation: true,
+            sensor_start_residual: 1e-3,
+            max_pose_step_position: 0.05,
+            max_pose_step_angle: 0.5,
+        }
+    }
+}
+
+impl ServoSettings {
+    /// Error naming the first setting outside its domain.
+    pub fn validate(&self) -> Result<()> {
+        self.motor_fk.validate()?;
+        const NAMES: [&str; 6] = [
+            "torque_limits[0]",
+            "torque_limits[1]",
+            "torque_limits[2]",
+            "torque_limits[3]",
+            "torque_limits[4]",
+            "torque_limits[5]",
+        ];
+        for (name, v) in NAMES.iter().zip(self.torque_limits) {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(name, v, "a finite torque >= 0 N·m"));
+            }
+        }
+        let non_negative = [
+            ("max_force", self.max_force),
+            ("max_moment", self.max_moment),
+            ("isotropy_stop", self.isotropy_stop),
+            ("max_fit_residual", self.max_fit_residual),
+            ("max_disagreement_position", self.max_disagreement_position),
+            ("max_disagreement_angle", self.max_disagreement_angle),
+            ("sensor_start_residual", self.sensor_start_residual),
+        ];
+        let positive = [
+            ("max_pose_step_position", self.max_pose_step_position),
+            ("max_pose_step_angle", self.max_pose_step_angle),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(name, v, "a finite value > 0"));
+            }
+        }
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(name, v, "a finite value >= 0"));
+            }
+        }
+        if !(self.isotropy_full.is_finite() && self.isotropy_full > self.isotropy_stop) {
+            return Err(invalid(
+                "isotropy_full",
+                self.isotropy_full,
+                "finite and > isotropy_stop",
+            ));
+        }
+        if !(self.nominal_length.is_finite() && self.nominal_length > 0.0) {
+            return Err(invalid(
+                "nominal_length",
+                self.nominal_length,
+                "a finite length > 0 m",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Outcome of one servo step. Every status other than `Ok` is a fault: the torques are zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[repr(u32)]
+pub enum StepStatus {
+    /// Torques computed (possibly limited, see [`StepFlags`]).
+    #[default]
+    Ok = 0,
+    /// An encoder, a θ5 reading or the wanted wrench is NaN or infinite.
+    NonFiniteInput = 1,
+    /// θ5 sensors inconsistent: no assembly, plate-fit residual too large, or sensor FK and
+    /// motor-only FK disagree.
+    SensorInconsistent = 2,
+    /// The motor-only FK did not converge (pose unknown).
+    MotorFkNotConverged = 3,
+    /// [G_u^A] singular at the pose (serial or parallel singularity), or a torque not finite.
+    Singular = 4,
+    /// Without θ5 sensors: the pose is no longer known to be the one continuously connected to
+    /// the trusted start (an assembly-mode change: the sign of det [G_u^A] or the branch
+    /// signature of a leg changed, or the pose jumped beyond `max_pose_step_*`; or the
+    /// motor-only FK was lost). Latched: every step reports it with zero torque until the servo
+    /// is re-seeded with [`Servo::reset`](super::Servo::reset) (device at the homing pose) or
+    /// [`Servo::set_previous_pose`](super::Servo::set_previous_pose) (a known pose).
+    PoseLost = 5,
+}
+
+impl StepStatus {
+    /// Every status in code order (`StepStatus as u32` is the index).
+    pub const ALL: [StepStatus; 6] = [
+        StepStatus::Ok,
+        StepStatus::NonFiniteInput,
+        StepStatus::SensorInconsistent,
+        StepStatus::MotorFkNotConverged,
+        StepStatus::Singular,
+        StepStatus::PoseLost,
+    ];
+
+    /// The statuses' names in code order (the bindings' and the report's).
+    pub const NAMES: [&'static str; 6] = [
+        "ok",
+        "non_finite_input",
+        "sensor_inconsistent",
+        "motor_fk_not_converged",
+        "singular",
+        "pose_lost",
+    ];
+
+    /// This status's name ([`StepStatus::NAMES`]).
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+/// Bit flags of a step (informational; not faults).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct StepFlags(pub u32);
+
+impl StepFlags {
+    /// The wanted force or moment exceeded `max_force` / `max_moment` and was scaled down.
+    pub const WRENCH_LIMITED: u32 = 1;
+    /// A motor torque exceeded its limit: the torque vector was scaled down.
+    pub const TORQUE_LIMITED: u32 = 1 << 1;
+    /// The isotropy is below `isotropy_full`: the wanted wrench was scaled by s < 1.
+    pub const NEAR_SINGULAR: u32 = 1 << 2;
+    /// No previous pose (first step or after a pose loss): nothing to warm-start from.
+    pub const COLD_START: u32 = 1 << 3;
+
+    #[inline]
+    pub fn contains(&self, bit: u32) -> bool {
+        self.0 & bit != 0
+    }
+}
+
+/// Inputs of one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepInput {
+    /// Motor angles, paper order, rad.
+    pub q_a: [f64; 6],
+    /// θ5 sensor readings of legs 1-3, rad (ignored when `use_theta5` is false).
+    pub theta5: [f64; 3],
+    /// Wanted plate wrench (f_x, f_y, f_z N, m_x, m_y, m_z N·m), {B}, about the plate centre.
+    pub wrench: [f64; 6],
+}
+
+/// Outputs of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutput {
+    pub status: StepStatus,
+    pub flags: StepFlags,
+    /// Motor torques to command, N·m, paper order. Always finite and within the limits; zero
+    /// on a fault.
+    pub torques: [f64; 6],
+    /// The gravity part T^G before limiting, N·m (zero without a mass model).
+    pub gravity_torques: [f64; 6],
+    /// The plate wrench the commanded torques render beyond gravity compensation,
+    /// [G_u^A]ᵀ T_A - T_u^G (eq 34).
+    pub wrench: [f64; 6],
+    /// Pose (motor-only FK, cross-checked by the sensors); the last known pose on a fault.
+    pub pose: Pose,
+    /// σ_i as measured by `isotropy_estimate` (0 when unknown).
+    pub isotropy: f64,
+    /// Singularity scale s applied to the wanted wrench.
+    pub wrench_scale: f64,
+    /// Scale applied to the torque vector by the torque limits (1 when within limits).
+    pub torque_scale: f64,
+    /// Plate-fit residual of the sensor FK, m (NaN when the sensors are unused or failed).
+    pub fit_residual: f64,
+    /// |p_sensor - p_motor|, m (NaN when not compared).
+    pub disagreement_position: f64,
+    /// Rotation angle between the two orientations, rad (NaN when not compared).
+    pub disagreement_angle: f64,
+    /// Newton updates of the motor-only FK.
+    pub fk_iterations: u32,
+}
+
+impl Default for StepOutput {
+    fn default() -> Self {
+        StepOutput {
+            status: StepStatus::Ok,
+            flags: StepFlags::default(),
+            torques: [0.0; 6],
+            gravity_torques: [0.0; 6],
+            wrench: [0.0; 6],
+            pose: Pose::home(),
+            isotropy: 0.0,
+            wrench_scale: 0.0,
+            torque_scale: 1.0,
+            fit_residual: f64::NAN,
+            disagreement_position: f64::NAN,
+            disagreement_angle: f64::NAN,
+            fk_iterations: 0,
+        }
+    }
+}
