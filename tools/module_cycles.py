@@ -16,7 +16,8 @@ import sys
 from pathlib import Path
 
 ITEM = re.compile(
-    r"^pub(?:\((?:crate|super)\))? (?:const fn|unsafe fn|fn|struct|enum|const|type|trait|static|mod) "
+    r"^pub(?:\((?:crate|super)\))? "
+    r"(?:const fn|unsafe fn|fn|struct|enum|const|type|trait|static|mod) "
     r"([A-Za-z_][A-Za-z0-9_]*)",
     re.M,
 )
