@@ -29,6 +29,7 @@ from .design.kcdi import (
     estimate_bounds,
     kcdi,
 )
+from .joints import JointRequirements, joint_requirements
 from .device import (
     APPARENT_MASS_NAMES,
     FEEL_NAMES,
@@ -87,6 +88,7 @@ from .workspace import (
 __all__ = [
     "HOME",
     "IndexBounds",
+    "JointRequirements",
     "KcdiResult",
     "WorkspaceSettings",
     "estimate_bounds",
@@ -101,6 +103,7 @@ __all__ = [
     "dexterous_workspace",
     "workspace_settings",
     "index_map",
+    "joint_requirements",
     "largest_orientation_box",
     "OrientationLimit",
     "ActuatorSizing",

@@ -685,3 +685,10 @@ class Buffer:
     """Owner of a reused output buffer: the base object of the batch calls' large arrays."""
 
 def release_buffers() -> int: ...
+
+# joints.rs
+def joint_requirements(device: Device, poses_in: _F64) -> dict[str, Any]: ...
+
+JOINT_NAMES: Final[tuple[str, ...]]
+SOCKET_NAMES: Final[tuple[str, ...]]
+DEFAULT_AXES: Final[list[list[float]]]

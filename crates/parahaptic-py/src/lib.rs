@@ -23,6 +23,7 @@
 mod buffers;
 mod dynamics;
 mod feel;
+mod joints;
 mod physical;
 mod runtime;
 mod settings;
@@ -721,6 +722,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     physical::register(m)?;
     feel::register(m)?;
     dynamics::register(m)?;
+    joints::register(m)?;
     m.add_class::<buffers::Buffer>()?;
     m.add_function(wrap_pyfunction!(buffers::release_buffers, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

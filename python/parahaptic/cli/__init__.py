@@ -15,6 +15,7 @@ from .. import HOME
 from .._core import Design
 from ..device import Device, LowerMotor
 from . import export as export_cli
+from . import joints as joints_cli
 from . import optimize as optimize_cli
 from . import simulate as simulate_cli
 from .common import DESCRIPTION, EPILOG, UsageError, add_reading_options, output_dir, step_mm
@@ -176,6 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     optimize_cli.add_parser(sub)
     export_cli.add_parser(sub)
     simulate_cli.add_parser(sub)
+    joints_cli.add_parser(sub)
     return parser
 
 

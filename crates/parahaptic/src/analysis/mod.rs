@@ -7,6 +7,7 @@
 mod collision;
 mod dynamics;
 mod feel;
+mod joints;
 mod limits;
 mod sizing;
 mod workspace;
@@ -22,6 +23,11 @@ pub use dynamics::{
 pub use feel::{
     capability, clearance_pair_name, feel_with, limit_joint_name, resolution, stiffness, summary,
     summary_at, Feel, FeelSummary, Worse, NO_CODE,
+};
+pub use joints::{
+    gimbal_angles, gimbal_mounting, shortest_arc, smallest_cone, Cone, ConeMethod, Gimbal,
+    JointRange, JointRequirements, LegRequirements, DEFAULT_AXES, JOINT_NAMES, REDUCE_CELL,
+    SEARCH_AXES, SOCKET_NAMES,
 };
 pub use limits::{
     cone_angles, limit_margin, limit_margin_of, limit_name, range_margin, LIMIT_NAMES, NO_LIMIT,

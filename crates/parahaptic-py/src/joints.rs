@@ -1,0 +1,102 @@
+//! Bindings of the joint requirements of a target (`parahaptic::analysis`, model.md §13): the
+//! core's result as plain Python values (tuples, lists, dicts), which `parahaptic.joints` wraps.
+//!
+//! | Python (`parahaptic._core`) | core |
+//! |-----------------------------|------|
+//! | `joint_requirements(device, poses (N, 6))` → dict | [`parahaptic::Device::joint_requirements`] |
+//! | `JOINT_NAMES`, `SOCKET_NAMES`, `DEFAULT_AXES` | [`parahaptic::analysis`] |
+
+use crate::{poses, CoreError, PyDevice};
+use numpy::PyReadonlyArray2;
+use parahaptic::analysis::{
+    Cone, ConeMethod, Gimbal, JointRange, DEFAULT_AXES, JOINT_NAMES, SOCKET_NAMES,
+};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+fn range_dict<'py>(py: Python<'py>, r: &JointRange) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("min", r.min)?;
+    d.set_item("max", r.max)?;
+    d.set_item("at_min", r.at_min)?;
+    d.set_item("at_max", r.at_max)?;
+    Ok(d)
+}
+
+fn cone_dict<'py>(py: Python<'py>, c: &Cone) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("half_angle", c.half_angle)?;
+    d.set_item("axis", [c.axis.x, c.axis.y, c.axis.z])?;
+    d.set_item("about_default", c.about_default)?;
+    let method = match c.method {
+        ConeMethod::Exact => "exact",
+        ConeMethod::Search => "search",
+    };
+    d.set_item("method", method)?;
+    Ok(d)
+}
+
+fn gimbal_dict<'py>(py: Python<'py>, g: &Gimbal) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let m: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| g.mounting[(i, j)]));
+    d.set_item("mounting", m)?;
+    let angles = g
+        .angles
+        .iter()
+        .map(|r| range_dict(py, r))
+        .collect::<PyResult<Vec<_>>>()?;
+    d.set_item("angles", angles)?;
+    d.set_item("lock_distance", g.lock_distance)?;
+    d.set_item("at", g.at)?;
+    Ok(d)
+}
+
+/// The joint requirements (model.md §13) of the (N, 6) poses of a target: a dict with
+/// `n_poses` and `legs`, a list of three dicts with `ranges` (θ1 … θ6: min, max rad and the
+/// indices of the poses at the ends), `cones` and `gimbals` (sockets "C", "D"). A ValueError
+/// for an empty target or a pose the device cannot reach (named by its index).
+#[pyfunction]
+fn joint_requirements<'py>(
+    py: Python<'py>,
+    device: &PyDevice,
+    poses_in: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let ps = poses(&poses_in)?;
+    let dev = &device.inner;
+    let req = py
+        .allow_threads(|| dev.joint_requirements(&ps))
+        .map_err(CoreError)?;
+    let legs = req
+        .legs
+        .iter()
+        .map(|leg| {
+            let d = PyDict::new(py);
+            let ranges = PyDict::new(py);
+            for (name, r) in JOINT_NAMES.iter().zip(&leg.ranges) {
+                ranges.set_item(name, range_dict(py, r)?)?;
+            }
+            let cones = PyDict::new(py);
+            let gimbals = PyDict::new(py);
+            for (k, name) in SOCKET_NAMES.iter().enumerate() {
+                cones.set_item(name, cone_dict(py, &leg.cones[k])?)?;
+                gimbals.set_item(name, gimbal_dict(py, &leg.gimbals[k])?)?;
+            }
+            d.set_item("ranges", ranges)?;
+            d.set_item("cones", cones)?;
+            d.set_item("gimbals", gimbals)?;
+            Ok(d)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let out = PyDict::new(py);
+    out.set_item("n_poses", req.n_poses)?;
+    out.set_item("legs", legs)?;
+    Ok(out)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(joint_requirements, m)?)?;
+    m.add("JOINT_NAMES", PyTuple::new(m.py(), JOINT_NAMES)?)?;
+    m.add("SOCKET_NAMES", PyTuple::new(m.py(), SOCKET_NAMES)?)?;
+    m.add("DEFAULT_AXES", DEFAULT_AXES)?;
+    Ok(())
+}

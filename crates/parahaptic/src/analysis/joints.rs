@@ -1,0 +1,563 @@
+//! What each joint must allow for a target — a set of poses (a dexterous workspace's nodes times
+//! its orientation samples, a trajectory, a user's box): model.md §13, issue 18.
+//!
+//! | symbol | here | meaning |
+//! |--------|------|---------|
+//! | θ1 … θ6 | [`JointRange`] | the arc a revolute joint sweeps over the target, rad, with the poses at its ends |
+//! | d_C | — | the link C→E (−w) in the plate frame {T} (the socket at C is fixed in the plate) |
+//! | d_D | — | the link D→F in the lever's frame (the socket at D is fixed on the lever) |
+//! | (α, a) | [`Cone`] | smallest cone holding every d: half-angle α (rad) about the unit axis a |
+//! | f | [`Gimbal::mounting`] column 0 | a 3-revolute gimbal's first axis, fixed in the socket's body |
+//! | γ1, γ2, γ3 | [`Gimbal::angles`] | the gimbal's angles (intrinsic x-y-z: about f, then the middle axis, then the link) |
+//! | 90° − \|γ2\| | [`Gimbal::lock_distance`] | distance from gimbal lock (first and third axes aligned) |
+//!
+//! Frames (model.md §3, §13). The lever's frame is (w, v, w × v) with v the θ3 axis of the
+//! universal joint at E, v = −sin(θ1+θ2) r + cos(θ1+θ2) z, fixed in the lever. The link l4's
+//! frame at D is (a, d × a, d) with d = D→F and a = h × n the axis of θ5, θ6. A link's frame at
+//! C is (v, d × v, d) with d = C→E: the lever seen from the plate.
+//!
+//! Methods. A revolute range is the shortest arc holding every angle of the target (the
+//! complement of the widest gap between sorted angles), so a range across ±π is not reported as
+//! a full turn. The smallest cone below 90° is exact: the minimum enclosing spherical cap, an
+//! LP-type problem, by Welzl's move-to-front algorithm on the directions in a shuffled order
+//! (expected linear time) with caps through one, two or three directions. When the directions do
+//! not fit in a hemisphere no exact convex form exists: the axis minimising the largest angle is
+//! searched on a Fibonacci grid of [`SEARCH_AXES`] axes over the directions reduced to one per
+//! cell of [`REDUCE_CELL`] rad, then refined by a pattern search on every direction down to
+//! 1e-7 rad ([`ConeMethod::Search`]). The gimbal's first axis is placed by the same search,
+//! minimising the largest |f · d| (the axis farthest from every link direction and its
+//! antipode), its zero at the cone's axis projected orthogonally to f.
+
+use crate::error::{Error, Result};
+use crate::kernel::{IkSolution, LegIk};
+use crate::model::{Device, Pose};
+use crate::par;
+use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+/// Axes of the global search of a cone above 90° and of a gimbal's mounting.
+pub const SEARCH_AXES: usize = 4000;
+/// Cell of the direction reduction before the global search, rad (≈ 0.3°).
+pub const REDUCE_CELL: f64 = 0.005;
+/// Containment tolerance of the exact cone, rad (rounding of the dot products).
+const CAP_TOL: f64 = 1e-12;
+
+/// Names of the six revolute joints of a leg (model.md §3), in [`LegRequirements::ranges`] order.
+pub const JOINT_NAMES: [&str; 6] = ["theta1", "theta2", "theta3", "theta4", "theta5", "theta6"];
+/// Names of the two spherical joints of a leg, in [`LegRequirements::cones`] order.
+pub const SOCKET_NAMES: [&str; 2] = ["C", "D"];
+
+/// The arc a revolute joint sweeps over a target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointRange {
+    /// Start of the arc, rad (in (−π, π] or the IK's convention for the joint).
+    pub min: f64,
+    /// End of the arc, rad: `max − min` is the swept width; `max` may exceed π when the arc
+    /// crosses the ±π cut.
+    pub max: f64,
+    /// Index of the pose (in the target) where `min` is reached.
+    pub at_min: usize,
+    /// Index of the pose where `max` is reached.
+    pub at_max: usize,
+}
+
+impl JointRange {
+    /// The swept width, rad.
+    pub fn width(&self) -> f64 {
+        self.max - self.min
+    }
+
+    /// The centre of the arc, rad: where a stop's centre goes.
+    pub fn centre(&self) -> f64 {
+        0.5 * (self.min + self.max)
+    }
+}
+
+/// How a cone was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConeMethod {
+    /// The minimum enclosing spherical cap (below 90°, exact).
+    Exact,
+    /// The directions do not fit in a hemisphere: global search and refinement (module doc).
+    Search,
+}
+
+/// The smallest cone holding the link directions of a spherical joint over a target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cone {
+    /// Half-angle, rad.
+    pub half_angle: f64,
+    /// Unit axis in the socket's frame.
+    pub axis: Vector3<f64>,
+    /// The half-angle the same target needs about the socket's default axis (−z_T at C, the
+    /// lever continued E→D at D), rad.
+    pub about_default: f64,
+    pub method: ConeMethod,
+}
+
+/// What a 3-revolute gimbal needs instead of a ball joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gimbal {
+    /// The mounting in the socket's frame: column 0 the first axis f, column 2 the link
+    /// direction at zero angles, column 1 = column 2 × column 0.
+    pub mounting: Matrix3<f64>,
+    /// Ranges of γ1, γ2, γ3 (module doc).
+    pub angles: [JointRange; 3],
+    /// The smallest distance from gimbal lock over the target, rad: min (90° − |γ2|).
+    pub lock_distance: f64,
+    /// Index of the pose where the lock distance is smallest.
+    pub at: usize,
+}
+
+/// The requirements of one leg.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegRequirements {
+    /// θ1 … θ6 ([`JOINT_NAMES`]).
+    pub ranges: [JointRange; 6],
+    /// The spherical joints at C and D ([`SOCKET_NAMES`]).
+    pub cones: [Cone; 2],
+    /// The gimbals that could replace them.
+    pub gimbals: [Gimbal; 2],
+}
+
+/// The joint requirements of a target: per leg (index 0..3 = legs 1..3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointRequirements {
+    pub legs: [LegRequirements; 3],
+    /// Number of poses of the target.
+    pub n_poses: usize,
+}
+
+/// One pose's link frames, per leg: (frame at C in {T}, frame at D in the lever), columns
+/// (x, y, link direction).
+type LinkFrames = [[Matrix3<f64>; 2]; 3];
+
+/// The lever's frame (w, v, w × v) in {B} (module doc).
+fn lever_frame(dev: &Device, i: usize, leg: &LegIk) -> Matrix3<f64> {
+    let f = dev.leg_frame(i);
+    let s = leg.theta1 + leg.theta2;
+    let v = -s.sin() * f.r + s.cos() * Vector3::z();
+    Matrix3::from_columns(&[leg.w, v, leg.w.cross(&v)])
+}
+
+/// A frame with third column `d` and first column `x` (both unit, orthogonal).
+fn frame_of(x: Vector3<f64>, d: Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::from_columns(&[x, d.cross(&x), d])
+}
+
+fn link_frames(dev: &Device, rot: &Matrix3<f64>, ik: &IkSolution) -> LinkFrames {
+    std::array::from_fn(|i| {
+        let leg = &ik.legs[i];
+        let lever = lever_frame(dev, i, leg);
+        // At C: the lever seen from the plate, third axis C→E = −w.
+        let at_c = rot.transpose() * frame_of(lever.column(1).into_owned(), -leg.w);
+        // At D: the arm l4 seen from the lever, third axis D→F.
+        let d = (leg.f - leg.d).normalize();
+        let a = leg.h.cross(&leg.n).normalize();
+        let at_d = lever.transpose() * frame_of(a, d);
+        [at_c, at_d]
+    })
+}
+
+/// The shortest arc holding every angle (module doc), with the indices of its ends.
+pub fn shortest_arc(angles: &[(f64, usize)]) -> JointRange {
+    let mut a: Vec<(f64, usize)> = angles
+        .iter()
+        .map(|&(x, k)| (x - TAU * ((x + PI) / TAU).floor(), k))
+        .collect();
+    a.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let n = a.len();
+    // The widest gap between neighbours (the wrap-around gap included) is left out.
+    let (mut gap, mut after) = (a[0].0 + TAU - a[n - 1].0, 0);
+    for k in 1..n {
+        let g = a[k].0 - a[k - 1].0;
+        if g > gap {
+            gap = g;
+            after = k;
+        }
+    }
+    let (lo, hi) = (a[after], a[(after + n - 1) % n]);
+    let max = if hi.0 < lo.0 { hi.0 + TAU } else { hi.0 };
+    JointRange {
+        min: lo.0,
+        max,
+        at_min: lo.1,
+        at_max: hi.1,
+    }
+}
+
+/// A spherical cap: unit axis and cosine of its half-angle.
+#[derive(Clone, Copy)]
+struct Cap {
+    axis: Vector3<f64>,
+    cos: f64,
+}
+
+impl Cap {
+    fn holds(&self, d: &Vector3<f64>) -> bool {
+        self.axis.dot(d) >= self.cos - CAP_TOL
+    }
+    fn of2(a: &Vector3<f64>, b: &Vector3<f64>) -> Option<Cap> {
+        let m = a + b;
+        let n = m.norm();
+        (n > 1e-12).then(|| {
+            let axis = m / n;
+            Cap {
+                axis,
+                cos: axis.dot(a).min(axis.dot(b)),
+            }
+        })
+    }
+    /// The cap with a, b, c on its rim (the smaller of the two; None when they are collinear).
+    fn of3(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> Option<Cap> {
+        let n = (b - a).cross(&(c - a));
+        let len = n.norm();
+        if len < 1e-15 {
+            return None;
+        }
+        let mut axis = n / len;
+        if axis.dot(a) < 0.0 {
+            axis = -axis;
+        }
+        Some(Cap {
+            axis,
+            cos: axis.dot(a).min(axis.dot(b)).min(axis.dot(c)),
+        })
+    }
+}
+
+/// A fixed permutation of 0..n (xorshift Fisher–Yates): Welzl's expected linear time needs an
+/// order unrelated to the grid's; a constant seed keeps results repeatable.
+fn shuffled(n: usize) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..n).collect();
+    let mut s: u64 = 0x9E37_79B9_7F4A_7C15;
+    for k in (1..n).rev() {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        idx.swap(k, (s % (k as u64 + 1)) as usize);
+    }
+    idx
+}
+
+/// The minimum enclosing cap of unit directions by Welzl's move-to-front iteration; None when
+/// no cap below a hemisphere holds them all.
+fn min_cap(dirs: &[Vector3<f64>]) -> Option<Cap> {
+    let d: Vec<Vector3<f64>> = shuffled(dirs.len()).into_iter().map(|k| dirs[k]).collect();
+    let mut cap = Cap {
+        axis: d[0],
+        cos: 1.0,
+    };
+    for i in 1..d.len() {
+        if cap.holds(&d[i]) {
+            continue;
+        }
+        cap = Cap {
+            axis: d[i],
+            cos: 1.0,
+        };
+        for j in 0..i {
+            if cap.holds(&d[j]) {
+                continue;
+            }
+            cap = Cap::of2(&d[i], &d[j])?;
+            for k in 0..j {
+                if !cap.holds(&d[k]) {
+                    cap = Cap::of3(&d[i], &d[j], &d[k])?;
+                }
+            }
+        }
+        if cap.cos <= 0.0 {
+            return None;
+        }
+    }
+    // LP-type only below a hemisphere: check the answer holds every direction.
+    (cap.cos > 0.0 && d.iter().all(|x| cap.holds(x))).then_some(cap)
+}
+
+/// One direction per cell of [`REDUCE_CELL`] (for the global search only).
+fn reduced(dirs: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    let mut seen = std::collections::HashSet::new();
+    dirs.iter()
+        .filter(|d| {
+            let q = d.map(|x| (x / REDUCE_CELL).round() as i64);
+            seen.insert((q.x, q.y, q.z))
+        })
+        .copied()
+        .collect()
+}
+
+/// `n` axes spread evenly over the sphere (Fibonacci lattice).
+fn fibonacci_axes(n: usize) -> impl Iterator<Item = Vector3<f64>> {
+    let golden = PI * (3.0 - 5f64.sqrt());
+    (0..n).map(move |k| {
+        let z = 1.0 - 2.0 * (k as f64 + 0.5) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let (s, c) = (golden * k as f64).sin_cos();
+        Vector3::new(r * c, r * s, z)
+    })
+}
+
+/// The unit axis minimising `cost(axis, dirs)` (a maximum over the directions): the best of the
+/// Fibonacci grid on the reduced directions, then a pattern search on every direction.
+fn search_axis(
+    dirs: &[Vector3<f64>],
+    cost: impl Fn(&Vector3<f64>, &[Vector3<f64>]) -> f64,
+) -> (Vector3<f64>, f64) {
+    let few = reduced(dirs);
+    let mut best = fibonacci_axes(SEARCH_AXES)
+        .map(|a| (cost(&a, &few), a))
+        .min_by(|x, y| x.0.total_cmp(&y.0))
+        .map(|(_, a)| a)
+        .unwrap_or_else(Vector3::z);
+    let mut value = cost(&best, dirs);
+    // Grid spacing ≈ sqrt(4π / n) rad.
+    let mut step = (4.0 * PI / SEARCH_AXES as f64).sqrt();
+    while step > 1e-7 {
+        let (u, w) = tangent_basis(&best);
+        let mut moved = false;
+        for k in 0..8 {
+            let (s, c) = (k as f64 * PI / 4.0).sin_cos();
+            let trial = (best + step * (c * u + s * w)).normalize();
+            let v = cost(&trial, dirs);
+            if v < value {
+                (best, value, moved) = (trial, v, true);
+                break;
+            }
+        }
+        if !moved {
+            step *= 0.5;
+        }
+    }
+    (best, value)
+}
+
+/// Two unit vectors orthogonal to `a` and to each other.
+fn tangent_basis(a: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let helper = if a.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let u = a.cross(&helper).normalize();
+    (u, a.cross(&u))
+}
+
+fn max_angle(axis: &Vector3<f64>, dirs: &[Vector3<f64>]) -> f64 {
+    let min_dot = dirs
+        .iter()
+        .map(|d| axis.dot(d))
+        .fold(f64::INFINITY, f64::min);
+    min_dot.clamp(-1.0, 1.0).acos()
+}
+
+/// The smallest cone holding every direction (module doc); `default_axis` for
+/// [`Cone::about_default`].
+pub fn smallest_cone(dirs: &[Vector3<f64>], default_axis: &Vector3<f64>) -> Cone {
+    let about_default = max_angle(default_axis, dirs);
+    match min_cap(dirs) {
+        Some(cap) => {
+            // The exact cap's half-angle from its axis over every direction (the rim value).
+            let half_angle = max_angle(&cap.axis, dirs);
+            Cone {
+                half_angle,
+                axis: cap.axis,
+                about_default,
+                method: ConeMethod::Exact,
+            }
+        }
+        None => {
+            let (axis, half_angle) = search_axis(dirs, max_angle);
+            Cone {
+                half_angle,
+                axis,
+                about_default,
+                method: ConeMethod::Search,
+            }
+        }
+    }
+}
+
+/// The largest |f · d| over the directions: sin of 90° minus the smallest lock distance.
+fn lock_cost(f: &Vector3<f64>, dirs: &[Vector3<f64>]) -> f64 {
+    dirs.iter().map(|d| f.dot(d).abs()).fold(0.0, f64::max)
+}
+
+/// The mounting of a gimbal whose first axis is `f`, with its zero at `zero` projected
+/// orthogonally to `f` (module doc).
+pub fn gimbal_mounting(f: &Vector3<f64>, zero: &Vector3<f64>) -> Matrix3<f64> {
+    let mut h = zero - f * f.dot(zero);
+    if h.norm() < 1e-9 {
+        h = tangent_basis(f).0;
+    }
+    let h = h.normalize();
+    Matrix3::from_columns(&[*f, h.cross(f), h])
+}
+
+/// The intrinsic x-y-z angles (γ1, γ2, γ3) of a link frame `l` (columns: x, y, link) in the
+/// socket's frame for a gimbal mounted as `m`: mᵀ l = Rx(γ1) Ry(γ2) Rz(γ3).
+pub fn gimbal_angles(m: &Matrix3<f64>, l: &Matrix3<f64>) -> [f64; 3] {
+    let r = m.transpose() * l;
+    let g2 = r[(0, 2)].clamp(-1.0, 1.0).asin();
+    let g1 = (-r[(1, 2)]).atan2(r[(2, 2)]);
+    let g3 = (-r[(0, 1)]).atan2(r[(0, 0)]);
+    [g1, g2, g3]
+}
+
+fn gimbal(frames: &[Matrix3<f64>], dirs: &[Vector3<f64>], cone: &Cone) -> Gimbal {
+    let (f, _) = search_axis(dirs, lock_cost);
+    let mounting = gimbal_mounting(&f, &cone.axis);
+    let angles: Vec<[f64; 3]> = frames.iter().map(|l| gimbal_angles(&mounting, l)).collect();
+    let range = |j: usize| {
+        let a: Vec<(f64, usize)> = angles.iter().enumerate().map(|(k, g)| (g[j], k)).collect();
+        shortest_arc(&a)
+    };
+    let (at, lock) = angles
+        .iter()
+        .enumerate()
+        .map(|(k, g)| (k, FRAC_PI_2 - g[1].abs()))
+        .min_by(|x, y| x.1.total_cmp(&y.1))
+        .unwrap_or((0, FRAC_PI_2));
+    Gimbal {
+        mounting,
+        angles: [range(0), range(1), range(2)],
+        lock_distance: lock,
+        at,
+    }
+}
+
+/// The default socket axes in their frames: −z_T at C; at D the lever continued E→D, −x of
+/// the lever's frame (model.md §13).
+pub const DEFAULT_AXES: [[f64; 3]; 2] = [[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]];
+
+impl Device {
+    /// The joint requirements of a target (module doc). Errors: an empty target, a non-finite
+    /// pose or a pose the device cannot reach, named by its index.
+    pub fn joint_requirements(&self, poses: &[Pose]) -> Result<JointRequirements> {
+        if poses.is_empty() {
+            return Err(Error::InvalidOption {
+                name: "target",
+                value: "0 poses".into(),
+                expected: "at least one pose",
+            });
+        }
+        let solved = par::map(poses, |p| self.ik(p).map(|ik| (ik, p.rotation())));
+        let mut iks = Vec::with_capacity(poses.len());
+        for (k, r) in solved.into_iter().enumerate() {
+            match r {
+                Ok(x) => iks.push(x),
+                Err(e) => {
+                    return Err(Error::InvalidOption {
+                        name: "target",
+                        value: format!("pose {k} {:?}: {e}", poses[k].to_array()),
+                        expected:
+                            "poses the device reaches (a target's every pose must be reachable)",
+                    })
+                }
+            }
+        }
+        let frames: Vec<LinkFrames> = iks
+            .iter()
+            .map(|(ik, rot)| link_frames(self, rot, ik))
+            .collect();
+        // The six spherical joints (3 legs × C, D) are independent: in parallel.
+        let sockets: Vec<(usize, usize)> = (0..3).flat_map(|i| [(i, 0), (i, 1)]).collect();
+        let spherical = par::map_chunked(&sockets, 1, |&(i, s)| {
+            let fr: Vec<Matrix3<f64>> = frames.iter().map(|f| f[i][s]).collect();
+            let dirs: Vec<Vector3<f64>> = fr.iter().map(|l| l.column(2).into_owned()).collect();
+            let cone = smallest_cone(&dirs, &Vector3::from(DEFAULT_AXES[s]));
+            let g = gimbal(&fr, &dirs, &cone);
+            (cone, g)
+        });
+        let legs = std::array::from_fn(|i| {
+            let ranges = std::array::from_fn(|j| {
+                let a: Vec<(f64, usize)> = iks
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (ik, _))| (joint_angle(&ik.legs[i], j), k))
+                    .collect();
+                shortest_arc(&a)
+            });
+            LegRequirements {
+                ranges,
+                cones: [spherical[2 * i].0, spherical[2 * i + 1].0],
+                gimbals: [spherical[2 * i].1, spherical[2 * i + 1].1],
+            }
+        });
+        Ok(JointRequirements {
+            legs,
+            n_poses: poses.len(),
+        })
+    }
+}
+
+/// θ_{j+1} of a leg.
+fn joint_angle(leg: &LegIk, j: usize) -> f64 {
+    [
+        leg.theta1, leg.theta2, leg.theta3, leg.theta4, leg.theta5, leg.theta6,
+    ][j]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+
+    /// The exact cap against brute-force sampling of axes on random direction clouds.
+    #[test]
+    fn exact_cone_is_not_beaten_by_sampled_axes() {
+        let mut s: u64 = 12345;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for spread in [0.2, 0.6, 1.2] {
+            let axis = Vector3::new(0.3, -0.2, 0.9).normalize();
+            let (u, w) = tangent_basis(&axis);
+            let dirs: Vec<Vector3<f64>> = (0..500)
+                .map(|_| {
+                    let (r, t) = (spread * rnd(), TAU * rnd());
+                    (axis * r.cos() + r.sin() * (t.cos() * u + t.sin() * w)).normalize()
+                })
+                .collect();
+            let cone = smallest_cone(&dirs, &axis);
+            assert_eq!(cone.method, ConeMethod::Exact);
+            let brute = fibonacci_axes(200_000)
+                .map(|a| max_angle(&a, &dirs))
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                cone.half_angle <= brute + 1e-9,
+                "{} vs {brute}",
+                cone.half_angle
+            );
+            assert!(brute - cone.half_angle < 0.2f64.to_radians());
+            assert!(dirs
+                .iter()
+                .all(|d| cone.axis.dot(d) >= cone.half_angle.cos() - 1e-9));
+        }
+    }
+
+    #[test]
+    fn arc_across_the_cut_is_short() {
+        let a = [(3.0, 0), (-3.0, 1), (3.1, 2)];
+        let r = shortest_arc(&a);
+        assert!((r.width() - (TAU - 6.0)).abs() < 1e-12, "{r:?}");
+        assert_eq!((r.at_min, r.at_max), (0, 1));
+    }
+
+    #[test]
+    fn gimbal_angles_round_trip() {
+        let m = gimbal_mounting(&Vector3::new(1.0, 0.2, 0.1).normalize(), &Vector3::z());
+        let (g1, g2, g3) = (0.3, -0.7, 1.1);
+        let r = Rotation3::from_axis_angle(&Vector3::x_axis(), g1)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), g2)
+            * Rotation3::from_axis_angle(&Vector3::z_axis(), g3);
+        let l = m * r.into_inner();
+        let g = gimbal_angles(&m, &l);
+        assert!(
+            (g[0] - g1).abs() < 1e-12 && (g[1] - g2).abs() < 1e-12 && (g[2] - g3).abs() < 1e-12
+        );
+    }
+}

@@ -1,0 +1,201 @@
+//! Joint requirements of a target (model.md §13) against independent checks: brute-force
+//! sampling of cone axes, the IK's own angles, and the 120° symmetry of the legs.
+
+use nalgebra::Vector3;
+use parahaptic::analysis::{ConeMethod, JOINT_NAMES};
+use parahaptic::{Device, OrientationBox, Pose, Scheme, WorkspaceSettings};
+
+fn table2_nodes() -> Vec<[f64; 3]> {
+    let dev = Device::paper();
+    let ws = dev
+        .dexterous_workspace(&WorkspaceSettings::default())
+        .unwrap();
+    ws.points.iter().map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+fn poses(nodes: &[[f64; 3]], samples: &[[f64; 3]]) -> Vec<Pose> {
+    nodes
+        .iter()
+        .flat_map(|p| {
+            samples
+                .iter()
+                .map(move |a| Pose::new(p[0], p[1], p[2], a[0], a[1], a[2]))
+        })
+        .collect()
+}
+
+/// Link directions of the socket at C of leg `i` in {T}, from the one-pose IK.
+fn dirs_c(dev: &Device, poses: &[Pose], i: usize) -> Vec<Vector3<f64>> {
+    poses
+        .iter()
+        .map(|p| {
+            let ik = dev.ik(p).unwrap();
+            p.rotation().transpose() * -ik.legs[i].w
+        })
+        .collect()
+}
+
+fn max_angle(axis: &Vector3<f64>, dirs: &[Vector3<f64>]) -> f64 {
+    let min_dot = dirs.iter().map(|d| axis.dot(d)).fold(f64::INFINITY, f64::min);
+    min_dot.clamp(-1.0, 1.0).acos()
+}
+
+/// Brute-force smallest cone (the test's own, independent of the core): see its caller.
+fn brute_cone(dirs: &[Vector3<f64>], thin: &[Vector3<f64>]) -> f64 {
+    let n = 40_000;
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let coarse = (0..n)
+        .map(|k| {
+            let z = 1.0 - 2.0 * (k as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let t = golden * k as f64;
+            let a = Vector3::new(r * t.cos(), r * t.sin(), z);
+            (max_angle(&a, thin), a)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap()
+        .1;
+    let u = coarse.cross(&Vector3::x()).normalize();
+    let w = coarse.cross(&u);
+    let (span, m) = (1.5f64.to_radians(), 50);
+    let mut best = f64::INFINITY;
+    for i in -m..=m {
+        for j in -m..=m {
+            let (a, b) = (span * i as f64 / m as f64, span * j as f64 / m as f64);
+            best = best.min(max_angle(&(coarse + a * u + b * w).normalize(), dirs));
+        }
+    }
+    best
+}
+
+#[test]
+fn table2_cones_agree_with_brute_force_sampling() {
+    let dev = Device::paper();
+    let nodes = table2_nodes();
+    assert!(nodes.len() > 100, "{}", nodes.len());
+    let grid: Vec<[f64; 3]> = OrientationBox::default()
+        .samples()
+        .iter()
+        .map(|v| [v.x, v.y, v.z])
+        .collect();
+    let axes = OrientationBox {
+        scheme: Scheme::Axes,
+        ..OrientationBox::default()
+    }
+    .samples()
+    .iter()
+    .map(|v| [v.x, v.y, v.z])
+    .collect();
+    for (label, samples) in [("zero", vec![[0.0; 3]]), ("grid", grid), ("axes", axes)] {
+        let target = poses(&nodes, &samples);
+        let req = dev.joint_requirements(&target).unwrap();
+        assert_eq!(req.n_poses, target.len());
+        let dirs = dirs_c(&dev, &target, 0);
+        let cone = req.legs[0].cones[0];
+        // Brute force, independent of the core's methods: the best of 40 000 axes spread over
+        // the sphere (1° apart) on every 7th direction, then the best of a dense patch of
+        // axes 0.03° apart within 1.5° of it on every direction.
+        let thin: Vec<Vector3<f64>> = dirs.iter().step_by(7).copied().collect();
+        let brute = brute_cone(&dirs, &thin);
+        assert!(
+            (cone.half_angle - brute).abs() < 0.2f64.to_radians(),
+            "{label}: core {:.3}° vs brute force {:.3}°",
+            cone.half_angle.to_degrees(),
+            brute.to_degrees()
+        );
+        assert!(
+            cone.half_angle <= brute + 1e-9,
+            "{label}: brute force {:.4}° beats the core {:.4}°",
+            brute.to_degrees(),
+            cone.half_angle.to_degrees()
+        );
+        assert!(dirs
+            .iter()
+            .all(|d| cone.axis.dot(d) >= cone.half_angle.cos() - 1e-9));
+        // The default axis −z_T.
+        let about = max_angle(&-Vector3::z(), &dirs);
+        assert!((cone.about_default - about).abs() < 1e-12);
+        if label == "zero" {
+            assert_eq!(cone.method, ConeMethod::Exact);
+            assert!(
+                cone.half_angle < 60f64.to_radians(),
+                "{}",
+                cone.half_angle.to_degrees()
+            );
+        }
+        if label == "grid" {
+            assert!(
+                cone.half_angle > 90f64.to_radians(),
+                "grid: {}",
+                cone.half_angle.to_degrees()
+            );
+            assert_eq!(cone.method, ConeMethod::Search);
+        }
+    }
+}
+
+#[test]
+fn ranges_hold_every_angle_of_the_ik_and_legs_agree_by_symmetry() {
+    let dev = Device::paper();
+    let nodes = table2_nodes();
+    let target = poses(&nodes, &[[0.0; 3]]);
+    let req = dev.joint_requirements(&target).unwrap();
+    for (j, name) in JOINT_NAMES.iter().enumerate() {
+        let r = req.legs[0].ranges[j];
+        let angles: Vec<f64> = target
+            .iter()
+            .map(|p| {
+                let l = dev.ik(p).unwrap().legs[0];
+                [l.theta1, l.theta2, l.theta3, l.theta4, l.theta5, l.theta6][j]
+            })
+            .collect();
+        let (lo, hi) = angles
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(*x), b.max(*x))
+            });
+        // No angle of Table 2's θ = 0 target crosses ±π: the arc is the plain min/max.
+        assert!(
+            (r.min - lo).abs() < 1e-12 && (r.max - hi).abs() < 1e-12,
+            "{name}: {r:?} vs {lo} {hi}"
+        );
+        assert_eq!(angles[r.at_min], lo);
+        assert_eq!(angles[r.at_max], hi);
+    }
+    // The device's 3-fold symmetry: the target carried by 120° about z asks of leg 2 what the
+    // target asks of leg 1.
+    let turned: Vec<Pose> = target
+        .iter()
+        .map(|p| p.rotated_about_z(2.0 * std::f64::consts::FRAC_PI_3))
+        .collect();
+    let req2 = dev.joint_requirements(&turned).unwrap();
+    for j in 0..6 {
+        let (a, b) = (req.legs[0].ranges[j], req2.legs[1].ranges[j]);
+        assert!(
+            (a.min - b.min).abs() < 1e-9 && (a.max - b.max).abs() < 1e-9,
+            "{}",
+            JOINT_NAMES[j]
+        );
+    }
+    for s in 0..2 {
+        let (a, b) = (req.legs[0].cones[s], req2.legs[1].cones[s]);
+        assert!((a.half_angle - b.half_angle).abs() < 1e-9, "socket {s}");
+        assert!(
+            (a.about_default - b.about_default).abs() < 1e-9,
+            "socket {s}"
+        );
+    }
+}
+
+#[test]
+fn bad_targets_are_named() {
+    let dev = Device::paper();
+    let e = dev.joint_requirements(&[]).unwrap_err().to_string();
+    assert!(e.contains("0 poses"), "{e}");
+    let far = [Pose::home(), Pose::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0)];
+    let e = dev.joint_requirements(&far).unwrap_err().to_string();
+    assert!(e.contains("pose 1") && e.contains("unreachable"), "{e}");
+    let nan = [Pose::new(f64::NAN, 0.0, 0.15, 0.0, 0.0, 0.0)];
+    let e = dev.joint_requirements(&nan).unwrap_err().to_string();
+    assert!(e.contains("pose 0") && e.contains("non-finite"), "{e}");
+}

@@ -1,0 +1,351 @@
+"""The joints a target needs (model.md §13, issue 18): which joints to buy and how to mount them.
+
+For every joint of every leg over a target — a dexterous workspace (its nodes × its orientation
+samples) or any (N, 6) array of poses (a trajectory, a user's box):
+
+==================  ==========================================================================
+joint               requirement
+==================  ==========================================================================
+θ1 … θ6 (revolute)  the shortest arc holding every angle, with the poses at its ends, rad
+C, D (spherical)    the smallest cone of the link direction in the socket's frame ({T} at C,
+                    the lever at D): half-angle (rad) and unit axis; the half-angle about the
+                    socket's default axis (−z_T at C, E→D at D) beside it
+C, D as a gimbal    a 3-revolute gimbal (x-y-z: its first axis fixed in the socket's body, its
+                    last along the link) mounted to stay farthest from lock: the ranges of its
+                    three angles and the smallest distance from lock, rad
+==================  ==========================================================================
+
+SI in the API (rad, unit vectors); degrees only in the CLI and the report. The computation is
+the core's (``parahaptic::analysis``, ``Device::joint_requirements``: exact minimum enclosing
+cap below 90°, a documented search above); this module only shapes the result.
+
+References: model.md §3 (joints and frames), §13 (mounting).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._core import JOINT_NAMES, SOCKET_NAMES
+from ._core import joint_requirements as _core_joint_requirements
+from .device import Device
+from .workspace import DexterousWorkspace
+
+Socket = Literal["C", "D"]
+
+__all__ = [
+    "JOINT_NAMES",
+    "SOCKET_NAMES",
+    "Cone",
+    "Gimbal",
+    "JointRange",
+    "JointRequirements",
+    "JointVerdict",
+    "bill_of_joints",
+    "joint_requirements",
+    "target_poses",
+]
+
+
+@dataclass(frozen=True)
+class JointRange:
+    """The arc a revolute joint sweeps: ``min`` … ``max`` rad (``max`` may pass π when the arc
+    crosses the ±π cut), reached at poses ``at_min`` and ``at_max`` of the target."""
+
+    min: float
+    max: float
+    at_min: int
+    at_max: int
+
+    @property
+    def width(self) -> float:
+        return self.max - self.min
+
+    @property
+    def centre(self) -> float:
+        return 0.5 * (self.min + self.max)
+
+
+@dataclass(frozen=True)
+class Cone:
+    """The smallest cone of a spherical joint: ``half_angle`` rad about the unit ``axis`` (3,) in
+    the socket's frame; ``about_default`` the half-angle about the default socket axis;
+    ``method`` "exact" (below 90°) or "search" (module doc)."""
+
+    half_angle: float
+    axis: NDArray[np.float64]
+    about_default: float
+    method: str
+
+
+@dataclass(frozen=True)
+class Gimbal:
+    """A 3-revolute gimbal in place of a spherical joint: ``mounting`` (3, 3) in the socket's
+    frame (column 0 the first axis), ``angles`` the ranges of its three angles, ``lock_distance``
+    the smallest 90° − |γ2| over the target (rad), reached at pose ``at``."""
+
+    mounting: NDArray[np.float64]
+    angles: tuple[JointRange, JointRange, JointRange]
+    lock_distance: float
+    at: int
+
+
+def _range(d: dict[str, Any]) -> JointRange:
+    return JointRange(float(d["min"]), float(d["max"]), int(d["at_min"]), int(d["at_max"]))
+
+
+@dataclass(frozen=True)
+class JointRequirements:
+    """What every joint of every leg needs over a target of ``n_poses`` poses.
+
+    ``req.range("theta1", leg)`` → (min, max) rad; ``req.cone("C", leg)`` → (half-angle rad,
+    unit axis (3,)); ``req.gimbal("D", leg)``; legs numbered 1–3.
+    """
+
+    n_poses: int
+    ranges: tuple[dict[str, JointRange], ...]
+    cones: tuple[dict[str, Cone], ...]
+    gimbals: tuple[dict[str, Gimbal], ...]
+
+    @staticmethod
+    def _leg(leg: int) -> int:
+        if leg not in (1, 2, 3):
+            raise ValueError(f"leg = {leg!r}: expected 1, 2 or 3")
+        return leg - 1
+
+    @staticmethod
+    def _socket(socket: str) -> str:
+        if socket not in SOCKET_NAMES:
+            raise ValueError(f"socket = {socket!r}: expected one of {', '.join(SOCKET_NAMES)}")
+        return socket
+
+    def joint_range(self, name: str, leg: int) -> JointRange:
+        """The :class:`JointRange` of joint ``name`` (``"theta1"`` … ``"theta6"``) of ``leg``."""
+        i = self._leg(leg)
+        if name not in JOINT_NAMES:
+            raise ValueError(f"joint = {name!r}: expected one of {', '.join(JOINT_NAMES)}")
+        return self.ranges[i][name]
+
+    def range(self, name: str, leg: int) -> tuple[float, float]:
+        """(min, max) rad of joint ``name`` of ``leg`` (1–3)."""
+        r = self.joint_range(name, leg)
+        return (r.min, r.max)
+
+    def cone(self, socket: str, leg: int) -> tuple[float, NDArray[np.float64]]:
+        """(half-angle rad, unit axis (3,) in the socket's frame) of ``socket`` of ``leg``."""
+        c = self.cones[self._leg(leg)][self._socket(socket)]
+        return (c.half_angle, c.axis.copy())
+
+    def cone_of(self, socket: str, leg: int) -> Cone:
+        return self.cones[self._leg(leg)][self._socket(socket)]
+
+    def gimbal(self, socket: str, leg: int) -> Gimbal:
+        return self.gimbals[self._leg(leg)][self._socket(socket)]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values, SI (rad, unit vectors)."""
+
+        def rng(r: JointRange) -> dict[str, Any]:
+            return {"min": r.min, "max": r.max, "at_min": r.at_min, "at_max": r.at_max}
+
+        legs = []
+        for i in range(3):
+            legs.append(
+                {
+                    "leg": i + 1,
+                    "ranges": {n: rng(r) for n, r in self.ranges[i].items()},
+                    "cones": {
+                        s: {
+                            "half_angle": c.half_angle,
+                            "axis": [float(x) for x in c.axis],
+                            "about_default": c.about_default,
+                            "method": c.method,
+                        }
+                        for s, c in self.cones[i].items()
+                    },
+                    "gimbals": {
+                        s: {
+                            "mounting": g.mounting.tolist(),
+                            "angles": [rng(a) for a in g.angles],
+                            "lock_distance": g.lock_distance,
+                            "at": g.at,
+                        }
+                        for s, g in self.gimbals[i].items()
+                    },
+                }
+            )
+        return {"units": "SI (rad, unit vectors)", "n_poses": self.n_poses, "legs": legs}
+
+    def to_json(self) -> str:
+        """Strict JSON (no NaN or infinity) of :meth:`to_dict`."""
+        return json.dumps(self.to_dict(), allow_nan=False, indent=1)
+
+
+def target_poses(target: DexterousWorkspace | ArrayLike) -> NDArray[np.float64]:
+    """The (N, 6) poses of a target: a workspace's nodes × its orientation samples (node-major),
+    or an array of poses (m, rad) given as it is."""
+    if isinstance(target, DexterousWorkspace):
+        pts = np.asarray(target.points, dtype=np.float64)
+        samples = np.asarray(target.orientations.samples(), dtype=np.float64)
+        if len(pts) == 0:
+            raise ValueError(
+                "target: the workspace has no dexterous node (no pose to require anything of)"
+            )
+        return np.hstack(
+            [np.repeat(pts, len(samples), axis=0), np.tile(samples, (len(pts), 1))]
+        )
+    poses = np.asarray(target, dtype=np.float64)
+    if poses.ndim == 1 and poses.shape == (6,):
+        poses = poses[None, :]
+    if poses.ndim != 2 or poses.shape[1] != 6:
+        raise ValueError(
+            f"target: poses of shape {poses.shape}: expected (N, 6) (x, y, z m, θx, θy, θz rad)"
+        )
+    if len(poses) == 0:
+        raise ValueError("target: 0 poses: expected at least one pose")
+    bad = np.flatnonzero(~np.isfinite(poses).all(axis=1))
+    if len(bad):
+        raise ValueError(
+            f"target: pose {int(bad[0])} is not finite ({poses[bad[0]].tolist()}); "
+            f"{len(bad)} of {len(poses)} poses have NaN or infinite values"
+        )
+    return poses
+
+
+def joint_requirements(
+    device: Device, target: DexterousWorkspace | ArrayLike
+) -> JointRequirements:
+    """The requirements of every joint over ``target`` (module doc). Raises ``ValueError`` for an
+    empty target, a non-finite pose or a pose the device cannot reach (named by its index)."""
+    raw = _core_joint_requirements(device._inner, target_poses(target))
+    legs = raw["legs"]
+    return JointRequirements(
+        n_poses=int(raw["n_poses"]),
+        ranges=tuple({n: _range(d) for n, d in leg["ranges"].items()} for leg in legs),
+        cones=tuple(
+            {
+                s: Cone(
+                    half_angle=float(c["half_angle"]),
+                    axis=np.asarray(c["axis"], dtype=np.float64),
+                    about_default=float(c["about_default"]),
+                    method=str(c["method"]),
+                )
+                for s, c in leg["cones"].items()
+            }
+            for leg in legs
+        ),
+        gimbals=tuple(
+            {
+                s: Gimbal(
+                    mounting=np.asarray(g["mounting"], dtype=np.float64),
+                    angles=(_range(g["angles"][0]), _range(g["angles"][1]), _range(g["angles"][2])),
+                    lock_distance=float(g["lock_distance"]),
+                    at=int(g["at"]),
+                )
+                for s, g in leg["gimbals"].items()
+            }
+            for leg in legs
+        ),
+    )
+
+
+@dataclass(frozen=True)
+class JointVerdict:
+    """One row of the bill of joints: what ``joint`` of ``leg`` needs against what the part
+    allows (rad). ``fits_as_mounted``: the requirement lies inside the part's range (or cone
+    about its default axis) as the part is mounted now; ``fits_if_mounted``: the part's width
+    (or cone) is enough once its stop centre (or socket axis) is placed by the requirement;
+    ``advice`` one sentence for the designer."""
+
+    joint: str
+    leg: int
+    kind: Literal["revolute", "spherical"]
+    required: float
+    required_as_mounted: float
+    available: float
+    fits_as_mounted: bool
+    fits_if_mounted: bool
+    advice: str
+
+
+def _arc_inside(r: JointRange, lo: float, hi: float) -> bool:
+    """True when the arc r lies inside the range [lo, hi] (any turn of it)."""
+    if not (np.isfinite(lo) and np.isfinite(hi)) or hi - lo >= 2 * np.pi:
+        return bool(
+            (not np.isfinite(lo) or r.min >= lo - 1e-12)
+            and (not np.isfinite(hi) or r.max <= hi + 1e-12)
+        )
+    shift = 2 * np.pi * np.round((lo - r.min) / (2 * np.pi))
+    return any(
+        r.min + s >= lo - 1e-12 and r.max + s <= hi + 1e-12
+        for s in (shift - 2 * np.pi, shift, shift + 2 * np.pi)
+    )
+
+
+def bill_of_joints(req: JointRequirements, limits: Any) -> list[JointVerdict]:
+    """Every joint of every leg: the requirement against ``limits`` (a ``JointLimits``)."""
+    rows: list[JointVerdict] = []
+    deg = np.degrees
+    for leg in (1, 2, 3):
+        for name in JOINT_NAMES:
+            r = req.joint_range(name, leg)
+            lo, hi = getattr(limits, name)
+            width = hi - lo if np.isfinite(lo) and np.isfinite(hi) else np.inf
+            as_mounted = _arc_inside(r, lo, hi)
+            if_mounted = r.width <= width + 1e-12
+            if as_mounted:
+                advice = "fits as mounted"
+            elif if_mounted:
+                advice = f"fits with its stops centred at {deg(r.centre):.1f}°"
+            else:
+                advice = (
+                    f"needs {deg(r.width):.1f}° of travel, the part gives {deg(width):.1f}°: "
+                    "a joint with more travel"
+                )
+            rows.append(
+                JointVerdict(
+                    name, leg, "revolute", r.width, r.width, width, as_mounted, if_mounted, advice
+                )
+            )
+        for socket in SOCKET_NAMES:
+            c = req.cone_of(socket, leg)
+            g = req.gimbal(socket, leg)
+            cone = float(limits.cone_c if socket == "C" else limits.cone_d)
+            as_mounted = c.about_default <= cone + 1e-12
+            if_mounted = c.half_angle <= cone + 1e-12
+            if as_mounted:
+                advice = "a ball joint fits as mounted"
+            elif if_mounted:
+                advice = (
+                    f"a ball joint fits with its socket tilted to the axis "
+                    f"({c.axis[0]:.3f}, {c.axis[1]:.3f}, {c.axis[2]:.3f})"
+                )
+            elif c.half_angle < np.pi / 2:
+                advice = (
+                    f"needs a {deg(c.half_angle):.1f}° cone, the part gives {deg(cone):.1f}°: "
+                    "a ball joint with a wider cone, or a gimbal"
+                )
+            else:
+                advice = (
+                    f"needs a {deg(c.half_angle):.1f}° cone: no ball joint can do it, use a gimbal "
+                    f"({deg(g.lock_distance):.1f}° from lock at best)"
+                )
+            rows.append(
+                JointVerdict(
+                    f"cone_{socket.lower()}",
+                    leg,
+                    "spherical",
+                    c.half_angle,
+                    c.about_default,
+                    cone,
+                    as_mounted,
+                    if_mounted,
+                    advice,
+                )
+            )
+    return rows
