@@ -239,17 +239,54 @@ def test_evaluate_fields_are_those_of_the_separate_calls(paper):
     np.testing.assert_allclose(ev.det[ok], np.linalg.det(ev.g_u_a[ok]), rtol=1e-9)
 
 
-def test_gravity_torques_entry_points_agree_and_invert_through_statics(paper):
-    """T^G from Device, runtime and a mass tuple are the same; the plate wrench it balances
-    (statics, eq 34) gives T^G back through torques (eq 33-34). The finite-difference check of
-    T^G = ∂U/∂q_A is the core's (crates/parahaptic/tests/gravity.rs)."""
+def _potential_energy(poses: np.ndarray, mass: ph.MassModel) -> np.ndarray:
+    """U = g Σ m_k z_k (model.md §9) in NumPy from the independent IK of benches/numpy_model.py:
+    the plate mass at the plate centre, each link's at its middle (l1 A-E, l2 E-C, l5 E-D,
+    l3 B-F, l4 F-D; F the lower chain's elbow, rebuilt from θ4, θ5 of the vertical motor)."""
+    import numpy_model as npm
+
+    d = npm.NpDesign()
+    s = npm.ik(d, poses)
+    th4, th5 = s.q_a.reshape(-1, 3, 2)[..., 1], s.passive[..., 2]
+    h = np.cos(th4)[..., None] * npm.R_HAT + np.sin(th4)[..., None] * npm.T_HAT
+    B = d.r_b2 * npm.R_HAT - d.h_b * npm.Z_HAT
+    F = B + d.l3 * (np.cos(th5)[..., None] * h + np.sin(th5)[..., None] * npm.Z_HAT)
+    np.testing.assert_allclose(np.linalg.norm(s.D - F, axis=-1), d.l4, rtol=1e-9)
+    A = d.r_b1 * npm.R_HAT
+    z = lambda p, q: (p[..., 2] + q[..., 2]) / 2  # noqa: E731
+    legs = (
+        mass.l1 * z(A, s.E)
+        + mass.l2 * z(s.E, s.C)
+        + mass.l5 * z(s.E, s.D)
+        + mass.l3 * z(B, F)
+        + mass.l4 * z(F, s.D)
+    )
+    return 9.81 * (mass.plate * poses[:, 2] + legs.sum(axis=1))
+
+
+def test_gravity_torques_do_the_virtual_work_of_the_potential_energy(paper):
+    """T^G (runtime.gravity_torques, Device.gravity_torques, a mass tuple) against virtual work
+    computed apart from the core: T^Gᵀ ∂q_A/∂u_j = ∂U/∂u_j along each pose coordinate, both
+    derivatives central differences of benches/numpy_model.py (its IK and U above); and the
+    plate wrench it balances (statics, eq 34) gives T^G back through torques (eq 33-34)."""
+    import numpy_model as npm
+
     mass = ph.MassModel(plate=0.2, l1=0.05, l2=0.08, l3=0.06, l4=0.03, l5=0.04)
     poses = random_poses(40, 12)
-    t = paper.gravity_torques(poses, mass)
+    t = runtime.gravity_torques(paper, poses, mass)
     ok = np.isfinite(t).all(axis=1)
     assert ok.sum() > 30 and np.isnan(t[~ok]).all()
-    np.testing.assert_array_equal(t, ph.runtime.gravity_torques(paper, poses, mass))
     np.testing.assert_array_equal(t, paper.gravity_torques(poses, mass.as_tuple()))
+    h = 1e-6
+    for p, tk in zip(poses[ok], t[ok], strict=True):
+        if paper.indices(p).isotropy < 1e-3:
+            continue  # near a singularity the differences lose their digits
+        du = h * np.eye(6)
+        q = npm.ik(npm.NpDesign(), np.vstack([p + du, p - du])).q_a
+        dq = (q[:6] - q[6:]) / (2 * h)  # (6 coordinates, 6 motors)
+        u = _potential_energy(np.vstack([p + du, p - du]), mass)
+        du_dp = (u[:6] - u[6:]) / (2 * h)
+        np.testing.assert_allclose(dq @ tk, du_dp, rtol=1e-6, atol=1e-7)
     back = paper.statics(poses[ok], t[ok])
     np.testing.assert_allclose(paper.torques(poses[ok], back), t[ok], rtol=1e-7, atol=1e-9)
 

@@ -14,6 +14,18 @@ fn any_f64() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// Poses near home (most reachable, some not) or anything at all (`any_f64`, mostly out of reach).
+fn any_pose() -> impl Strategy<Value = [f64; 6]> {
+    prop_oneof![
+        (
+            proptest::array::uniform3(-0.12..0.12f64),
+            proptest::array::uniform3(-0.8..0.8f64)
+        )
+            .prop_map(|([x, y, z], [a, b, c])| [x, y, 0.15 + 0.5 * z, a, b, c]),
+        proptest::array::uniform6(any_f64()),
+    ]
+}
+
 proptest! {
     #[test]
     fn invalid_designs_are_rejected_with_a_name(vals in proptest::array::uniform9(any_f64())) {
@@ -28,15 +40,40 @@ proptest! {
         }
     }
 
+    /// Any pose, finite or not: an `Ok` evaluation is a pose the FK with its own θ5 sensors
+    /// gives back (model.md §5) with finite joints and an isotropy in [0, 1], and that `reach`
+    /// calls reachable; an error is one a pose can have, naming the offending input or a leg
+    /// 1..=3 (and for an unreachable chain, a negative margin `reach` agrees with).
     #[test]
-    fn any_pose_gives_a_result_or_an_error(u in proptest::array::uniform6(any_f64())) {
+    fn any_pose_round_trips_through_fk_or_names_why_not(u in any_pose()) {
         let dev = Device::paper();
         let pose = Pose::from_array(&u);
-        if let Ok(ev) = dev.evaluate(&pose, 0.15) {
-            prop_assert!(ev.ik.q_a().iter().all(|q| q.is_finite()));
-            prop_assert!(ev.indices.isotropy >= 0.0 && ev.indices.isotropy <= 1.0);
+        let reach = dev.reach(&pose);
+        match dev.evaluate(&pose, 0.15) {
+            Ok(ev) => {
+                let q = ev.ik.q_a();
+                prop_assert!(q.iter().all(|q| q.is_finite()));
+                prop_assert!(ev.indices.isotropy >= 0.0 && ev.indices.isotropy <= 1.0);
+                prop_assert!(reach.iter().flatten().all(|&r| r), "{reach:?}");
+                let back = dev.fk(&q, &ev.ik.theta5()).map_err(|e| TestCaseError::fail(format!("fk: {e}")))?;
+                let (a, b) = (back.pose.to_array(), pose.to_array());
+                for k in 0..6 {
+                    prop_assert!((a[k] - b[k]).abs() < 1e-7, "FK {a:?} != pose {b:?}");
+                }
+            }
+            Err(Error::NonFinite { name, value }) => {
+                prop_assert!(!name.is_empty() && !value.is_finite());
+                prop_assert!(u.iter().any(|v| !v.is_finite()));
+            }
+            Err(Error::Unreachable { leg, margin, .. }) => {
+                prop_assert!((1..=3).contains(&leg));
+                prop_assert!(margin < 0.0 || margin.is_nan(), "margin {margin}");
+                prop_assert!(!reach[leg - 1].iter().all(|&r| r), "{reach:?}");
+            }
+            Err(Error::SerialSingular { leg, .. }) => prop_assert!((1..=3).contains(&leg)),
+            Err(Error::Singular { det }) => prop_assert!(!det.is_nan()),
+            Err(e) => prop_assert!(false, "an error a pose cannot have: {e}"),
         }
-        let _ = dev.reach(&pose);
     }
 
     #[test]

@@ -517,6 +517,10 @@ mod tests {
     /// them) give the same bits: the same IEEE operations, only wider registers.
     #[test]
     fn dispatched_and_baseline_fk_loops_agree_bit_for_bit() {
+        if crate::lane::skip_without_avx2_fma("dispatched_and_baseline_fk_loops_agree_bit_for_bit")
+        {
+            return;
+        }
         let dev = Device::paper();
         let (q, t5) = readings(&dev, 997);
         let collect = |dispatched: bool| {

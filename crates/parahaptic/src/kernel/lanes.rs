@@ -622,6 +622,9 @@ pub(crate) mod tests {
     /// them) give the same bits: the same IEEE operations, only wider registers.
     #[test]
     fn dispatched_and_baseline_loops_agree_bit_for_bit() {
+        if crate::lane::skip_without_avx2_fma("dispatched_and_baseline_loops_agree_bit_for_bit") {
+            return;
+        }
         let dev = Device::paper();
         let poses: Vec<Pose> = (0..997).map(spread_pose).collect();
         let collect = |dispatched: bool| {

@@ -32,6 +32,25 @@ pub(crate) fn avx2_fma() -> bool {
     std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
+/// For the tests comparing the dispatched loops with the baseline ones: true (after saying so
+/// on stderr, `cargo test -- --nocapture` shows it) when this processor has no AVX2 + FMA or is
+/// not x86_64, where the dispatch has only the baseline loop and the comparison would be of the
+/// baseline with itself; the test then returns early.
+#[cfg(test)]
+pub(crate) fn skip_without_avx2_fma(test: &str) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    let has = avx2_fma();
+    #[cfg(not(target_arch = "x86_64"))]
+    let has = false;
+    if !has {
+        eprintln!(
+            "SKIPPED {test}: this CPU has no AVX2 + FMA (or is not x86_64), so the dispatch \
+             has only the baseline loop"
+        );
+    }
+    !has
+}
+
 /// A lane mask: which lanes passed a test.
 pub trait Mask:
     Copy
