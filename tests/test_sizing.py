@@ -129,17 +129,9 @@ def test_bad_options_are_named(paper, workspace):
         size_actuators(paper, workspace, masses=ph.MassModel(plate=-1.0))
 
 
-def test_size_actuators_at_is_the_brute_force_maximum_of_actuator_torques(paper, workspace):
-    """size_actuators_at (the core's maximisation) against the maximum over the eq (51) torques
-    of every pose, taken here in NumPy; and size_actuators(over="all") is it on the box."""
-    from parahaptic.sizing import SizingSettings, size_actuators_at
-
-    masses = ph.MassModel(plate=0.2, l1=0.05)
-    settings = SizingSettings(mass=masses)
-    pts = workspace.points[::7]
-    ori = ph.OrientationBox(0.3, 0.5, 2, 3).samples()
-    got = size_actuators_at(paper, pts, ori, settings)
-    poses = np.array([[*p, *a] for p in pts for a in ori])
+def _assert_brute_force_maximum(paper, got, poses, masses):
+    """Each case's upper and lower maximum in `got` is the maximum over the eq (51) torques of
+    every pose, taken here in NumPy, at the pose and leg it names."""
     req = actuator_torques(paper, poses, masses=masses).required  # (N, 3, 6)
     ok = np.isfinite(req).all(axis=(1, 2))
     assert got.poses == len(poses) and got.skipped == int((~ok).sum())
@@ -150,12 +142,23 @@ def test_size_actuators_at_is_the_brute_force_maximum_of_actuator_torques(paper,
             k, m = np.unravel_index(np.argmax(r), r.shape)
             np.testing.assert_allclose(group.pose, poses[ok][k], atol=1e-15)
             assert group.leg == m + 1
+
+
+def test_size_actuators_at_is_the_brute_force_maximum_of_actuator_torques(paper, workspace):
+    """size_actuators_at (the core's maximisation) and size_actuators(over="all") (the core's
+    on the workspace handle) against the maximum over the eq (51) torques of every pose, taken
+    here in NumPy."""
+    from parahaptic.sizing import SizingSettings, size_actuators_at
+
+    masses = ph.MassModel(plate=0.2, l1=0.05)
+    settings = SizingSettings(mass=masses)
+    pts = workspace.points[::7]
+    ori = ph.OrientationBox(0.3, 0.5, 2, 3).samples()
+    got = size_actuators_at(paper, pts, ori, settings)
+    _assert_brute_force_maximum(paper, got, np.array([[*p, *a] for p in pts for a in ori]), masses)
     assert got.masses == masses and got.over == "nominal"
     every = size_actuators(paper, workspace, masses=masses, over="all")
-    again = size_actuators_at(
-        paper,
-        workspace.points,
-        workspace.orientations.samples(),
-        settings.replace(over="all"),
-    )
-    assert every == again
+    samples = workspace.orientations.samples()
+    poses = np.array([[*p, *a] for p in workspace.points for a in samples])
+    _assert_brute_force_maximum(paper, every, poses, masses)
+    assert every.over == "all"
