@@ -519,7 +519,7 @@ def test_solids_name_the_bodies_the_collision_pairs_name():
 
     dev = ph.Device(ph.Design.paper(), physical=ph.Physical.example())
     pose = np.array([0, 0, 0.15, 0, 0, 0.0])
-    bodies = body_solids(dev.leg_points(pose), pose, dev.physical.links)
+    bodies = body_solids(dev, pose)
     from parahaptic import _core
 
     names = set(ph.PAIR_NAMES)

@@ -26,6 +26,7 @@ __all__ = [
     "Physical",
     "feel",
     "feel_summary_at",
+    "feel_summary",
     "limit_joint_name",
     "clearance_pair_name",
     "FEEL_NAMES",
@@ -48,6 +49,9 @@ __all__ = [
     "Sizing",
     "actuator_torques",
     "size_actuators_at",
+    "size_actuators",
+    "rotation",
+    "body_solids",
     "ServoLoop",
     "ServoStep",
     "STATUS_NAMES",
@@ -605,6 +609,7 @@ def actuator_torques(
 def size_actuators_at(
     device: Device, positions: _F64, orientations: _F64, settings: SizingSettings
 ) -> Sizing: ...
+def size_actuators(device: Device, workspace: Workspace, settings: SizingSettings) -> Sizing: ...
 
 # Runtime (crates/parahaptic-py/src/runtime.rs)
 
@@ -670,6 +675,10 @@ def feel_summary_at(
 ) -> tuple[_F64, _F64, _F64, tuple[int, int], int, int]:
     """(worst (15,), mean (15,), worst_pose (15, 6), (pair, joint) codes, poses, skipped)."""
 
+def feel_summary(
+    device: Device, workspace: Workspace, over: str
+) -> tuple[_F64, _F64, _F64, tuple[int, int], int, int]: ...
+
 def limit_joint_name(code: int) -> str: ...
 def clearance_pair_name(code: int) -> str: ...
 
@@ -685,3 +694,12 @@ class Buffer:
     """Owner of a reused output buffer: the base object of the batch calls' large arrays."""
 
 def release_buffers() -> int: ...
+
+# Bodies (crates/parahaptic-py/src/bodies.rs)
+
+def rotation(angles: tuple[float, float, float]) -> _F64: ...
+def body_solids(
+    device: Device, pose: tuple[float, float, float, float, float, float] | list[float]
+) -> list[
+    tuple[str, str, list[float], list[float], float, float]
+]: ...

@@ -689,10 +689,15 @@ def feel_summary(device: Device, workspace: _Workspace, over: str = "nominal") -
     points = np.ascontiguousarray(workspace.points, dtype=np.float64).reshape(-1, 3)
     if len(points) == 0:
         raise ValueError("the dexterous workspace is empty: no feel to summarise")
-    orientations = np.zeros((1, 3)) if over == "nominal" else workspace.orientations.samples()
-    worst, mean, worst_pose, (pair, joint), poses, skipped = _core.feel_summary_at(
-        device._inner, points, np.ascontiguousarray(orientations, dtype=np.float64)
-    )
+    handle = getattr(workspace, "handle", None)
+    if handle is not None:
+        raw = _core.feel_summary(device._inner, handle, over)
+    else:
+        orientations = np.zeros((1, 3)) if over == "nominal" else workspace.orientations.samples()
+        raw = _core.feel_summary_at(
+            device._inner, points, np.ascontiguousarray(orientations, dtype=np.float64)
+        )
+    worst, mean, worst_pose, (pair, joint), poses, skipped = raw
     return FeelSummary(
         worst={n: float(worst[k]) for k, n in enumerate(FEEL_NAMES)},
         mean={n: float(mean[k]) for k, n in enumerate(FEEL_NAMES)},

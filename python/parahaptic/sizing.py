@@ -140,7 +140,11 @@ def size_actuators_at(
     settings = settings or SizingSettings()
     pos, _ = as_rows(positions, 3, "positions")
     ori, _ = as_rows(orientations, 3, "orientations")
-    raw = _core.size_actuators_at(device._inner, pos, ori, settings)
+    return _sizing(_core.size_actuators_at(device._inner, pos, ori, settings), settings)
+
+
+def _sizing(raw: _core.Sizing, settings: SizingSettings) -> ActuatorSizing:
+    """The :class:`ActuatorSizing` of the core's result ``raw`` under ``settings``."""
     cases = {
         payload: CaseSizing(
             payload=payload,
@@ -181,5 +185,7 @@ def size_actuators(
     settings = SizingSettings(float(force), float(moment), masses or MassModel(), over)
     if len(workspace.points) == 0:
         raise ValueError("the dexterous workspace is empty: nothing to size over")
-    orientations = np.zeros((1, 3)) if over == "nominal" else workspace.orientations.samples()
-    return size_actuators_at(device, workspace.points, orientations, settings)
+    if workspace.handle is None:
+        orientations = np.zeros((1, 3)) if over == "nominal" else workspace.orientations.samples()
+        return size_actuators_at(device, workspace.points, orientations, settings)
+    return _sizing(_core.size_actuators(device._inner, workspace.handle, settings), settings)

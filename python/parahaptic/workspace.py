@@ -67,6 +67,9 @@ class DexterousWorkspace:
     (means over the orientation samples); ``volume`` V in m³ (eq 35); ``global_indices`` the
     means over the nodes (eq 40, 42); ``touches_box`` True when a node lies on the box boundary;
     ``within_limits`` and ``collision_free`` the physical parts of the criterion that were asked.
+    ``handle`` is the core's workspace these were read from: :func:`parahaptic.size_actuators`
+    and :func:`parahaptic.feel_summary` run the core's forms on it (a workspace built by hand,
+    or unpickled, has none and is evaluated at its ``points``).
     """
 
     points: np.ndarray
@@ -82,6 +85,7 @@ class DexterousWorkspace:
     criterion: str
     within_limits: bool = False
     collision_free: bool = False
+    handle: _core.Workspace | None = field(default=None, compare=False)
     extent: Extent = field(init=False)
 
     def __post_init__(self) -> None:
@@ -107,6 +111,10 @@ class DexterousWorkspace:
             f"orientations={self.orientations.scheme} ({len(self.orientations.samples())} "
             f"samples), criterion={self.criterion!r}{self._physical()})"
         )
+
+    def __getstate__(self) -> dict[str, object]:
+        # The core's handle does not pickle; the fields are the workspace.
+        return {**self.__dict__, "handle": None}
 
     def _physical(self) -> str:
         flags = [n for n in ("within_limits", "collision_free") if getattr(self, n)]
@@ -200,6 +208,7 @@ def dexterous_workspace(
         criterion=settings.criterion,
         within_limits=settings.within_limits,
         collision_free=settings.collision_free,
+        handle=raw,
     )
     if ws.touches_box:
         warnings.warn(

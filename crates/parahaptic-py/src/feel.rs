@@ -4,8 +4,10 @@
 //! |-----------------------------|------|
 //! | `feel(device, poses (N, 6))` → (values (N, 15), codes (N, 2) uint8, ok (N,)) | [`parahaptic::batch::feel_into`] |
 //! | `feel_summary_at(device, positions (K, 3), orientations (M, 3))` | [`parahaptic::analysis::summary_at`] |
+//! | `feel_summary(device, workspace, over)` | [`parahaptic::analysis::summary`] |
 //! | `FEEL_NAMES`, `limit_joint_name(code)`, `clearance_pair_name(code)`, `NO_CODE` | [`parahaptic::Feel::NAMES`], [`parahaptic::analysis`] |
 
+use crate::workspace::PyWorkspace;
 use crate::{array2, poses, rows, CoreError, PyDevice};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use parahaptic::analysis::{self as core_feel, Feel};
@@ -84,15 +86,37 @@ fn feel_summary_at<'py>(
     let s = py
         .allow_threads(|| core_feel::summary_at(&dev, &pos, &ori))
         .map_err(CoreError)?;
+    Ok(summary_out(py, &s))
+}
+
+/// The feel summary over a dexterous workspace's nodes at the nominal orientation (`over`
+/// "nominal") or at every orientation sample of its box ("all"), as `feel_summary_at`.
+#[pyfunction]
+fn feel_summary<'py>(
+    py: Python<'py>,
+    device: &PyDevice,
+    workspace: &PyWorkspace,
+    over: &str,
+) -> PyResult<SummaryOut<'py>> {
+    let over: core_feel::Over = over.parse().map_err(CoreError)?;
+    let dev = device.inner;
+    let ws = &workspace.inner;
+    let s = py
+        .allow_threads(|| core_feel::summary(&dev, ws, over))
+        .map_err(CoreError)?;
+    Ok(summary_out(py, &s))
+}
+
+fn summary_out<'py>(py: Python<'py>, s: &core_feel::FeelSummary) -> SummaryOut<'py> {
     let worst_pose: Vec<[f64; 6]> = s.worst_pose.iter().map(|p| p.to_array()).collect();
-    Ok((
+    (
         PyArray1::from_slice(py, &s.worst.values()),
         PyArray1::from_slice(py, &s.mean.values()),
         array2(worst_pose).into_pyarray(py),
         (s.worst.clearance_pair, s.worst.limit_joint),
         s.poses,
         s.skipped,
-    ))
+    )
 }
 
 /// The name of a limit code ("none" for NO_CODE).
@@ -111,6 +135,7 @@ fn clearance_pair_name(code: u8) -> &'static str {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(feel, m)?)?;
     m.add_function(wrap_pyfunction!(feel_summary_at, m)?)?;
+    m.add_function(wrap_pyfunction!(feel_summary, m)?)?;
     m.add_function(wrap_pyfunction!(limit_joint_name, m)?)?;
     m.add_function(wrap_pyfunction!(clearance_pair_name, m)?)?;
     m.add("FEEL_NAMES", PyTuple::new(m.py(), Feel::NAMES)?)?;

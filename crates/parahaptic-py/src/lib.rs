@@ -18,8 +18,10 @@
 //! | `physical` | `JointLimits`, `LinkGeometry`, `Masses`, `Motors`, `Physical` (model.md §11) |
 //! | `feel` | the feel measures at poses and their summary over a workspace (model.md §11) |
 //! | `dynamics` | the apparent mass Λ(u) and the motor-space mass matrix (model.md §11) |
+//! | `bodies` | the plate rotation (eq 2) and the collision solids of the bodies at a pose |
 //! | `buffers` | the float64 output arrays, their large buffers reused (`release_buffers`) |
 
+mod bodies;
 mod buffers;
 mod dynamics;
 mod feel;
@@ -721,6 +723,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     physical::register(m)?;
     feel::register(m)?;
     dynamics::register(m)?;
+    bodies::register(m)?;
     m.add_class::<buffers::Buffer>()?;
     m.add_function(wrap_pyfunction!(buffers::release_buffers, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -4,8 +4,10 @@
 //! |-----------------------------|------|
 //! | `actuator_torques(device, poses (N, 6), settings)` | [`parahaptic::Device::actuator_torques`] |
 //! | `size_actuators_at(device, positions (K, 3), orientations (M, 3), settings)` | [`parahaptic::Device::size_actuators_at`] |
+//! | `size_actuators(device, workspace, settings)` | [`parahaptic::Device::size_actuators`] |
 
 use crate::settings::PySizingSettings;
+use crate::workspace::PyWorkspace;
 use crate::{array3, poses, rows, CoreError, PyDevice};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArray2};
@@ -114,10 +116,29 @@ fn size_actuators_at(
     Ok(PySizing { inner: sizing })
 }
 
+/// Table 4 over a dexterous workspace: its nodes at the nominal orientation or at every
+/// orientation sample of its box (`settings.over`), in parallel.
+#[pyfunction]
+fn size_actuators(
+    py: Python<'_>,
+    device: &PyDevice,
+    workspace: &PyWorkspace,
+    settings: PySizingSettings,
+) -> PyResult<PySizing> {
+    let dev = device.inner;
+    let st = settings.inner;
+    let ws = &workspace.inner;
+    let sizing = py
+        .allow_threads(|| dev.size_actuators(ws, &st))
+        .map_err(CoreError)?;
+    Ok(PySizing { inner: sizing })
+}
+
 /// Add the sizing bindings to the compiled module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySizing>()?;
     m.add_function(wrap_pyfunction!(actuator_torques, m)?)?;
     m.add_function(wrap_pyfunction!(size_actuators_at, m)?)?;
+    m.add_function(wrap_pyfunction!(size_actuators, m)?)?;
     Ok(())
 }

@@ -24,7 +24,7 @@ use pyo3::types::PyTuple;
 /// `grid_shape`, `touches_box` (a node on the box boundary) and the `settings` used.
 #[pyclass(name = "Workspace", module = "parahaptic._core", frozen)]
 pub struct PyWorkspace {
-    inner: parahaptic::Workspace,
+    pub(crate) inner: parahaptic::Workspace,
 }
 
 #[pymethods]

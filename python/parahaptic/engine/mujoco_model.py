@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._core import rotation as _rotation
 from ..device import Device
 from .mjcf import JOINT_NAMES, MOTOR_NAMES, SENSOR_NAMES, MjcfSettings, export_mjcf
 
@@ -36,13 +37,9 @@ def _mujoco() -> Any:
 
 
 def rot_xyz(theta: ArrayLike) -> NDArray[np.float64]:
-    """R = Rot(x, θx) Rot(y, θy) Rot(z, θz) (eq 2)."""
-    tx, ty, tz = np.asarray(theta, dtype=float)
-    cx, sx, cy, sy, cz, sz = np.cos(tx), np.sin(tx), np.cos(ty), np.sin(ty), np.cos(tz), np.sin(tz)
-    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return rx @ ry @ rz
+    """R = Rot(x, θx) Rot(y, θy) Rot(z, θz) (eq 2): the core's (``Pose::rotation``)."""
+    tx, ty, tz = (float(v) for v in np.asarray(theta, dtype=float).reshape(3))
+    return _rotation((tx, ty, tz))
 
 
 def euler_xyz(r: NDArray[np.float64]) -> NDArray[np.float64]:

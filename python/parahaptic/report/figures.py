@@ -749,11 +749,7 @@ def datasheet_figures(data: ReportData, figures: FigureSet | None = None) -> Fig
             ("without limits or collisions", "within the limits and collision-free"),
         ),
     )
-    links = sheet.device.physical.links
-    scenes = [
-        (label, body_solids(sheet.device.leg_points(pose), pose, links, data.lower_motor))
-        for label, pose in sheet.poses
-    ]
+    scenes = [(label, body_solids(sheet.device, pose)) for label, pose in sheet.poses]
     out.datasheet_html = solids_3d_html(
         scenes,
         [

@@ -15,7 +15,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["CAPSULES", "Mesh", "body_solids", "capsule_mesh", "cylinder_mesh"]
+from .._core import body_solids as _body_solids
+
+__all__ = ["Mesh", "body_solids", "capsule_mesh", "cylinder_mesh"]
 
 
 def _frame(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -68,54 +70,22 @@ def cylinder_mesh(c0: ArrayLike, c1: ArrayLike, r: float, n: int = 28) -> Mesh:
     return _rings_mesh([(a, 0.0), (a, r), (b, r), (b, 0.0)], u, n)
 
 
-def _rotation(angles: np.ndarray) -> np.ndarray:
-    """R = Rot(x, θx) Rot(y, θy) Rot(z, θz) (eq 2)."""
-    ax, ay, az = angles
-    cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
-    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return rx @ ry @ rz
-
-
-#: The capsules of one leg: body name stem, (point indices in [A, B, C, D, E, F]), radius field
-#: of LinkGeometry.
-CAPSULES = (
-    ("l1", (0, 4), "l1"),
-    ("lever", (2, 3), "lever"),
-    ("l3", (1, 5), "l3"),
-    ("l4", (5, 3), "l4"),
-)
-
-
-def body_solids(
-    points: np.ndarray, pose: np.ndarray, links: Any, lower_motor: str = "vertical"
-) -> dict[str, tuple[str, Any]]:
-    """The bodies of the device at one pose as solids: name -> ("mesh", (verts, tris)) or
-    ("line", (2, 3) points) for a link of zero radius. Names as the collision pairs name them:
-    ``l1_m``, ``lever_m``, ``l3_m``, ``l4_m`` (m = 1, 2, 3), ``plate``, ``base``, ``motor_m``.
-    ``points`` (3, 6, 3) from :meth:`Device.leg_points`; ``links`` a LinkGeometry (m). The
-    solids of collision.rs: the plate disc centred on the plate's x-y plane, the base disc
-    z ∈ [−base_thickness, 0], the housings hanging below B (vertical lower motors only)."""
+def body_solids(device: Any, pose: ArrayLike) -> dict[str, tuple[str, Any]]:
+    """The bodies of ``device`` (a :class:`parahaptic.Device`) at one ``pose`` (6,) as solids:
+    name -> ("mesh", (verts, tris)) or ("line", (2, 3) points) for a link of zero radius. The
+    solids are the core's (``collision.rs::solids``, ``_core.body_solids``), named as the
+    collision pairs name them: ``plate``, ``base``, ``l1_m``, ``lever_m``, ``l3_m``, ``l4_m``
+    (m = 1, 2, 3), ``motor_m``; a disc thinner than 0.1 mm is drawn 0.1 mm thick, a housing of
+    length 0 is not drawn. Raises ``ValueError`` when the pose is out of reach."""
     out: dict[str, tuple[str, Any]] = {}
-    for leg in range(3):
-        for stem, (a, b), radius in CAPSULES:
-            r = float(getattr(links, radius))
-            p0, p1 = points[leg, a], points[leg, b]
-            name = f"{stem}_{leg + 1}"
-            out[name] = ("mesh", capsule_mesh(p0, p1, r)) if r > 0 else ("line", np.array([p0, p1]))
-    pr, pt = float(links.plate_radius), float(links.plate_thickness)
-    if pr > 0:
-        n_t = _rotation(np.asarray(pose[3:], float)) @ np.array([0.0, 0.0, 1.0])
-        c = np.asarray(pose[:3], float)
-        h = max(pt, 1e-4) / 2
-        out["plate"] = ("mesh", cylinder_mesh(c - h * n_t, c + h * n_t, pr))
-    br, bt = float(links.base_radius), float(links.base_thickness)
-    if br > 0:
-        out["base"] = ("mesh", cylinder_mesh([0, 0, -max(bt, 1e-4)], [0, 0, 0], br))
-    mr, ml = float(links.motor_radius), float(links.motor_length)
-    if mr > 0 and ml > 0 and lower_motor == "vertical":
-        for leg in range(3):
-            b = points[leg, 1]
-            out[f"motor_{leg + 1}"] = ("mesh", cylinder_mesh(b - [0, 0, ml], b, mr))
+    pose6 = [float(v) for v in np.asarray(pose, dtype=float).reshape(6)]
+    for name, kind, a, b, radius, half in _body_solids(device._inner, pose6):
+        p, q = np.asarray(a), np.asarray(b)
+        if kind == "capsule":
+            out[name] = (
+                ("mesh", capsule_mesh(p, q, radius)) if radius > 0 else ("line", np.array([p, q]))
+            )
+        elif half > 0 or not name.startswith("motor"):
+            h = max(half, 5e-5)
+            out[name] = ("mesh", cylinder_mesh(p - h * q, p + h * q, radius))
     return out

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 from .. import HOME
 from .._core import Design
 from ..device import Device, LowerMotor
-from ..sizing import ActuatorSizing, size_actuators
+from ..sizing import ActuatorSizing, SizingSettings, size_actuators, size_actuators_at
 from ..workspace import (
     DexterousWorkspace,
     OrientationBox,
@@ -584,37 +584,6 @@ class SizingSection:
         return {k: v.to_json() for k, v in self.summaries.items()}
 
 
-def _sub_workspace(ws: DexterousWorkspace, keep: Any, points: Any = None) -> DexterousWorkspace:
-    """The nodes ``keep`` of ``ws`` (or the single ``points``) as a workspace to size over."""
-    if points is not None:
-        return DexterousWorkspace(
-            points=np.asarray(points, dtype=float),
-            nodes=np.zeros((len(points), 3), int),
-            local=ws.local,
-            volume=0.0,
-            global_indices=ws.global_indices,
-            grid_shape=(1, 1, 1),
-            touches_box=False,
-            step=ws.step,
-            box=ws.box,
-            orientations=ws.orientations,
-            criterion=ws.criterion,
-        )
-    return DexterousWorkspace(
-        points=ws.points[keep],
-        nodes=ws.nodes[keep],
-        local=ws.local,
-        volume=0.0,
-        global_indices=ws.global_indices,
-        grid_shape=ws.grid_shape,
-        touches_box=False,
-        step=ws.step,
-        box=ws.box,
-        orientations=ws.orientations,
-        criterion=ws.criterion,
-    )
-
-
 def _maxima_at_edge(ws: DexterousWorkspace, s: ActuatorSizing) -> bool | None:
     """Whether every maximum of ``s`` sits at a node of ``ws`` with a grid neighbour outside the
     workspace (None for an empty workspace)."""
@@ -650,13 +619,14 @@ def sizing_section(device: Device, ws: DexterousWorkspace, empty_note: str) -> S
     p = ws.points
     inside = (np.abs(p[:, 0]) <= 0.1 + 1e-9) & (np.abs(p[:, 1]) <= 0.1 + 1e-9)
     inside &= np.abs(p[:, 2] - 0.15) <= 0.05 + 1e-9
-    regions = {"home": _sub_workspace(ws, None, points=np.array([HOME[:3]]))}
+    regions = {"home": np.array([HOME[:3]])}
     if inside.any():
-        regions["table3_box"] = _sub_workspace(ws, inside)
+        regions["table3_box"] = p[inside]
+    nominal_settings = SizingSettings(over="nominal")
     for key, region in regions.items():
 
-        def size(r: DexterousWorkspace = region) -> ActuatorSizing:
-            return size_actuators(device, r, over="nominal")
+        def size(r: np.ndarray = region) -> ActuatorSizing:
+            return size_actuators_at(device, r, np.zeros((1, 3)), nominal_settings)
 
         got = attempt(f"sizing_{key}", size)
         if isinstance(got, Unavailable):
