@@ -101,10 +101,103 @@ pub(crate) fn plain<'py>(fields: Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDi
     Ok(fields)
 }
 
-/// `#[pymethods]` of a settings class: its own (`body`) and those every settings class shares,
-/// given `fn fields(&self, py) -> PyDict` and `fn hash_key(&self) -> u64`.
+/// What a settings field adds to its class's hash: the bits of its value (the settings hold
+/// no NaN once validated; a nested settings class adds its own hash).
+pub(crate) trait HashBits {
+    fn push_bits(&self, v: &mut Vec<u64>);
+}
+
+impl HashBits for f64 {
+    fn push_bits(&self, v: &mut Vec<u64>) {
+        v.push(self.to_bits());
+    }
+}
+
+macro_rules! hash_as_u64 {
+    ($($t:ty),*) => {$(
+        impl HashBits for $t {
+            fn push_bits(&self, v: &mut Vec<u64>) {
+                v.push(*self as u64);
+            }
+        }
+    )*};
+}
+hash_as_u64!(bool, u32, usize);
+
+impl HashBits for &str {
+    fn push_bits(&self, v: &mut Vec<u64>) {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        self.hash(&mut h);
+        v.push(h.finish());
+    }
+}
+
+impl<A: HashBits, B: HashBits> HashBits for (A, B) {
+    fn push_bits(&self, v: &mut Vec<u64>) {
+        self.0.push_bits(v);
+        self.1.push_bits(v);
+    }
+}
+
+impl<A: HashBits, B: HashBits, C: HashBits> HashBits for (A, B, C) {
+    fn push_bits(&self, v: &mut Vec<u64>) {
+        self.0.push_bits(v);
+        self.1.push_bits(v);
+        self.2.push_bits(v);
+    }
+}
+
+impl<T: HashBits> HashBits for (T, T, T, T, T, T) {
+    fn push_bits(&self, v: &mut Vec<u64>) {
+        for x in [&self.0, &self.1, &self.2, &self.3, &self.4, &self.5] {
+            x.push_bits(v);
+        }
+    }
+}
+
+/// A settings class from its field list: for each `name: Type = |s| value` (`s` the core
+/// struct `inner`) a `#[getter]`, and the class's `fields()` (the fields in this order: repr,
+/// `to_dict`, `replace`, pickling) and `hash_key()`; then the `#[pymethods]` every settings
+/// class shares, with the class's own (`body`: its `#[new]`, whose keyword defaults are the
+/// core's `Default`, and any other method). Equality is `#[pyclass(eq)]` on the core type's
+/// `PartialEq`. The form without a field list takes `fn fields(&self, py) -> PyDict` and
+/// `fn hash_key(&self) -> u64` written by hand (`OrientationBox`: its `samples` field is not a
+/// getter, `samples()` is a method).
 macro_rules! settings_class {
+    ($ty:ident, $name:literal, fields {
+        $( $(#[$doc:meta])* $field:ident : $fty:ty = |$s:ident| $get:expr ),* $(,)?
+    }, { $($body:tt)* }) => {
+        impl $ty {
+            fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                let d = PyDict::new(py);
+                $( d.set_item(stringify!($field), self.$field())?; )*
+                Ok(d)
+            }
+            fn hash_key(&self) -> u64 {
+                let mut v: Vec<u64> = Vec::new();
+                $( $crate::settings::HashBits::push_bits(&self.$field(), &mut v); )*
+                hash_bits(&v)
+            }
+        }
+        settings_class!($ty, $name, {
+            $($body)*
+            $(
+                $(#[$doc])*
+                #[getter]
+                fn $field(&self) -> $fty {
+                    let $s = &self.inner;
+                    $get
+                }
+            )*
+        });
+    };
     ($ty:ident, $name:literal, { $($body:tt)* }) => {
+        impl $crate::settings::HashBits for $ty {
+            fn push_bits(&self, v: &mut Vec<u64>) {
+                v.push(self.hash_key());
+            }
+        }
+
         #[pymethods]
         impl $ty {
             $($body)*
@@ -131,12 +224,6 @@ macro_rules! settings_class {
 
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
                 repr_fields($name, &self.fields(py)?)
-            }
-
-            fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-                other
-                    .downcast::<$ty>()
-                    .is_ok_and(|o| o.get().inner == self.inner)
             }
 
             fn __hash__(&self) -> u64 {
@@ -176,8 +263,8 @@ fn sample_count(
 /// alone, the others 0, and the zero orientation). `samples`, an (M, 3) array of (θx, θy, θz)
 /// in rad, gives the samples explicitly instead (scheme "explicit"; tilt and twist are then
 /// the samples' largest angles).
-#[pyclass(name = "OrientationBox", module = "parahaptic._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "OrientationBox", module = "parahaptic._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyOrientationBox {
     pub inner: OrientationBox,
 }
@@ -311,13 +398,26 @@ impl PyOrientationBox {
 /// which a chain is serially singular, `serial_margin`; `within_limits` and `collision_free`
 /// also ask every sample to keep the device's joints within their limits and its bodies apart
 /// (model.md §11, docs/collision.md; both off by default).
-#[pyclass(name = "WorkspaceSettings", module = "parahaptic._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "WorkspaceSettings", module = "parahaptic._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyWorkspaceSettings {
     pub inner: WorkspaceSettings,
 }
 
-settings_class!(PyWorkspaceSettings, "WorkspaceSettings", {
+settings_class!(PyWorkspaceSettings, "WorkspaceSettings", fields {
+    step: f64 = |s| s.step,
+    box_min: (f64, f64, f64) = |s| s.box_min.into(),
+    box_max: (f64, f64, f64) = |s| s.box_max.into(),
+    orientations: PyOrientationBox = |s| PyOrientationBox { inner: s.orientations.clone(), },
+    min_isotropy: f64 = |s| s.min_isotropy,
+    criterion: &'static str = |s| s.criterion.name(),
+    nominal_length: f64 = |s| s.nominal_length,
+    serial_margin: f64 = |s| s.serial_margin,
+    /// Every sample keeps the joints within the device's limits (model.md §11).
+    within_limits: bool = |s| s.within_limits,
+    /// No two bodies of the device intersect at any sample (model.md §11).
+    collision_free: bool = |s| s.collision_free,
+}, {
     #[new]
     #[pyo3(signature = (
         step = WorkspaceSettings::default().step,
@@ -359,55 +459,11 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", {
         inner.validate()?;
         Ok(PyWorkspaceSettings { inner })
     }
-    #[getter]
-    fn step(&self) -> f64 {
-        self.inner.step
-    }
-    #[getter]
-    fn box_min(&self) -> (f64, f64, f64) {
-        self.inner.box_min.into()
-    }
-    #[getter]
-    fn box_max(&self) -> (f64, f64, f64) {
-        self.inner.box_max.into()
-    }
     /// ((xmin, xmax), (ymin, ymax), (zmin, zmax)), m.
     #[getter(r#box)]
     fn position_box(&self) -> ((f64, f64), (f64, f64), (f64, f64)) {
         let (lo, hi) = (self.inner.box_min, self.inner.box_max);
         ((lo[0], hi[0]), (lo[1], hi[1]), (lo[2], hi[2]))
-    }
-    #[getter]
-    fn orientations(&self) -> PyOrientationBox {
-        PyOrientationBox {
-            inner: self.inner.orientations.clone(),
-        }
-    }
-    #[getter]
-    fn min_isotropy(&self) -> f64 {
-        self.inner.min_isotropy
-    }
-    #[getter]
-    fn criterion(&self) -> &'static str {
-        self.inner.criterion.name()
-    }
-    #[getter]
-    fn nominal_length(&self) -> f64 {
-        self.inner.nominal_length
-    }
-    #[getter]
-    fn serial_margin(&self) -> f64 {
-        self.inner.serial_margin
-    }
-    /// Every sample keeps the joints within the device's limits (model.md §11).
-    #[getter]
-    fn within_limits(&self) -> bool {
-        self.inner.within_limits
-    }
-    /// No two bodies of the device intersect at any sample (model.md §11).
-    #[getter]
-    fn collision_free(&self) -> bool {
-        self.inner.collision_free
     }
     /// Nodes of the grid along x, y, z.
     fn grid_shape(&self) -> (usize, usize, usize) {
@@ -416,50 +472,30 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", {
     }
 });
 
-impl PyWorkspaceSettings {
-    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("step", self.inner.step)?;
-        d.set_item("box_min", self.box_min())?;
-        d.set_item("box_max", self.box_max())?;
-        d.set_item("orientations", Py::new(py, self.orientations())?)?;
-        d.set_item("min_isotropy", self.inner.min_isotropy)?;
-        d.set_item("criterion", self.criterion())?;
-        d.set_item("nominal_length", self.inner.nominal_length)?;
-        d.set_item("serial_margin", self.inner.serial_margin)?;
-        d.set_item("within_limits", self.inner.within_limits)?;
-        d.set_item("collision_free", self.inner.collision_free)?;
-        Ok(d)
-    }
-    fn hash_key(&self) -> u64 {
-        let s = &self.inner;
-        let mut v = vec![s.step.to_bits(), s.min_isotropy.to_bits()];
-        v.extend(s.box_min.iter().chain(&s.box_max).map(|x| x.to_bits()));
-        v.extend([
-            self.orientations().hash_key(),
-            s.criterion as u64,
-            s.nominal_length.to_bits(),
-            s.serial_margin.to_bits(),
-            s.within_limits as u64,
-            s.collision_free as u64,
-        ]);
-        hash_bits(&v)
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 
 /// Lumped masses in kg (model.md §9): `plate` (plate and handle, at the plate centre) and each
 /// link at its middle, the same on every leg. All zero (the default) means no gravity load.
-#[pyclass(name = "MassModel", module = "parahaptic._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "MassModel", module = "parahaptic._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyMassModel {
     pub inner: MassModel,
 }
 
-settings_class!(PyMassModel, "MassModel", {
-    #[new]
-    #[pyo3(signature = (
+settings_class!(
+    PyMassModel,
+    "MassModel",
+    fields {
+        plate: f64 = |s| s.plate,
+        l1: f64 = |s| s.l1,
+        l2: f64 = |s| s.l2,
+        l3: f64 = |s| s.l3,
+        l4: f64 = |s| s.l4,
+        l5: f64 = |s| s.l5,
+    },
+    {
+        #[new]
+        #[pyo3(signature = (
         plate = MassModel::default().plate,
         l1 = MassModel::default().l1,
         l2 = MassModel::default().l2,
@@ -467,296 +503,204 @@ settings_class!(PyMassModel, "MassModel", {
         l4 = MassModel::default().l4,
         l5 = MassModel::default().l5,
     ))]
-    fn new(plate: f64, l1: f64, l2: f64, l3: f64, l4: f64, l5: f64) -> CoreResult<Self> {
-        Ok(PyMassModel {
-            inner: MassModel::new(plate, l1, l2, l3, l4, l5)?,
-        })
-    }
-    #[getter]
-    fn plate(&self) -> f64 {
-        self.inner.plate
-    }
-    #[getter]
-    fn l1(&self) -> f64 {
-        self.inner.l1
-    }
-    #[getter]
-    fn l2(&self) -> f64 {
-        self.inner.l2
-    }
-    #[getter]
-    fn l3(&self) -> f64 {
-        self.inner.l3
-    }
-    #[getter]
-    fn l4(&self) -> f64 {
-        self.inner.l4
-    }
-    #[getter]
-    fn l5(&self) -> f64 {
-        self.inner.l5
-    }
-    /// (plate, l1, l2, l3, l4, l5), kg.
-    fn as_tuple(&self) -> (f64, f64, f64, f64, f64, f64) {
-        let m = self.inner;
-        (m.plate, m.l1, m.l2, m.l3, m.l4, m.l5)
-    }
-    /// Total moving mass, kg (plate plus three legs).
-    fn total(&self) -> f64 {
-        self.inner.total()
-    }
-    /// Every mass is zero (no gravity load).
-    fn is_zero(&self) -> bool {
-        self.inner.is_zero()
-    }
-});
-
-impl PyMassModel {
-    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for (name, v) in self.inner.named() {
-            d.set_item(name, v)?;
+        fn new(plate: f64, l1: f64, l2: f64, l3: f64, l4: f64, l5: f64) -> CoreResult<Self> {
+            Ok(PyMassModel {
+                inner: MassModel::new(plate, l1, l2, l3, l4, l5)?,
+            })
         }
-        Ok(d)
+        /// (plate, l1, l2, l3, l4, l5), kg.
+        fn as_tuple(&self) -> (f64, f64, f64, f64, f64, f64) {
+            let m = self.inner;
+            (m.plate, m.l1, m.l2, m.l3, m.l4, m.l5)
+        }
+        /// Total moving mass, kg (plate plus three legs).
+        fn total(&self) -> f64 {
+            self.inner.total()
+        }
+        /// Every mass is zero (no gravity load).
+        fn is_zero(&self) -> bool {
+            self.inner.is_zero()
+        }
     }
-    fn hash_key(&self) -> u64 {
-        let v: Vec<u64> = self
-            .inner
-            .named()
-            .iter()
-            .map(|(_, m)| m.to_bits())
-            .collect();
-        hash_bits(&v)
-    }
-}
+);
 
 // ---------------------------------------------------------------------------------------------
 
 /// Actuator sizing (eq 48-51): the largest plate `force` F (N) and `moment` M (N·m) of the
 /// payload cases, the `mass` model giving T^G, and `over` "nominal" (the workspace nodes at
 /// θ = 0) or "all" (at every orientation sample).
-#[pyclass(name = "SizingSettings", module = "parahaptic._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "SizingSettings", module = "parahaptic._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PySizingSettings {
     pub inner: SizingSettings,
 }
 
-settings_class!(PySizingSettings, "SizingSettings", {
-    #[new]
-    #[pyo3(signature = (
+settings_class!(
+    PySizingSettings,
+    "SizingSettings",
+    fields {
+        force: f64 = |s| s.force,
+        moment: f64 = |s| s.moment,
+        mass: PyMassModel = |s| PyMassModel { inner: s.mass },
+        over: &'static str = |s| s.over.name(),
+    },
+    {
+        #[new]
+        #[pyo3(signature = (
         force = SizingSettings::default().force,
         moment = SizingSettings::default().moment,
         mass = PyMassModel { inner: SizingSettings::default().mass },
         over = SizingSettings::default().over.name(),
     ))]
-    fn new(force: f64, moment: f64, mass: PyMassModel, over: &str) -> CoreResult<Self> {
-        let inner = SizingSettings {
-            force,
-            moment,
-            mass: mass.inner,
-            over: over.parse()?,
-        };
-        inner.validate()?;
-        Ok(PySizingSettings { inner })
-    }
-    #[getter]
-    fn force(&self) -> f64 {
-        self.inner.force
-    }
-    #[getter]
-    fn moment(&self) -> f64 {
-        self.inner.moment
-    }
-    #[getter]
-    fn mass(&self) -> PyMassModel {
-        PyMassModel {
-            inner: self.inner.mass,
+        fn new(force: f64, moment: f64, mass: PyMassModel, over: &str) -> CoreResult<Self> {
+            let inner = SizingSettings {
+                force,
+                moment,
+                mass: mass.inner,
+                over: over.parse()?,
+            };
+            inner.validate()?;
+            Ok(PySizingSettings { inner })
         }
     }
-    #[getter]
-    fn over(&self) -> &'static str {
-        self.inner.over.name()
-    }
-});
-
-impl PySizingSettings {
-    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("force", self.inner.force)?;
-        d.set_item("moment", self.inner.moment)?;
-        d.set_item("mass", Py::new(py, self.mass())?)?;
-        d.set_item("over", self.over())?;
-        Ok(d)
-    }
-    fn hash_key(&self) -> u64 {
-        hash_bits(&[
-            self.inner.force.to_bits(),
-            self.inner.moment.to_bits(),
-            self.mass().hash_key(),
-            self.inner.over as u64,
-        ])
-    }
-}
+);
 
 // ---------------------------------------------------------------------------------------------
 
 /// The singularity classification (model.md §6): a chain is serially singular when its reach
 /// margin falls below `serial_margin`, the device in a parallel singularity when σ_i of
 /// [G_u^A] falls below `parallel_isotropy`.
-#[pyclass(name = "SingularityTolerance", module = "parahaptic._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "SingularityTolerance", module = "parahaptic._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PySingularityTolerance {
     pub inner: SingularityTolerance,
 }
 
-settings_class!(PySingularityTolerance, "SingularityTolerance", {
-    #[new]
-    #[pyo3(signature = (
+settings_class!(
+    PySingularityTolerance,
+    "SingularityTolerance",
+    fields {
+        serial_margin: f64 = |s| s.serial_margin,
+        parallel_isotropy: f64 = |s| s.parallel_isotropy,
+    },
+    {
+        #[new]
+        #[pyo3(signature = (
         serial_margin = SingularityTolerance::default().serial_margin,
         parallel_isotropy = SingularityTolerance::default().parallel_isotropy,
     ))]
-    fn new(serial_margin: f64, parallel_isotropy: f64) -> CoreResult<Self> {
-        for (name, v) in [
-            ("serial_margin", serial_margin),
-            ("parallel_isotropy", parallel_isotropy),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(parahaptic::Error::InvalidOption {
-                    name,
-                    value: v.to_string(),
-                    expected: "a finite value >= 0",
+        fn new(serial_margin: f64, parallel_isotropy: f64) -> CoreResult<Self> {
+            for (name, v) in [
+                ("serial_margin", serial_margin),
+                ("parallel_isotropy", parallel_isotropy),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(parahaptic::Error::InvalidOption {
+                        name,
+                        value: v.to_string(),
+                        expected: "a finite value >= 0",
+                    }
+                    .into());
                 }
-                .into());
             }
+            Ok(PySingularityTolerance {
+                inner: SingularityTolerance {
+                    serial_margin,
+                    parallel_isotropy,
+                },
+            })
         }
-        Ok(PySingularityTolerance {
-            inner: SingularityTolerance {
-                serial_margin,
-                parallel_isotropy,
-            },
-        })
     }
-    #[getter]
-    fn serial_margin(&self) -> f64 {
-        self.inner.serial_margin
-    }
-    #[getter]
-    fn parallel_isotropy(&self) -> f64 {
-        self.inner.parallel_isotropy
-    }
-});
-
-impl PySingularityTolerance {
-    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("serial_margin", self.inner.serial_margin)?;
-        d.set_item("parallel_isotropy", self.inner.parallel_isotropy)?;
-        Ok(d)
-    }
-    fn hash_key(&self) -> u64 {
-        hash_bits(&[
-            self.inner.serial_margin.to_bits(),
-            self.inner.parallel_isotropy.to_bits(),
-        ])
-    }
-}
+);
 
 // ---------------------------------------------------------------------------------------------
 
 /// The Newton-Raphson motor-only forward kinematics: at most `max_iterations` updates,
 /// converged when max |r| ≤ `tolerance` (rad), each update limited to `max_step_position` (m)
 /// and `max_step_angle` (rad), with up to `max_backtracks` step halvings.
-#[pyclass(name = "MotorFkSettings", module = "parahaptic._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "MotorFkSettings", module = "parahaptic._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyMotorFkSettings {
     pub inner: MotorFkSettings,
 }
 
-settings_class!(PyMotorFkSettings, "MotorFkSettings", {
-    #[new]
-    #[pyo3(signature = (
+settings_class!(
+    PyMotorFkSettings,
+    "MotorFkSettings",
+    fields {
+        max_iterations: u32 = |s| s.max_iterations,
+        tolerance: f64 = |s| s.tolerance,
+        max_step_position: f64 = |s| s.max_step_position,
+        max_step_angle: f64 = |s| s.max_step_angle,
+        max_backtracks: u32 = |s| s.max_backtracks,
+    },
+    {
+        #[new]
+        #[pyo3(signature = (
         max_iterations = Count(Ok(MotorFkSettings::default().max_iterations)),
         tolerance = MotorFkSettings::default().tolerance,
         max_step_position = MotorFkSettings::default().max_step_position,
         max_step_angle = MotorFkSettings::default().max_step_angle,
         max_backtracks = Count(Ok(MotorFkSettings::default().max_backtracks)),
     ))]
-    fn new(
-        max_iterations: Count,
-        tolerance: f64,
-        max_step_position: f64,
-        max_step_angle: f64,
-        max_backtracks: Count,
-    ) -> CoreResult<Self> {
-        let inner = MotorFkSettings {
-            max_iterations: max_iterations.get("motor_fk.max_iterations")?,
-            tolerance,
-            max_step_position,
-            max_step_angle,
-            max_backtracks: max_backtracks.get("motor_fk.max_backtracks")?,
-        };
-        inner.validate()?;
-        Ok(PyMotorFkSettings { inner })
+        fn new(
+            max_iterations: Count,
+            tolerance: f64,
+            max_step_position: f64,
+            max_step_angle: f64,
+            max_backtracks: Count,
+        ) -> CoreResult<Self> {
+            let inner = MotorFkSettings {
+                max_iterations: max_iterations.get("motor_fk.max_iterations")?,
+                tolerance,
+                max_step_position,
+                max_step_angle,
+                max_backtracks: max_backtracks.get("motor_fk.max_backtracks")?,
+            };
+            inner.validate()?;
+            Ok(PyMotorFkSettings { inner })
+        }
     }
-    #[getter]
-    fn max_iterations(&self) -> u32 {
-        self.inner.max_iterations
-    }
-    #[getter]
-    fn tolerance(&self) -> f64 {
-        self.inner.tolerance
-    }
-    #[getter]
-    fn max_step_position(&self) -> f64 {
-        self.inner.max_step_position
-    }
-    #[getter]
-    fn max_step_angle(&self) -> f64 {
-        self.inner.max_step_angle
-    }
-    #[getter]
-    fn max_backtracks(&self) -> u32 {
-        self.inner.max_backtracks
-    }
-});
-
-impl PyMotorFkSettings {
-    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.inner;
-        let d = PyDict::new(py);
-        d.set_item("max_iterations", s.max_iterations)?;
-        d.set_item("tolerance", s.tolerance)?;
-        d.set_item("max_step_position", s.max_step_position)?;
-        d.set_item("max_step_angle", s.max_step_angle)?;
-        d.set_item("max_backtracks", s.max_backtracks)?;
-        Ok(d)
-    }
-    fn hash_key(&self) -> u64 {
-        let s = self.inner;
-        hash_bits(&[
-            s.max_iterations as u64,
-            s.tolerance.to_bits(),
-            s.max_step_position.to_bits(),
-            s.max_step_angle.to_bits(),
-            s.max_backtracks as u64,
-        ])
-    }
-}
+);
 
 // ---------------------------------------------------------------------------------------------
 
 /// Settings of the servo step (`parahaptic::ServoSettings`; the defaults follow Table 4).
 /// `isotropy_exact` picks the exact σ_i instead of the Frobenius bound for the singularity
 /// scaling.
-#[pyclass(name = "ServoSettings", module = "parahaptic._core", frozen)]
-#[derive(Clone)]
+#[pyclass(name = "ServoSettings", module = "parahaptic._core", frozen, eq)]
+#[derive(Clone, PartialEq)]
 pub struct PyServoSettings {
     pub inner: ServoSettings,
 }
 
-settings_class!(PyServoSettings, "ServoSettings", {
-    #[new]
-    #[pyo3(signature = (
+settings_class!(
+    PyServoSettings,
+    "ServoSettings",
+    fields {
+        motor_fk: PyMotorFkSettings = |s| PyMotorFkSettings { inner: s.motor_fk },
+        use_theta5: bool = |s| s.use_theta5,
+        torque_limits: (f64, f64, f64, f64, f64, f64) = |s| {
+            let t = s.torque_limits;
+            (t[0], t[1], t[2], t[3], t[4], t[5])
+        },
+        max_force: f64 = |s| s.max_force,
+        max_moment: f64 = |s| s.max_moment,
+        isotropy_stop: f64 = |s| s.isotropy_stop,
+        isotropy_full: f64 = |s| s.isotropy_full,
+        isotropy_exact: bool = |s| s.isotropy_estimate == IsotropyEstimate::Exact,
+        nominal_length: f64 = |s| s.nominal_length,
+        max_fit_residual: f64 = |s| s.max_fit_residual,
+        max_disagreement_position: f64 = |s| s.max_disagreement_position,
+        max_disagreement_angle: f64 = |s| s.max_disagreement_angle,
+        gravity_compensation: bool = |s| s.gravity_compensation,
+        sensor_start_residual: f64 = |s| s.sensor_start_residual,
+        max_pose_step_position: f64 = |s| s.max_pose_step_position,
+        max_pose_step_angle: f64 = |s| s.max_pose_step_angle,
+    },
+    {
+        #[new]
+        #[pyo3(signature = (
         motor_fk = PyMotorFkSettings { inner: ServoSettings::default().motor_fk },
         use_theta5 = ServoSettings::default().use_theta5,
         torque_limits = ServoSettings::default().torque_limits,
@@ -774,165 +718,52 @@ settings_class!(PyServoSettings, "ServoSettings", {
         max_pose_step_position = ServoSettings::default().max_pose_step_position,
         max_pose_step_angle = ServoSettings::default().max_pose_step_angle,
     ))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        motor_fk: PyMotorFkSettings,
-        use_theta5: bool,
-        torque_limits: [f64; 6],
-        max_force: f64,
-        max_moment: f64,
-        isotropy_stop: f64,
-        isotropy_full: f64,
-        isotropy_exact: bool,
-        nominal_length: f64,
-        max_fit_residual: f64,
-        max_disagreement_position: f64,
-        max_disagreement_angle: f64,
-        gravity_compensation: bool,
-        sensor_start_residual: f64,
-        max_pose_step_position: f64,
-        max_pose_step_angle: f64,
-    ) -> CoreResult<Self> {
-        let inner = ServoSettings {
-            motor_fk: motor_fk.inner,
-            use_theta5,
-            torque_limits,
-            max_force,
-            max_moment,
-            isotropy_stop,
-            isotropy_full,
-            isotropy_estimate: if isotropy_exact {
-                IsotropyEstimate::Exact
-            } else {
-                IsotropyEstimate::Frobenius
-            },
-            nominal_length,
-            max_fit_residual,
-            max_disagreement_position,
-            max_disagreement_angle,
-            gravity_compensation,
-            sensor_start_residual,
-            max_pose_step_position,
-            max_pose_step_angle,
-        };
-        inner.validate()?;
-        Ok(PyServoSettings { inner })
-    }
-    #[getter]
-    fn motor_fk(&self) -> PyMotorFkSettings {
-        PyMotorFkSettings {
-            inner: self.inner.motor_fk,
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            motor_fk: PyMotorFkSettings,
+            use_theta5: bool,
+            torque_limits: [f64; 6],
+            max_force: f64,
+            max_moment: f64,
+            isotropy_stop: f64,
+            isotropy_full: f64,
+            isotropy_exact: bool,
+            nominal_length: f64,
+            max_fit_residual: f64,
+            max_disagreement_position: f64,
+            max_disagreement_angle: f64,
+            gravity_compensation: bool,
+            sensor_start_residual: f64,
+            max_pose_step_position: f64,
+            max_pose_step_angle: f64,
+        ) -> CoreResult<Self> {
+            let inner = ServoSettings {
+                motor_fk: motor_fk.inner,
+                use_theta5,
+                torque_limits,
+                max_force,
+                max_moment,
+                isotropy_stop,
+                isotropy_full,
+                isotropy_estimate: if isotropy_exact {
+                    IsotropyEstimate::Exact
+                } else {
+                    IsotropyEstimate::Frobenius
+                },
+                nominal_length,
+                max_fit_residual,
+                max_disagreement_position,
+                max_disagreement_angle,
+                gravity_compensation,
+                sensor_start_residual,
+                max_pose_step_position,
+                max_pose_step_angle,
+            };
+            inner.validate()?;
+            Ok(PyServoSettings { inner })
         }
     }
-    #[getter]
-    fn use_theta5(&self) -> bool {
-        self.inner.use_theta5
-    }
-    #[getter]
-    fn torque_limits(&self) -> (f64, f64, f64, f64, f64, f64) {
-        let t = self.inner.torque_limits;
-        (t[0], t[1], t[2], t[3], t[4], t[5])
-    }
-    #[getter]
-    fn max_force(&self) -> f64 {
-        self.inner.max_force
-    }
-    #[getter]
-    fn max_moment(&self) -> f64 {
-        self.inner.max_moment
-    }
-    #[getter]
-    fn isotropy_stop(&self) -> f64 {
-        self.inner.isotropy_stop
-    }
-    #[getter]
-    fn isotropy_full(&self) -> f64 {
-        self.inner.isotropy_full
-    }
-    #[getter]
-    fn isotropy_exact(&self) -> bool {
-        self.inner.isotropy_estimate == IsotropyEstimate::Exact
-    }
-    #[getter]
-    fn nominal_length(&self) -> f64 {
-        self.inner.nominal_length
-    }
-    #[getter]
-    fn max_fit_residual(&self) -> f64 {
-        self.inner.max_fit_residual
-    }
-    #[getter]
-    fn max_disagreement_position(&self) -> f64 {
-        self.inner.max_disagreement_position
-    }
-    #[getter]
-    fn max_disagreement_angle(&self) -> f64 {
-        self.inner.max_disagreement_angle
-    }
-    #[getter]
-    fn gravity_compensation(&self) -> bool {
-        self.inner.gravity_compensation
-    }
-    #[getter]
-    fn sensor_start_residual(&self) -> f64 {
-        self.inner.sensor_start_residual
-    }
-    #[getter]
-    fn max_pose_step_position(&self) -> f64 {
-        self.inner.max_pose_step_position
-    }
-    #[getter]
-    fn max_pose_step_angle(&self) -> f64 {
-        self.inner.max_pose_step_angle
-    }
-});
-
-impl PyServoSettings {
-    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.inner;
-        let d = PyDict::new(py);
-        d.set_item("motor_fk", Py::new(py, self.motor_fk())?)?;
-        d.set_item("use_theta5", s.use_theta5)?;
-        d.set_item("torque_limits", self.torque_limits())?;
-        d.set_item("max_force", s.max_force)?;
-        d.set_item("max_moment", s.max_moment)?;
-        d.set_item("isotropy_stop", s.isotropy_stop)?;
-        d.set_item("isotropy_full", s.isotropy_full)?;
-        d.set_item("isotropy_exact", self.isotropy_exact())?;
-        d.set_item("nominal_length", s.nominal_length)?;
-        d.set_item("max_fit_residual", s.max_fit_residual)?;
-        d.set_item("max_disagreement_position", s.max_disagreement_position)?;
-        d.set_item("max_disagreement_angle", s.max_disagreement_angle)?;
-        d.set_item("gravity_compensation", s.gravity_compensation)?;
-        d.set_item("sensor_start_residual", s.sensor_start_residual)?;
-        d.set_item("max_pose_step_position", s.max_pose_step_position)?;
-        d.set_item("max_pose_step_angle", s.max_pose_step_angle)?;
-        Ok(d)
-    }
-    fn hash_key(&self) -> u64 {
-        let s = self.inner;
-        let mut v = vec![self.motor_fk().hash_key(), s.use_theta5 as u64];
-        v.extend(s.torque_limits.iter().map(|x| x.to_bits()));
-        v.extend(
-            [
-                s.max_force,
-                s.max_moment,
-                s.isotropy_stop,
-                s.isotropy_full,
-                s.nominal_length,
-                s.max_fit_residual,
-                s.max_disagreement_position,
-                s.max_disagreement_angle,
-                s.sensor_start_residual,
-                s.max_pose_step_position,
-                s.max_pose_step_angle,
-            ]
-            .map(f64::to_bits),
-        );
-        v.extend([self.isotropy_exact() as u64, s.gravity_compensation as u64]);
-        hash_bits(&v)
-    }
-}
+);
 
 /// Add the settings classes to the compiled module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
