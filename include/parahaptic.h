@@ -21,9 +21,9 @@
 
 // Version of the C ABI (structs, status codes, signatures): changes whenever one of them does.
 // Compare it with [`ph_abi_version`] at start-up.
-#define PH_ABI_VERSION 2
+#define PH_ABI_VERSION 3
 
-// Status codes of every function. Codes 0-5 are the servo step's own outcomes
+// Status codes of every function. Codes 0-6 are the servo step's own outcomes
 // ([`parahaptic_core::StepStatus`]); 10 and above are errors of the call itself.
 typedef enum PhStatus {
   // Success.
@@ -40,6 +40,9 @@ typedef enum PhStatus {
   // start (assembly-mode change, pose jump, or lost FK). Latched until `ph_servo_reset` (at
   // the homing pose) or `ph_servo_set_pose`.
   PH_STATUS_POSE_LOST = 5,
+  // `ph_servo_actuate` with no sense to act on: before the first `ph_servo_sense`, or since
+  // `ph_servo_reset` / `ph_servo_set_pose` (the last sense was of another pose).
+  PH_STATUS_NOT_SENSED = 6,
   // A required pointer is null (or misaligned).
   PH_STATUS_NULL_POINTER = 10,
   // A design parameter, mass or setting is invalid.
@@ -211,8 +214,10 @@ enum PhStatus ph_servo_destroy(struct PhServo *servo);
 enum PhStatus ph_servo_reset(struct PhServo *servo);
 
 // Re-seed the servo at a known `pose[6]` (the trusted start of the next steps without θ5
-// sensors). Clears a latched `PH_STATUS_POSE_LOST`. `PH_STATUS_NON_FINITE_INPUT` for a
-// non-finite pose (the servo is left unchanged).
+// sensors). Clears a latched `PH_STATUS_POSE_LOST` and forgets the last sense (a
+// `ph_servo_actuate` before the next `ph_servo_sense` answers `PH_STATUS_NOT_SENSED`).
+// Refused, the servo left unchanged: `PH_STATUS_NON_FINITE_INPUT` for a non-finite pose,
+// `PH_STATUS_UNREACHABLE` for a pose out of reach, `PH_STATUS_SINGULAR` for a singular one.
 enum PhStatus ph_servo_set_pose(struct PhServo *servo, const double *pose);
 
 // One servo step: pose from the encoders (motor-only FK warm-started, checked against the θ5
@@ -242,7 +247,10 @@ enum PhStatus ph_servo_sense(struct PhServo *servo,
                              struct PhStepOutput *out);
 
 // Second half of a step: torques for `wrench[6]` at the pose of the last `ph_servo_sense`.
-// Zero torques with the sense's status when that sense failed.
+// Zero torques with the sense's status when that sense failed, `PH_STATUS_NOT_SENSED` when
+// there is none (before the first, or since `ph_servo_reset` / `ph_servo_set_pose`). A force
+// (moment) beyond `max_force` (`max_moment`) is rendered at the limit along its own direction,
+// however large its components.
 enum PhStatus ph_servo_actuate(struct PhServo *servo,
                                const double *wrench,
                                struct PhStepOutput *out);

@@ -54,7 +54,7 @@ use parahaptic_core::{
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// Status codes of every function. Codes 0-5 are the servo step's own outcomes
+/// Status codes of every function. Codes 0-6 are the servo step's own outcomes
 /// ([`parahaptic_core::StepStatus`]); 10 and above are errors of the call itself.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,6 +73,9 @@ pub enum PhStatus {
     /// start (assembly-mode change, pose jump, or lost FK). Latched until `ph_servo_reset` (at
     /// the homing pose) or `ph_servo_set_pose`.
     PoseLost = 5,
+    /// `ph_servo_actuate` with no sense to act on: before the first `ph_servo_sense`, or since
+    /// `ph_servo_reset` / `ph_servo_set_pose` (the last sense was of another pose).
+    NotSensed = 6,
     /// A required pointer is null (or misaligned).
     NullPointer = 10,
     /// A design parameter, mass or setting is invalid.
@@ -94,6 +97,7 @@ impl From<StepStatus> for PhStatus {
             StepStatus::MotorFkNotConverged => PhStatus::MotorFkNotConverged,
             StepStatus::Singular => PhStatus::Singular,
             StepStatus::PoseLost => PhStatus::PoseLost,
+            StepStatus::NotSensed => PhStatus::NotSensed,
         }
     }
 }
@@ -121,7 +125,7 @@ pub const PH_FLAG_COLD_START: u32 = 8;
 
 /// Version of the C ABI (structs, status codes, signatures): changes whenever one of them does.
 /// Compare it with [`ph_abi_version`] at start-up.
-pub const PH_ABI_VERSION: u32 = 2;
+pub const PH_ABI_VERSION: u32 = 3;
 
 /// Design parameters (Table 1-2), metres. `lower_motor`: 0 vertical (the paper's device),
 /// 1 horizontal (Gosselin-type variant).
@@ -448,6 +452,7 @@ pub extern "C" fn ph_status_string(status: i32) -> *const c_char {
         3 => "motor-only forward kinematics did not converge\0",
         4 => "singular configuration\0",
         5 => "pose lost (assembly-mode change or lost FK without theta5 sensors): re-seed with ph_servo_reset at the homing pose or ph_servo_set_pose\0",
+        6 => "no sense to act on (none yet, or none since ph_servo_reset / ph_servo_set_pose): call ph_servo_sense first\0",
         10 => "null or misaligned pointer\0",
         11 => "invalid argument\0",
         12 => "pose unreachable\0",
@@ -597,19 +602,20 @@ pub unsafe extern "C" fn ph_servo_reset(servo: *mut PhServo) -> PhStatus {
 }
 
 /// Re-seed the servo at a known `pose[6]` (the trusted start of the next steps without θ5
-/// sensors). Clears a latched `PH_STATUS_POSE_LOST`. `PH_STATUS_NON_FINITE_INPUT` for a
-/// non-finite pose (the servo is left unchanged).
+/// sensors). Clears a latched `PH_STATUS_POSE_LOST` and forgets the last sense (a
+/// `ph_servo_actuate` before the next `ph_servo_sense` answers `PH_STATUS_NOT_SENSED`).
+/// Refused, the servo left unchanged: `PH_STATUS_NON_FINITE_INPUT` for a non-finite pose,
+/// `PH_STATUS_UNREACHABLE` for a pose out of reach, `PH_STATUS_SINGULAR` for a singular one.
 #[no_mangle]
 pub unsafe extern "C" fn ph_servo_set_pose(servo: *mut PhServo, pose: *const f64) -> PhStatus {
     guard(|| {
         let (Some(s), Some(u)) = (as_mut(servo), read_array::<6>(pose)) else {
             return PhStatus::NullPointer;
         };
-        if u.iter().any(|v| !v.is_finite()) {
-            return PhStatus::NonFiniteInput;
+        match s.servo.set_previous_pose(Some(Pose::from_array(&u))) {
+            Ok(()) => PhStatus::Ok,
+            Err(e) => PhStatus::from(&e),
         }
-        s.servo.set_previous_pose(Some(Pose::from_array(&u)));
-        PhStatus::Ok
     })
 }
 
@@ -677,7 +683,10 @@ pub unsafe extern "C" fn ph_servo_sense(
 }
 
 /// Second half of a step: torques for `wrench[6]` at the pose of the last `ph_servo_sense`.
-/// Zero torques with the sense's status when that sense failed.
+/// Zero torques with the sense's status when that sense failed, `PH_STATUS_NOT_SENSED` when
+/// there is none (before the first, or since `ph_servo_reset` / `ph_servo_set_pose`). A force
+/// (moment) beyond `max_force` (`max_moment`) is rendered at the limit along its own direction,
+/// however large its components.
 #[no_mangle]
 pub unsafe extern "C" fn ph_servo_actuate(
     servo: *mut PhServo,

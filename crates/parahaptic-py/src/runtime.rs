@@ -214,16 +214,17 @@ impl PyServoLoop {
         ))
     }
 
-    /// Forget the warm start.
-    /// Re-seed at a known pose (6,): the trusted start without θ5 sensors.
+    /// Re-seed at a known pose (6,): the trusted start without θ5 sensors. Forgets the last
+    /// sense; ValueError (the loop unchanged) for a non-finite, unreachable or singular pose.
     fn set_pose(&mut self, pose: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let u = fixed::<6>(&pose, "pose")?;
         let pose = parahaptic::Pose::from_array(&u);
-        pose.check_finite()
-            .map_err(|e| PyValueError::new_err(format!("pose: {e}")))?;
-        self.inner.set_previous_pose(Some(pose));
-        Ok(())
+        self.inner
+            .set_previous_pose(Some(pose))
+            .map_err(|e| PyValueError::new_err(format!("pose: {e}")))
     }
+
+    /// Forget the warm start.
     fn reset(&mut self) {
         self.inner.reset();
     }

@@ -79,7 +79,7 @@ fn campaign(use_theta5: bool, steps: u64, seed: u64) -> Tally {
             continue;
         }
         let mut servo = Servo::new(dev, mass, st).unwrap();
-        servo.set_previous_pose(Some(traj(0.0)));
+        servo.set_previous_pose(Some(traj(0.0))).unwrap();
         let mut burst = 0u32;
         for k in 1..=2000u64 {
             let truth = traj(k as f64 * 1e-3);
@@ -158,7 +158,8 @@ fn campaign(use_theta5: bool, steps: u64, seed: u64) -> Tally {
             }
             if servo.pose_lost() {
                 // Recovery as the guarantee says: re-seed at a known pose (homing).
-                servo.set_previous_pose(Some(truth));
+                // A singular truth is refused (the servo stays lost until a later re-seed).
+                let _ = servo.set_previous_pose(Some(truth));
                 t.reseeds += 1;
             }
         }

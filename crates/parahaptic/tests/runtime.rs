@@ -671,7 +671,7 @@ fn servo_without_theta5_never_reports_ok_at_another_assembly_mode() {
         let sigma = [0.05, 0.01, 0.002][trial % 3];
         let q0 = dev.ik(&pose).unwrap().q_a();
         let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
-        servo.set_previous_pose(Some(pose));
+        servo.set_previous_pose(Some(pose)).unwrap();
         let step = |servo: &mut Servo, q_a: [f64; 6]| {
             servo.step(&StepInput {
                 q_a,
@@ -705,7 +705,7 @@ fn servo_without_theta5_never_reports_ok_at_another_assembly_mode() {
         if servo.pose_lost() {
             lost += 1;
             // Recovery: re-seed at a known pose.
-            servo.set_previous_pose(Some(pose));
+            servo.set_previous_pose(Some(pose)).unwrap();
             let out = step(&mut servo, q0);
             assert_eq!(out.status, StepStatus::Ok);
             assert!((out.pose.p - pose.p).norm() < 1e-8);
@@ -733,7 +733,7 @@ fn servo_without_theta5_follows_smooth_motion_without_false_alarms() {
         }
         tracked += 1;
         let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
-        servo.set_previous_pose(Some(traj.at(0.0)));
+        servo.set_previous_pose(Some(traj.at(0.0))).unwrap();
         for k in 1..=2000 {
             let truth = traj.at(k as f64 * 1e-3);
             let out = servo.step(&input_at(&dev, &truth, [0.0; 6]));
@@ -776,7 +776,7 @@ fn servo_without_theta5_faults_on_a_pose_jump_and_a_lost_fk_until_reseeded() {
     assert_eq!(out.status, StepStatus::MotorFkNotConverged);
     let out = servo.step(&input_at(&dev, &a, [0.0; 6]));
     assert_eq!(out.status, StepStatus::PoseLost);
-    servo.set_previous_pose(Some(a));
+    servo.set_previous_pose(Some(a)).unwrap();
     assert_eq!(
         servo.step(&input_at(&dev, &a, [0.0; 6])).status,
         StepStatus::Ok
@@ -825,4 +825,73 @@ fn status_codes_and_names_line_up() {
     names.sort_unstable();
     names.dedup();
     assert_eq!(names.len(), StepStatus::ALL.len());
+}
+
+/// Issue 24 item 3, reproducer: components ≥ ~1e154 overflow the norm and the old cap
+/// max_force/inf rendered zero force with status ok. The force is now 20 N, the moment 1 N·m,
+/// along the wanted directions (the independent reference: the unit vectors given).
+#[test]
+fn a_huge_wanted_wrench_renders_the_payload_limit_along_its_direction() {
+    let dev = Device::paper();
+    let st = ServoSettings::default();
+    let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
+    let pose = Pose::new(0.0, 0.01, 0.15, 0.0, 0.0, 0.0);
+    let (uf, um) = (Vector3::new(0.0, 0.6, -0.8), Vector3::new(0.8, 0.0, 0.6));
+    for huge in [1e154, 1e250, f64::MAX] {
+        let w = [
+            huge * uf.x,
+            huge * uf.y,
+            huge * uf.z,
+            huge * um.x,
+            huge * um.y,
+            huge * um.z,
+        ];
+        let out = servo.step(&input_at(&dev, &pose, w));
+        assert_eq!(out.status, StepStatus::Ok);
+        assert_safe(&out, &st);
+        assert!(out.flags.contains(StepFlags::WRENCH_LIMITED));
+        let f = Vector3::new(out.wrench[0], out.wrench[1], out.wrench[2]);
+        let m = Vector3::new(out.wrench[3], out.wrench[4], out.wrench[5]);
+        let s = out.torque_scale;
+        assert!(s > 0.1, "{out:?}");
+        assert!((f.norm() - st.max_force * s).abs() < 1e-9, "{huge}: {f:?}");
+        assert!((m.norm() - st.max_moment * s).abs() < 1e-9, "{huge}: {m:?}");
+        assert!((f.normalize() - uf).norm() < 1e-9 && (m.normalize() - um).norm() < 1e-9);
+    }
+    // A zero moment stays zero (to the rounding of G_u^Aᵀ T_A) beside a huge force.
+    let out = servo.step(&input_at(&dev, &pose, [0.0, 0.0, 1e300, 0.0, 0.0, 0.0]));
+    assert!(out.wrench[3..].iter().all(|m| m.abs() < 1e-12), "{out:?}");
+    assert!((out.wrench[2] - st.max_force * out.torque_scale).abs() < 1e-9);
+}
+
+/// Issue 24 item 6: actuate with no sense is its own status; set_previous_pose refuses a pose
+/// the device cannot take (the servo unchanged) and forgets the last sense.
+#[test]
+fn actuate_without_a_sense_and_set_previous_pose_say_what_happened() {
+    let dev = Device::paper();
+    let st = ServoSettings {
+        use_theta5: false,
+        ..ServoSettings::default()
+    };
+    let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
+    let w = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+    assert_eq!(servo.actuate(&w).status, StepStatus::NotSensed);
+    let far = Pose::new(0.0, 0.0, 1e6, 0.0, 0.0, 0.0);
+    let e = servo.set_previous_pose(Some(far)).unwrap_err();
+    assert!(matches!(e, parahaptic::Error::Unreachable { .. }), "{e}");
+    assert!(servo.previous_pose().is_none(), "refused: unchanged");
+    let nan = Pose::new(f64::NAN, 0.0, 0.15, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        servo.set_previous_pose(Some(nan)),
+        Err(parahaptic::Error::NonFinite { .. })
+    ));
+    let a = Pose::home();
+    let q = dev.ik(&a).unwrap().q_a();
+    assert_eq!(servo.sense(&q, &[f64::NAN; 3]).status, StepStatus::Ok);
+    assert_eq!(servo.actuate(&w).status, StepStatus::Ok);
+    let b = Pose::new(0.02, 0.0, 0.15, 0.0, 0.0, 0.0);
+    servo.set_previous_pose(Some(b)).unwrap();
+    let out = servo.actuate(&w);
+    assert_eq!((out.status, out.torques), (StepStatus::NotSensed, [0.0; 6]));
+    assert_eq!(StepStatus::NotSensed.name(), "not_sensed");
 }

@@ -4,4 +4,5 @@
 
 mod abi;
 mod header;
+mod issue24;
 mod wall_example;

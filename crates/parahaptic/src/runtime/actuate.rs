@@ -3,13 +3,16 @@
 use super::safety::fault;
 use super::servo::Servo;
 use super::settings::{StepFlags, StepOutput, StepStatus};
-use nalgebra::Vector6;
+use nalgebra::{Vector3, Vector6};
 
 impl Servo {
     /// Second half of a step: the torques for the wanted plate wrench at the pose of the last
     /// [`Servo::sense`], T_A = [G_A^u]ᵀ (s T_u + T_u^G) (eq 34), with the payload limits, the
     /// singularity scale s and the per-motor torque limits. Zero torque with the sense's fault
-    /// status when that sense failed, or `NonFiniteInput` for a non-finite wrench.
+    /// status when that sense failed, [`StepStatus::NotSensed`] when there is no sense (none
+    /// yet, or none since `reset` / `set_previous_pose`), or `NonFiniteInput` for a
+    /// non-finite wrench. A force (moment) beyond `max_force` (`max_moment`) is rendered at the
+    /// limit along its own direction, however large its components.
     pub fn actuate(&mut self, wrench: &[f64; 6]) -> StepOutput {
         let (mut out, sensed) = self.last;
         let Some(sensed) = sensed else {
@@ -19,16 +22,16 @@ impl Servo {
         if wrench.iter().any(|v| !v.is_finite()) {
             return fault(out, StepStatus::NonFiniteInput);
         }
-        // 7. Wanted wrench: payload limits, then the singularity scale.
+        // 7. Wanted wrench: payload limits, then the singularity scale. Each part is capped
+        //    along its own direction without overflow (a component near f64::MAX has a norm of
+        //    inf: capped naively, 20/inf = 0 would render nothing).
         let mut w = Vector6::from_column_slice(wrench);
-        let (f, m) = (w.fixed_rows::<3>(0).norm(), w.fixed_rows::<3>(3).norm());
-        if f > st.max_force {
-            w.fixed_rows_mut::<3>(0).scale_mut(st.max_force / f);
-            out.flags.0 |= StepFlags::WRENCH_LIMITED;
-        }
-        if m > st.max_moment {
-            w.fixed_rows_mut::<3>(3).scale_mut(st.max_moment / m);
-            out.flags.0 |= StepFlags::WRENCH_LIMITED;
+        for (row, limit) in [(0, st.max_force), (3, st.max_moment)] {
+            let mut part: Vector3<f64> = w.fixed_rows::<3>(row).into_owned();
+            if cap_norm(&mut part, limit) {
+                w.fixed_rows_mut::<3>(row).copy_from(&part);
+                out.flags.0 |= StepFlags::WRENCH_LIMITED;
+            }
         }
         w *= out.wrench_scale;
         // 8. eq (34) and the torque limits: scale the whole vector, keeping its direction.
@@ -59,4 +62,22 @@ impl Servo {
         out.wrench = rendered.into();
         out
     }
+}
+
+/// Scale `v` down to the Euclidean norm `limit` when its norm exceeds it, keeping its direction;
+/// true when it did. The norm is taken of `v` divided by its largest |component| first, so it is
+/// finite for every finite `v` (nalgebra's `norm` overflows to inf from about 1e154).
+pub(super) fn cap_norm(v: &mut Vector3<f64>, limit: f64) -> bool {
+    let big = v.amax();
+    if big == 0.0 {
+        return false;
+    }
+    let unit = *v / big;
+    let n = unit.norm(); // in [1, √3]
+    if big * n <= limit {
+        return false;
+    }
+    // limit / (big·n) can underflow to 0 only for limit = 0, which renders nothing anyway.
+    *v = unit * (limit / n);
+    true
 }

@@ -37,10 +37,7 @@ impl Servo {
             previous: None,
             mode: None,
             lost: false,
-            last: (
-                fault(StepOutput::default(), StepStatus::MotorFkNotConverged),
-                None,
-            ),
+            last: not_sensed(),
         })
     }
 
@@ -63,26 +60,44 @@ impl Servo {
 
     /// Forget the warm start and the last sense: the next step starts from the sensor FK, or
     /// without θ5 sensors from the homing pose [`Pose::home`] (so call it with the device there).
-    /// Clears a latched [`StepStatus::PoseLost`].
+    /// Clears a latched [`StepStatus::PoseLost`]; [`Servo::actuate`] answers
+    /// [`StepStatus::NotSensed`] until the next [`Servo::sense`].
     pub fn reset(&mut self) {
         self.previous = None;
         self.mode = None;
         self.lost = false;
-        self.last = (
-            fault(StepOutput::default(), StepStatus::MotorFkNotConverged),
-            None,
-        );
+        self.last = not_sensed();
     }
 
     /// Set the warm start explicitly (for a device started at a known pose without θ5 sensors):
-    /// the trusted start of the next steps. Clears a latched [`StepStatus::PoseLost`]; `None`
-    /// is [`Servo::reset`]'s homing start.
-    pub fn set_previous_pose(&mut self, pose: Option<Pose>) {
-        self.previous = pose.filter(|p| p.check_finite().is_ok());
-        self.mode = self
-            .previous
-            .and_then(|p| AssemblyMode::at(&self.device, &p));
+    /// the trusted start of the next steps. Clears a latched [`StepStatus::PoseLost`] and
+    /// forgets the last sense (it was of another pose: [`Servo::actuate`] answers
+    /// [`StepStatus::NotSensed`] until the next [`Servo::sense`]); `None` is [`Servo::reset`].
+    ///
+    /// A pose the device cannot take is refused and the servo left unchanged: a non-finite
+    /// pose ([`Error::NonFinite`](crate::Error::NonFinite)), one out of reach
+    /// ([`Error::Unreachable`](crate::Error::Unreachable)), or a singular one
+    /// ([`Error::SerialSingular`](crate::Error::SerialSingular),
+    /// [`Error::Singular`](crate::Error::Singular): det [G_u^A] zero or not finite, no assembly
+    /// mode to keep).
+    pub fn set_previous_pose(&mut self, pose: Option<Pose>) -> Result<()> {
+        let Some(pose) = pose else {
+            self.reset();
+            return Ok(());
+        };
+        pose.check_finite()?;
+        let ik = self.device.ik(&pose)?;
+        let g = self.device.g_u_a(&pose, &ik)?;
+        let Some(mode) = AssemblyMode::of(&ik, &g) else {
+            return Err(crate::Error::Singular {
+                det: g.determinant(),
+            });
+        };
+        self.previous = Some(pose);
+        self.mode = Some(mode);
         self.lost = false;
+        self.last = not_sensed();
+        Ok(())
     }
 
     /// Without θ5 sensors: the pose was lost and the servo faults until re-seeded.
@@ -102,6 +117,12 @@ impl Servo {
         }
         self.actuate(&input.wrench)
     }
+}
+
+/// The state before any sense (after `new`, `reset`, `set_previous_pose`): actuate answers
+/// [`StepStatus::NotSensed`] with zero torque.
+fn not_sensed() -> (StepOutput, Option<Sensed>) {
+    (fault(StepOutput::default(), StepStatus::NotSensed), None)
 }
 
 /// What [`Servo::sense`] established and [`Servo::actuate`] uses: the pose, [G_A^u]ᵀ and the

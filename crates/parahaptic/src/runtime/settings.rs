@@ -160,27 +160,34 @@ pub enum StepStatus {
     /// is re-seeded with [`Servo::reset`](super::Servo::reset) (device at the homing pose) or
     /// [`Servo::set_previous_pose`](super::Servo::set_previous_pose) (a known pose).
     PoseLost = 5,
+    /// [`Servo::actuate`](super::Servo::actuate) was called with no sense to act on: before
+    /// the first [`Servo::sense`](super::Servo::sense), or since
+    /// [`Servo::reset`](super::Servo::reset) / [`Servo::set_previous_pose`](super::Servo::set_previous_pose)
+    /// (the last sense was of another pose). Sense first.
+    NotSensed = 6,
 }
 
 impl StepStatus {
     /// Every status in code order (`StepStatus as u32` is the index).
-    pub const ALL: [StepStatus; 6] = [
+    pub const ALL: [StepStatus; 7] = [
         StepStatus::Ok,
         StepStatus::NonFiniteInput,
         StepStatus::SensorInconsistent,
         StepStatus::MotorFkNotConverged,
         StepStatus::Singular,
         StepStatus::PoseLost,
+        StepStatus::NotSensed,
     ];
 
     /// The statuses' names in code order (the bindings' and the report's).
-    pub const NAMES: [&'static str; 6] = [
+    pub const NAMES: [&'static str; 7] = [
         "ok",
         "non_finite_input",
         "sensor_inconsistent",
         "motor_fk_not_converged",
         "singular",
         "pose_lost",
+        "not_sensed",
     ];
 
     /// This status's name ([`StepStatus::NAMES`]).
