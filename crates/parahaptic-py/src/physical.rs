@@ -473,10 +473,16 @@ settings_class!(PyPhysical, "Physical", {
         inner.validate()?;
         Ok(PyPhysical { inner })
     }
-    /// A realistic device of Table 2's lengths, documented value by value.
+    /// A realistic device, documented value by value: Table 2's lengths, or `design`'s (its
+    /// link masses follow the lengths, ρ·A·L of the example's aluminium tube; the plate,
+    /// handle, motors, solids and limits are the example's).
     #[staticmethod]
-    fn example() -> Self {
-        PyPhysical::from(Physical::example())
+    #[pyo3(signature = (design=None))]
+    fn example(design: Option<PyRef<'_, crate::PyDesign>>) -> Self {
+        PyPhysical::from(match design {
+            Some(d) => Physical::example_for(&d.inner),
+            None => Physical::example(),
+        })
     }
     #[getter]
     fn limits(&self) -> PyJointLimits {

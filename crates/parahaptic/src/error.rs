@@ -76,6 +76,18 @@ pub enum Error {
         value: String,
         expected: &'static str,
     },
+    /// A computed measure is NaN (the inputs' ranges admit no meaningful value at this pose);
+    /// it is reported invalid, never as a number.
+    #[error("{name} is not a number at this pose (the physical data give no meaningful value)")]
+    NotANumber { name: &'static str },
+}
+
+impl Error {
+    /// The error of a computed measure that came out NaN although its inputs passed
+    /// validation: the measure is reported invalid, never as a value.
+    pub fn not_a_number(name: &'static str) -> Error {
+        Error::NotANumber { name }
+    }
 }
 
 /// Result alias of the core.

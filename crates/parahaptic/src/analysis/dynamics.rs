@@ -277,9 +277,12 @@ pub fn apparent_mass_with(
     masses: &Masses,
     motors: &Motors,
 ) -> Result<ApparentMass> {
-    Ok(ApparentMass::from_lambda(kinetic_energy_matrix(
-        dev, pose, ik, masses, motors,
-    )?))
+    let m = ApparentMass::from_lambda(kinetic_energy_matrix(dev, pose, ik, masses, motors)?);
+    // A NaN measure is invalid, never a value.
+    match m.values().iter().position(|v| v.is_nan()) {
+        Some(k) => Err(Error::not_a_number(ApparentMass::NAMES[k])),
+        None => Ok(m),
+    }
 }
 
 /// The apparent mass of the device's own physical data ([`Device::physical`]) at a solved pose

@@ -293,7 +293,7 @@ pub fn feel_with(dev: &Device, pose: &Pose, ik: &IkSolution, g_u_a: &Matrix6<f64
     let (limit_margin, limit_joint) = super::limits::limit_margin(dev, ik, &rot);
     let [mass_max, mass_min, inertia_max, inertia_min, dynamic_isotropy] =
         apparent_mass(dev, pose, ik)?;
-    Ok(Feel {
+    let feel = Feel {
         clearance,
         clearance_pair,
         limit_margin,
@@ -311,7 +311,12 @@ pub fn feel_with(dev: &Device, pose: &Pose, ik: &IkSolution, g_u_a: &Matrix6<f64
         moment_capability_peak,
         stiffness_t,
         stiffness_r,
-    })
+    };
+    // A NaN measure is invalid, never a value (+inf is a value: unlimited torque, rigid joints).
+    match feel.values().iter().position(|v| v.is_nan()) {
+        Some(k) => Err(Error::not_a_number(Feel::NAMES[k])),
+        None => Ok(feel),
+    }
 }
 
 impl Device {

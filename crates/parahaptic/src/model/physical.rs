@@ -25,11 +25,27 @@ use crate::error::Error;
 use crate::error::Result;
 use std::f64::consts::PI;
 
+/// A value as an error shows it: plainly between 1e-4 and 1e6, else in exponent notation
+/// (Rust's `{}` writes 1e300 with 301 digits and 5e-324 with 324).
+pub(crate) fn num(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || !a.is_finite() || (1e-4..1e6).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// A closed range `(lower, upper)` of a joint angle, rad; `(-inf, inf)` is unlimited.
 pub type Range = (f64, f64);
 
 /// The unlimited range (−∞, ∞).
 pub const UNLIMITED: Range = (f64::NEG_INFINITY, f64::INFINITY);
+
+/// Largest |end| of a finite joint range, rad (about 16 turns): any stop a joint can have, and
+/// small enough that the arc arithmetic of the margins keeps 1e-14 rad (an end of 1e300 rad
+/// would leave no digit of the angle).
+pub const MAX_ANGLE: f64 = 100.0;
 
 /// Joint ranges, the same on every leg (model.md §11), rad. `Default`: no limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -92,14 +108,14 @@ impl JointLimits {
         *self == JointLimits::default()
     }
 
-    /// Each range: no NaN, lower ≤ upper, not empty (lower < ∞, upper > −∞); each cone
-    /// half-angle in (0, π].
+    /// Each range: no NaN, lower ≤ upper, not empty (lower < ∞, upper > −∞), every finite end
+    /// within ±[`MAX_ANGLE`]; each cone half-angle in (0, π].
     pub fn validate(&self) -> Result<()> {
         for (name, (lo, hi)) in self.ranges() {
             let bad = |expected| Error::InvalidPhysical {
                 part: "limits",
                 name,
-                value: format!("({lo}, {hi}) rad"),
+                value: format!("({}, {}) rad", num(lo), num(hi)),
                 expected,
             };
             if lo.is_nan() || hi.is_nan() {
@@ -111,13 +127,21 @@ impl JointLimits {
             if lo == f64::INFINITY || hi == f64::NEG_INFINITY {
                 return Err(bad("a non-empty range (lower < inf, upper > -inf)"));
             }
+            if [lo, hi]
+                .iter()
+                .any(|v| v.is_finite() && v.abs() > MAX_ANGLE)
+            {
+                return Err(bad(
+                    "finite ends in [-100, 100] rad (about 16 turns; -inf/inf for an open side)",
+                ));
+            }
         }
         for (name, v) in self.cones() {
             if !(v > 0.0 && v <= PI) {
                 return Err(Error::InvalidPhysical {
                     part: "limits",
                     name,
-                    value: format!("{v} rad"),
+                    value: format!("{} rad", num(v)),
                     expected: "a cone half-angle in (0, pi] rad (pi: no limit)",
                 });
             }
@@ -176,7 +200,7 @@ impl LinkGeometry {
                 return Err(Error::InvalidPhysical {
                     part: "links",
                     name,
-                    value: format!("{v} m"),
+                    value: format!("{} m", num(v)),
                     expected: if v > MAX_LENGTH && v.is_finite() {
                         "a size of at most 10 m; sizes are in metres (was it given in millimetres?)"
                     } else {
@@ -188,6 +212,14 @@ impl LinkGeometry {
         Ok(())
     }
 }
+
+/// Largest mass of one body, kg. A desktop haptic device's links weigh grams and its plate and
+/// handle well under 1 kg; 100 kg is more than a person moves by hand, and keeps Λ(u) far from
+/// overflow (1e300 kg gave NaN effective masses, inf − inf).
+pub const MAX_MASS: f64 = 100.0;
+
+/// Largest principal moment of the plate or the handle, kg·m² (100 kg at 0.3 m: 9 kg·m²).
+pub const MAX_INERTIA: f64 = 10.0;
 
 /// Masses and inertias (model.md §11), kg and kg·m². `Default`: all 0 (massless).
 ///
@@ -247,16 +279,17 @@ impl Masses {
         *self == Masses::default()
     }
 
-    /// Every mass and moment finite and ≥ 0; each set of principal moments satisfies the
-    /// triangle inequality (I_x ≤ I_y + I_z and its permutations), as every rigid body does.
+    /// Every mass in [0, [`MAX_MASS`]] kg and moment in [0, [`MAX_INERTIA`]] kg·m²; each set of
+    /// principal moments satisfies the triangle inequality (I_x ≤ I_y + I_z and its
+    /// permutations), as every rigid body does.
     pub fn validate(&self) -> Result<()> {
         for (name, v) in self.named() {
-            if !(v >= 0.0 && v.is_finite()) {
+            if !(0.0..=MAX_MASS).contains(&v) {
                 return Err(Error::InvalidPhysical {
                     part: "masses",
                     name,
-                    value: format!("{v} kg"),
-                    expected: "a finite mass >= 0 kg",
+                    value: format!("{} kg", num(v)),
+                    expected: "a mass in [0, 100] kg (masses are in kg: was it given in g?)",
                 });
             }
         }
@@ -264,13 +297,13 @@ impl Masses {
             ("plate_inertia", self.plate_inertia),
             ("handle_inertia", self.handle_inertia),
         ] {
-            let value = format!("({}, {}, {}) kg·m²", i[0], i[1], i[2]);
-            if !i.iter().all(|v| *v >= 0.0 && v.is_finite()) {
+            let value = format!("({}, {}, {}) kg·m²", num(i[0]), num(i[1]), num(i[2]));
+            if !i.iter().all(|v| (0.0..=MAX_INERTIA).contains(v)) {
                 return Err(Error::InvalidPhysical {
                     part: "masses",
                     name,
                     value,
-                    expected: "three finite principal moments >= 0 kg·m²",
+                    expected: "three principal moments in [0, 10] kg·m²",
                 });
             }
             // A relative slack so that a thin disc (I_z = I_x + I_y) is not refused by rounding.
@@ -322,6 +355,99 @@ impl Default for Motors {
     }
 }
 
+/// The range of each motor field: (name, lower, lower excluded, upper, inf allowed, expected,
+/// unit). Chosen to hold every real haptic or robot joint with margin and to keep every feel
+/// measure finite: torques up to 1e4 N·m (an industrial robot's base joint is ~1e4 N·m);
+/// encoder counts up to 1e9 per turn (the finest absolute encoders give ~1e8); gear ratios in
+/// [1e-3, 1e4] (direct drive is 1, harmonic drives reach ~1e2-1e3; 5e-324 gave an infinite
+/// joint step and NaN resolution); rotor inertia up to 1 kg·m² (a kW servo motor's rotor is
+/// ~1e-3 kg·m²); transmission stiffness in [1, 1e9] N·m/rad (1 N·m/rad is a rubber coupling, a
+/// robot's harmonic drive ~1e4-1e5; 5e-324 gave an infinite compliance and NaN stiffness).
+/// The range of a motor field ([`MOTOR_RANGES`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotorRange {
+    pub name: &'static str,
+    /// Smallest value (excluded when `lower_open`).
+    pub lower: f64,
+    pub lower_open: bool,
+    /// Largest finite value.
+    pub upper: f64,
+    /// `inf` is allowed (unlimited, continuous or rigid).
+    pub inf: bool,
+    /// What the error says was expected.
+    pub expected: &'static str,
+    pub unit: &'static str,
+}
+
+impl MotorRange {
+    /// `v` is inside the range.
+    pub fn contains(&self, v: f64) -> bool {
+        let above = if self.lower_open {
+            v > self.lower
+        } else {
+            v >= self.lower
+        };
+        above && (v <= self.upper || (self.inf && v == f64::INFINITY))
+    }
+}
+
+pub const MOTOR_RANGES: [MotorRange; 6] = [
+    MotorRange {
+        name: "continuous_torque",
+        lower: 0.0,
+        lower_open: true,
+        upper: 1e4,
+        inf: true,
+        expected: "a torque in (0, 1e4] N·m (inf: unlimited)",
+        unit: "N·m",
+    },
+    MotorRange {
+        name: "peak_torque",
+        lower: 0.0,
+        lower_open: true,
+        upper: 1e4,
+        inf: true,
+        expected: "a torque in (0, 1e4] N·m (inf: unlimited)",
+        unit: "N·m",
+    },
+    MotorRange {
+        name: "encoder_counts",
+        lower: 1.0,
+        lower_open: false,
+        upper: 1e9,
+        inf: true,
+        expected: "counts per motor turn in [1, 1e9] (inf: continuous)",
+        unit: "",
+    },
+    MotorRange {
+        name: "gear_ratio",
+        lower: 1e-3,
+        lower_open: false,
+        upper: 1e4,
+        inf: false,
+        expected: "a ratio in [1e-3, 1e4] motor turns per joint turn",
+        unit: "",
+    },
+    MotorRange {
+        name: "rotor_inertia",
+        lower: 0.0,
+        lower_open: false,
+        upper: 1.0,
+        inf: false,
+        expected: "an inertia in [0, 1] kg·m²",
+        unit: "kg·m²",
+    },
+    MotorRange {
+        name: "stiffness",
+        lower: 1.0,
+        lower_open: false,
+        upper: 1e9,
+        inf: true,
+        expected: "a stiffness in [1, 1e9] N·m/rad (inf: rigid)",
+        unit: "N·m/rad",
+    },
+];
+
 /// Names of the two motor kinds, in the order of every `[upper, lower]` pair.
 pub const MOTOR_KINDS: [&str; 2] = ["upper", "lower"];
 
@@ -354,35 +480,24 @@ impl Motors {
         std::array::from_fn(|n| pair[n % 2])
     }
 
-    /// Torques, counts and stiffness > 0 (inf allowed), peak ≥ continuous; gear ratio finite
-    /// and > 0; rotor inertia finite and ≥ 0.
+    /// Each value in its range ([`MOTOR_RANGES`]: torques (0, 1e4] N·m or inf, counts [1, 1e9]
+    /// or inf, gear ratio [1e-3, 1e4], rotor inertia [0, 1] kg·m², stiffness [1, 1e9] N·m/rad
+    /// or inf); peak ≥ continuous.
     pub fn validate(&self) -> Result<()> {
-        for (name, pair) in self.named() {
+        // `named` and MOTOR_RANGES list the fields in the same order (a unit test checks it).
+        for ((name, pair), range) in self.named().into_iter().zip(MOTOR_RANGES) {
             for (k, v) in pair.into_iter().enumerate() {
-                let (ok, expected, unit) = match name {
-                    "gear_ratio" => (
-                        v > 0.0 && v.is_finite(),
-                        "a finite ratio > 0 (motor turns per joint turn)",
-                        "",
-                    ),
-                    "rotor_inertia" => (
-                        v >= 0.0 && v.is_finite(),
-                        "a finite inertia >= 0 kg·m²",
-                        " kg·m²",
-                    ),
-                    "encoder_counts" => (
-                        v >= 1.0,
-                        "at least 1 count per motor turn (inf: continuous)",
-                        "",
-                    ),
-                    "stiffness" => (v > 0.0, "a stiffness > 0 N·m/rad (inf: rigid)", " N·m/rad"),
-                    _ => (v > 0.0, "a torque > 0 N·m (inf: unlimited)", " N·m"),
+                let (ok, expected) = (range.contains(v), range.expected);
+                let unit = if range.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}", range.unit)
                 };
                 if !ok {
                     return Err(Error::InvalidPhysical {
                         part: "motors",
                         name,
-                        value: format!("{v}{unit} ({} motor)", MOTOR_KINDS[k]),
+                        value: format!("{}{unit} ({} motor)", num(v), MOTOR_KINDS[k]),
                         expected,
                     });
                 }
@@ -394,7 +509,7 @@ impl Motors {
                 return Err(Error::InvalidPhysical {
                     part: "motors",
                     name: "peak_torque",
-                    value: format!("{p} N·m ({kind} motor; continuous {c} N·m)"),
+                    value: format!("{} N·m ({kind} motor; continuous {} N·m)", num(p), num(c)),
                     expected: "a peak torque >= the continuous torque",
                 });
             }
@@ -481,7 +596,15 @@ impl Physical {
     /// high misalignment rod end") would need its socket tilted, which the model's fixed socket
     /// axes do not describe.
     pub fn example() -> Self {
-        let d = Design::paper();
+        Physical::example_for(&Design::paper())
+    }
+
+    /// [`Physical::example`] for another design: every link mass follows that design's lengths
+    /// (ρ·A·L of the same tube, [`ALUMINIUM_DENSITY`] × [`EXAMPLE_TUBE_SECTION`] × the length,
+    /// as a mechanical designer sizes a link), so doubling l1 doubles the l1 mass; the plate,
+    /// handle, motors, solids and joint limits are the example's (they do not depend on the
+    /// lengths). `example_for(&Design::paper())` is `example()`.
+    pub fn example_for(d: &Design) -> Self {
         let rod = |length: f64| ALUMINIUM_DENSITY * EXAMPLE_TUBE_SECTION * length;
         let deg = f64::to_radians;
         let (plate_r, plate_h) = (0.045, 0.005);
@@ -582,14 +705,14 @@ impl MassModel {
         ]
     }
 
-    /// Error naming the first mass that is not finite or is negative.
+    /// Error naming the first mass outside [0, [`MAX_MASS`]] kg.
     pub fn validate(&self) -> Result<()> {
         for (name, value) in self.named() {
-            if !(value.is_finite() && value >= 0.0) {
+            if !(0.0..=MAX_MASS).contains(&value) {
                 return Err(Error::InvalidOption {
                     name,
-                    value: format!("{value} kg"),
-                    expected: "a finite mass >= 0 kg",
+                    value: format!("{} kg", num(value)),
+                    expected: "a mass in [0, 100] kg",
                 });
             }
         }
@@ -650,5 +773,90 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("millimetres"));
+    }
+
+    /// Issue 24 item 4: values that gave NaN flagged valid are refused, the error naming the
+    /// field, the value and the range on one line.
+    #[test]
+    fn out_of_range_physical_data_are_refused_naming_field_value_and_range() {
+        let cases: [(fn(&mut Physical), &str, &str); 6] = [
+            (
+                |p| p.masses.l1 = 1e300,
+                "masses.l1 = 1e300 kg",
+                "[0, 100] kg",
+            ),
+            (
+                |p| p.motors.gear_ratio = [5e-324, 1.0],
+                "motors.gear_ratio = 5e-324 (upper motor)",
+                "[1e-3, 1e4]",
+            ),
+            (
+                |p| p.motors.stiffness = [5e-324, 1.0],
+                "motors.stiffness",
+                "[1, 1e9] N·m/rad",
+            ),
+            (
+                |p| p.motors.peak_torque = [1e300, f64::INFINITY],
+                "motors.peak_torque = 1e300 N·m (upper motor)",
+                "(0, 1e4] N·m",
+            ),
+            (
+                |p| p.masses.handle_inertia = [1e3, 1e3, 1e3],
+                "masses.handle_inertia",
+                "[0, 10] kg·m²",
+            ),
+            (
+                |p| p.limits.theta2 = (-1e300, 0.0),
+                "limits.theta2",
+                "[-100, 100] rad",
+            ),
+        ];
+        for (set, field, range) in cases {
+            let mut p = Physical::default();
+            set(&mut p);
+            let e = p.validate().unwrap_err().to_string();
+            assert!(e.contains(field) && e.contains(range), "{e}");
+            assert!(!e.contains('\n'), "one line: {e}");
+        }
+        // The ends of each range are accepted, inf where it means unlimited/continuous/rigid.
+        let mut p = Physical::example();
+        p.motors.gear_ratio = [1e-3, 1e4];
+        p.motors.stiffness = [1.0, f64::INFINITY];
+        p.motors.encoder_counts = [1.0, f64::INFINITY];
+        p.masses.plate = MAX_MASS;
+        p.validate().unwrap();
+        // `named` and MOTOR_RANGES list the motor fields in the same order.
+        let names: Vec<_> = Motors::default().named().iter().map(|n| n.0).collect();
+        let ranges: Vec<_> = MOTOR_RANGES.iter().map(|r| r.name).collect();
+        assert_eq!(names, ranges);
+        // The idealisation's values are inside their ranges.
+        Physical::default().validate().unwrap();
+    }
+
+    /// Issue 24 item 7: a design's link masses follow its lengths (ρ·A·L).
+    #[test]
+    fn example_masses_follow_the_lengths() {
+        let table2 = Physical::example();
+        // Regression pin (labelled): Table 2's example masses are unchanged by example_for, and
+        // example() is example_for(Table 2).
+        assert_eq!(Physical::example_for(&Design::paper()), table2);
+        let mut d = Design::paper();
+        d.l1 *= 2.0;
+        let doubled = Physical::example_for(&d);
+        // Independent: ρ·A·L by hand for the doubled l1 (2 × 89.3 mm of the 10 × 1 mm tube).
+        let by_hand = 2700.0 * PI * (25.0 - 16.0) * 1e-6 * (2.0 * 0.0893);
+        assert!(
+            (doubled.masses.l1 - by_hand).abs() < 1e-15,
+            "{}",
+            doubled.masses.l1
+        );
+        assert!((doubled.masses.l1 / table2.masses.l1 - 2.0).abs() < 1e-12);
+        // l2 = l12 - l1 shrinks with it; the other links, the plate and the motors stay.
+        assert!(
+            (doubled.masses.l2 / table2.masses.l2 - d.l2() / Design::paper().l2()).abs() < 1e-12
+        );
+        assert_eq!(doubled.masses.l3, table2.masses.l3);
+        assert_eq!(doubled.masses.plate, table2.masses.plate);
+        assert_eq!(doubled.motors, table2.motors);
     }
 }
