@@ -93,8 +93,9 @@ bench: dev
 # The fuzz campaign of issue 11: the servo (FUZZ_SERVO_STEPS steps with and without θ5, noise,
 # faults, bursts), proptest over the C ABI (FUZZ_CASES cases per fuzzer), hypothesis over the
 # Python API and the CLI (FUZZ_EXAMPLES per part), kill -9 / resume, spoiled checkpoints and a
-# Dask worker lost mid-run. Every part prints "FUZZ ..." figures and fails on a crash or a silent
-# wrong answer; each is bounded by FUZZ_TIMEOUT seconds.
+# Dask worker lost mid-run, the report on 200 random designs and 10^4 random physical data
+# (fuzz/fuzz_physical.py: no NaN flagged valid). Every part prints "FUZZ ..." figures and fails
+# on a crash or a silent wrong answer; each is bounded by FUZZ_TIMEOUT seconds.
 FUZZ_SERVO_STEPS ?= 1000000
 FUZZ_CASES ?= 20000
 FUZZ_EXAMPLES ?= 3000
@@ -105,6 +106,7 @@ fuzz: dev
 	timeout $(FUZZ_TIMEOUT) $(PY) fuzz/fuzz_python.py --examples $(FUZZ_EXAMPLES)
 	timeout $(FUZZ_TIMEOUT) $(PY) fuzz/fuzz_resume.py
 	timeout $$((2 * $(FUZZ_TIMEOUT))) $(PY) fuzz/fuzz_report.py --designs 200
+	timeout $(FUZZ_TIMEOUT) $(PY) fuzz/fuzz_physical.py --cases 10000
 
 clean:
 	rm -rf $(VENV) target out

@@ -93,6 +93,8 @@ def test_statics_duality(paper):
     np.testing.assert_allclose(paper.statics(poses, t), np.einsum("nji,nj->ni", G, t))
 
 
+# Poses of 1e179 m are the point of this test: the warning that they look like mm is expected.
+@pytest.mark.filterwarnings("ignore::parahaptic.device.PoseUnitsWarning")
 @settings(max_examples=200, deadline=None)
 @given(hnp.arrays(np.float64, (8, 6), elements=st.floats(allow_nan=True, allow_infinity=True)))
 def test_any_pose_batch_is_safe(poses):

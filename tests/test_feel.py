@@ -218,3 +218,73 @@ def test_feel_summary_over_every_orientation_sample() -> None:
     assert s.worst["resolution_rotation"] == np.nanmax(f.resolution_rotation)
     k = int(np.nanargmin(f.stiffness_r))
     assert s.worst_pose["stiffness_r"] == pytest.approx(tuple(poses[k]), abs=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("make", "field", "range_"),
+    [
+        # Issue 24 item 4's reproducers: each gave a NaN measure flagged valid.
+        (lambda: ph.Masses(l1=1e300), "masses.l1 = 1e300 kg", "[0, 100] kg"),
+        (lambda: ph.Motors(gear_ratio=(5e-324, 1)), "motors.gear_ratio = 5e-324", "[1e-3, 1e4]"),
+        (lambda: ph.Motors(stiffness=(5e-324, 1)), "motors.stiffness = 5e-324", "[1, 1e9] N·m/rad"),
+        (lambda: ph.Motors(rotor_inertia=(0, 1e3)), "motors.rotor_inertia = 1000", "[0, 1] kg·m²"),
+    ],
+)
+def test_values_outside_the_physical_ranges_are_refused(make, field, range_) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(ValueError) as e:
+        make()
+    msg = str(e.value)
+    assert field in msg and range_ in msg and "\n" not in msg, msg
+
+
+def test_design_file_refuses_a_mass_out_of_range_naming_the_key(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from parahaptic.design.file import DesignFileError, load_design_file
+
+    lengths = 'l1 = "89.3 mm"\nl3 = "133.5 mm"\nl4 = "55.1 mm"\nl5 = "98.0 mm"\n'
+    lengths += 'r_t = "37.7 mm"\nr_b2 = "50.0 mm"\nh_b = "50.0 mm"\n'
+    path = tmp_path / "heavy.toml"
+    path.write_text(lengths + '[masses]\nl1 = "1e300 g"\n')
+    with pytest.raises(DesignFileError, match=r"masses\.l1 = 1e297 kg.*\[0, 100\] kg"):
+        load_design_file(path)
+
+
+def test_no_nan_feel_measure_is_flagged_valid_at_the_ends_of_the_ranges() -> None:
+    """The most extreme data the validators accept give finite or +inf measures, or invalid
+    rows; never a NaN beside valid = True."""
+    for motors, masses in [
+        (ph.Motors(gear_ratio=(1e-3, 1e4), stiffness=(1.0, 1e9), rotor_inertia=(1.0, 1.0)), {}),
+        (
+            ph.Motors(
+                encoder_counts=(1.0, 1e9), peak_torque=(1e4, 1e4), continuous_torque=(1e4, 1e4)
+            ),
+            {},
+        ),
+        (ph.Motors(), {"l1": 100.0, "plate": 100.0, "plate_inertia": (10.0, 10.0, 10.0)}),
+        (ph.Motors(), {"l1": 5e-324, "handle": 1e-300}),
+    ]:
+        dev = ph.Device(
+            ph.Design.paper(), physical=ph.Physical(masses=ph.Masses(**masses), motors=motors)
+        )
+        poses = np.array([ph.HOME, [0.02, -0.01, 0.16, 0.1, -0.05, 0.2]])
+        f = dev.feel(poses)
+        values = np.column_stack([getattr(f, k) for k in ph.FEEL_NAMES])
+        assert not np.isnan(values[f.valid]).any(), (motors, masses)
+        am = dev.apparent_mass(poses)
+        assert not np.isnan(
+            np.column_stack([getattr(am, k) for k in ph.APPARENT_MASS_NAMES])[am.ok]
+        ).any()
+
+
+def test_example_link_masses_follow_the_design_lengths() -> None:
+    """Issue 24 item 7: Physical.example(design) sizes each link as ρ·A·L of the design's
+    length; Table 2's figures stay as they were."""
+    d = ph.Design.paper()
+    # Regression pin (labelled): Table 2's example l1 mass, 6.817 g, as before this change.
+    assert ph.Physical.example().masses.l1 == pytest.approx(6.8172246423633155e-3, rel=1e-15)
+    assert ph.Physical.example(d) == ph.Physical.example()
+    longer = ph.Design(2 * d.l1, d.l3, d.l4, d.l5, d.r_t, d.r_b2, d.h_b)
+    m = ph.Physical.example(longer).masses
+    # Independent: ρ·A·L by hand, aluminium 2700 kg/m³, a 10 × 1 mm tube, twice 89.3 mm.
+    assert m.l1 == pytest.approx(2700 * math.pi * (5**2 - 4**2) * 1e-6 * 2 * 0.0893, rel=1e-12)
+    assert m.l2 == pytest.approx(2700 * math.pi * 9e-6 * (0.25 - 2 * 0.0893), rel=1e-12)
+    assert m.l3 == ph.Physical.example().masses.l3

@@ -243,3 +243,109 @@ def test_a_figure_that_fails_is_a_note_in_its_place(monkeypatch, tmp_path):
     text = _text(rep.html.read_text())
     assert "Not drawn: cannot draw this (ValueError)." in text
     _strict_json(rep.json)
+
+
+def _wall(**over):
+    """A simulation summary (engine/simulate.py WallRun.summary) for the template."""
+    w = {
+        "stiffness_N_per_m": 2000.0,
+        "damping_Ns_per_m": 0.0,
+        "rate_Hz": 1000.0,
+        "seconds_simulated": 1.5,
+        "wall_seconds": 1.0,
+        "passive": True,
+        "stable": True,
+        "no_verdict": None,
+        "faulted_steps": 0,
+        "steps": 400,
+        "min_energy_in_J": 0.0,
+        "max_penetration_m": 0.001,
+        "final_force_N": 2.0,
+        "latency_mean_s": 1e-5,
+        "latency_p99_s": 2e-5,
+        "latency_max_s": 3e-5,
+        "max_closure_error_m": 1e-9,
+        "faults": [],
+    }
+    w.update(over)
+    return w
+
+
+def _render_simulation(wall) -> str:
+    from parahaptic.report.simulation import _ENV
+
+    numbers = {
+        "wall": wall,
+        "loop_speed": {"seconds_simulated": 1.5, "wall_seconds": 1.0},
+        "zwidth": None,
+        "faults": [],
+    }
+    html = _ENV.get_template("_simulation.html.j2").render(
+        simulation={"numbers": numbers, "png": {"wall": "", "faults": ""}}
+    )
+    return " ".join(_text(html).split())
+
+
+def test_simulation_without_a_verdict_says_why_and_counts_the_faulted_steps():
+    """Issue 24 follow-up: a run with no verdict (passive/stable None) showed "not passive, not
+    stable"; it shows the reason and "N of M steps faulted"."""
+    text = _render_simulation(
+        _wall(
+            passive=None,
+            stable=None,
+            no_verdict="no contact (the plate never reached the wall)",
+            faulted_steps=394,
+        )
+    )
+    assert "no verdict" in text and "no contact (the plate never reached the wall)" in text
+    assert "not passive" not in text and "not stable" not in text
+    assert "394 of 400 steps faulted" in text
+    judged = _render_simulation(_wall(passive=False, stable=True, faulted_steps=0))
+    assert "not passive" in judged and "0 of 400 steps faulted" in judged
+
+
+def test_a_start_pose_error_has_its_own_explanation():
+    """Issue 24 follow-up: the engine's StartPoseError (a ValueError) says what to do about the
+    start pose, not the generic hint."""
+    from parahaptic.engine.simulate import StartPoseError
+    from parahaptic.report.failures import DEFAULT_HINT, HINTS, Unavailable
+
+    e = StartPoseError("the start pose breaks limits.theta1: -41.2° against [-30°, 75°]")
+    u = Unavailable.of("simulation", e)
+    assert u.error == "StartPoseError" and u.reason == str(e)
+    assert u.what_to_do not in (DEFAULT_HINT, HINTS["simulation"])
+    assert "home pose" in u.what_to_do and "--physical" in u.what_to_do
+    assert "\n" not in u.line
+
+
+@pytest.mark.parametrize("failed", ["workspace", "sizing"])
+def test_cli_prints_the_line_of_a_section_that_failed_as_a_whole(
+    failed, monkeypatch, capsys, tmp_path
+):
+    """Issue 24 follow-up: `parahaptic report` printing the summary of a workspace or sizing
+    section that failed as a whole hit KeyError (ws['nodes'], sizing['nominal']); it prints the
+    section's line."""
+    import parahaptic.report as report
+    from parahaptic.cli import main
+    from parahaptic.report.failures import Unavailable
+
+    line = Unavailable.of(failed, ValueError(f"boom in {failed}")).to_json()
+
+    class Fake:
+        html, json, figures, seconds = "r.html", "r.json", [], 0.1
+        results = {
+            "workspace": {
+                "nodes": 3,
+                "volume_m3": 1e-6,
+                "max_width_mm": 10.0,
+                "max_height_mm": 10.0,
+                "seconds": 0.1,
+            },
+            "sizing": {"nominal": {}},
+        }
+
+    Fake.results[failed] = line
+    monkeypatch.setattr(report, "build_report", lambda *a, **k: Fake())
+    assert main(["report", "--out", str(tmp_path), "--quick"]) == 0
+    out = capsys.readouterr().out
+    assert line["line"] in out, out

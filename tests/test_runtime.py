@@ -164,3 +164,40 @@ def test_servo_without_theta5_latches_pose_lost_until_reseeded(dev: ph.Device) -
     assert "pose_lost" in runtime.STATUS_NAMES
     with pytest.raises(ValueError, match="pose"):
         loop.set_pose(np.full(6, np.nan))
+
+
+def test_a_huge_wanted_wrench_renders_the_payload_limit_along_its_direction(dev: ph.Device) -> None:
+    """Issue 24 item 3, reproducer: components of 1e154 and more overflowed the norm and the
+    cap 20/inf = 0 rendered no force with status ok. Now 20 N (1 N·m) along the wanted unit
+    vectors (the independent reference), scaled only by the torque limits."""
+    loop = runtime.ServoLoop(dev)
+    ik = dev.ik(np.array(ph.HOME))
+    uf, um = np.array([0.6, 0.0, -0.8]), np.array([0.0, 0.8, 0.6])
+    for huge in (1e154, 1e300, np.finfo(float).max):
+        out = loop.step(ik.q_a, ik.passive[:, 2], np.concatenate([huge * uf, huge * um]))
+        assert out.ok and out.flags & runtime.FLAG_WRENCH_LIMITED, out.status
+        s = out.torque_scale
+        assert s > 0.1
+        np.testing.assert_allclose(out.wrench[:3], 20.0 * s * uf, atol=1e-9)
+        np.testing.assert_allclose(out.wrench[3:], 1.0 * s * um, atol=1e-9)
+
+
+def test_set_pose_refuses_an_unreachable_pose_and_actuate_needs_a_sense(dev: ph.Device) -> None:
+    """Issue 24 item 6, reproducers: z = 1e6 was accepted; after set_pose the last sense gave
+    ok torques for the old pose; actuate before any sense said motor_fk_not_converged."""
+    loop = runtime.ServoLoop(dev, use_theta5=False)
+    w = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+    nan3 = np.full(3, np.nan)
+    out = loop.actuate(w)
+    assert out.status == "not_sensed" and np.all(out.torques == 0)
+    with pytest.raises(ValueError, match="unreachable"):
+        loop.set_pose([0.0, 0.0, 1e6, 0.0, 0.0, 0.0])
+    a, b = np.array(ph.HOME), np.array([0.02, 0.0, 0.15, 0.0, 0.0, 0.0])
+    assert loop.sense(dev.ik(a).q_a, nan3).ok and loop.actuate(w).ok
+    loop.set_pose(b)
+    out = loop.actuate(w)
+    assert out.status == "not_sensed" and np.all(out.torques == 0)
+    assert loop.sense(dev.ik(b).q_a, nan3).ok
+    out = loop.actuate(w)
+    assert out.ok and np.allclose(out.pose, b, atol=1e-9)
+    assert runtime.STATUS_NAMES.index("not_sensed") == 6

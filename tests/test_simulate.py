@@ -254,15 +254,17 @@ def test_cli_prints_the_faulted_steps_and_shares_physical_with_export(
     assert main(["simulate", "wall", "--seconds", "0.3", "--no-zwidth", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "0 of 300 steps faulted" in text
-    assert "physical data: Physical.example() (the design has no physical data" in text
+    assert (
+        "physical data: Physical.example() with link masses from the lengths (the design " in text
+    )
     data = json.loads((out / "simulation.json").read_text())
     assert data["wall"]["faulted_steps"] == 0 and data["wall"]["steps"] == 300
     # export and simulate choose the physical data by the same rule and option
     realistic = str(Path(__file__).resolve().parents[1] / "examples" / "realistic.toml")
     for flags, source in [
-        ([], "Physical.example() (the design has no physical data"),
-        (["--physical", "example"], "Physical.example() (--physical example)"),
-        (["--physical", realistic], f"the physical data of {realistic}"),
+        ([], "Physical.example() with link masses from the lengths (the design has no"),
+        (["--physical", "example"], "Physical.example() (--physical example; link masses from"),
+        (["--physical", realistic], f"the physical data of {realistic} (masses as given: fixed"),
     ]:
         xml = tmp_path / "d.xml"
         assert main(["export", "mjcf", *flags, "--out", str(xml)]) == 0

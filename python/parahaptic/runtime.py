@@ -48,10 +48,12 @@ ServoSettings = _core.ServoSettings
 
 #: One servo step's outputs (``parahaptic::StepOutput``): ``status`` is ``"ok"`` or a fault
 #: (``"non_finite_input"``, ``"sensor_inconsistent"``, ``"motor_fk_not_converged"``,
-#: ``"singular"``, ``"pose_lost"``), on a fault ``torques`` are zero; ``ok``; ``flags``
-#: (``FLAG_*`` bits); ``torques``, ``gravity_torques``, ``wrench``, ``pose`` (6,);
-#: ``isotropy``, ``wrench_scale``, ``torque_scale``, ``fit_residual``,
-#: ``disagreement_position``, ``disagreement_angle``, ``fk_iterations``.
+#: ``"singular"``, ``"pose_lost"``, ``"not_sensed"``: :meth:`ServoLoop.actuate` with no
+#: sense since creation, :meth:`ServoLoop.reset` or :meth:`ServoLoop.set_pose`); on a fault
+#: ``torques`` are zero; ``ok``; ``flags`` (``FLAG_*`` bits); ``torques``,
+#: ``gravity_torques``, ``wrench``, ``pose`` (6,); ``isotropy``, ``wrench_scale``,
+#: ``torque_scale``, ``fit_residual``, ``disagreement_position``, ``disagreement_angle``,
+#: ``fk_iterations``.
 ServoStep = _core.ServoStep
 
 
@@ -206,5 +208,7 @@ class ServoLoop:
 
     def set_pose(self, pose: ArrayLike) -> None:
         """Re-seed at a known pose (6,) (m, rad): the trusted start of the next steps without
-        θ5 sensors. Clears a latched ``"pose_lost"``."""
+        θ5 sensors. Clears a latched ``"pose_lost"`` and forgets the last sense (``actuate``
+        answers ``"not_sensed"`` until the next ``sense``). ``ValueError`` naming why for a
+        non-finite, unreachable or singular pose (the loop unchanged)."""
         self._inner.set_pose(as_vector(pose, 6, "pose"))

@@ -17,7 +17,15 @@ from ..device import Device, LowerMotor
 from . import export as export_cli
 from . import optimize as optimize_cli
 from . import simulate as simulate_cli
-from .common import DESCRIPTION, EPILOG, UsageError, add_reading_options, output_dir, step_mm
+from .common import (
+    DESCRIPTION,
+    EPILOG,
+    FIXED_MASSES,
+    UsageError,
+    add_reading_options,
+    output_dir,
+    step_mm,
+)
 
 
 def home_analysis(device: Device) -> str:
@@ -53,14 +61,14 @@ def _report_physical(args: argparse.Namespace) -> tuple[object, str | None]:
         except design_file.DesignFileError as e:
             raise UsageError(str(e)) from None
         if physical is not None and not physical.is_paper():
-            return physical, f"the physical data of {args.design}"
+            return physical, f"the physical data of {args.design}{FIXED_MASSES}"
         return None, None
     if path is None:
         return None, None
     if not hasattr(design_file, "load_physical"):
         raise UsageError("--physical needs the physical design sections (model.md §11)")
     try:
-        return design_file.load_physical(path), f"the physical data of {path}"
+        return design_file.load_physical(path), f"the physical data of {path}{FIXED_MASSES}"
     except design_file.DesignFileError as e:
         raise UsageError(str(e)) from None
 
@@ -68,6 +76,7 @@ def _report_physical(args: argparse.Namespace) -> tuple[object, str | None]:
 def _report(args: argparse.Namespace) -> int:
     from ..design.file import DesignFileError, load_design
     from ..report import ReportSettings, build_report
+    from ..report.failures import is_unavailable
 
     # Every input checked before any work.
     design, name = Design.paper(), None
@@ -104,11 +113,15 @@ def _report(args: argparse.Namespace) -> int:
         print(f"dexterous workspace: EMPTY. {rep.results['empty_workspace']}")
         print(f"wrote {rep.html}, {rep.json} and {len(rep.figures)} figures in {rep.seconds:.1f} s")
         return 0
-    print(
-        f"dexterous workspace: {ws['nodes']} nodes, V = {ws['volume_m3']:.3e} m³, "
-        f"{ws['max_width_mm']:.0f} mm wide × {ws['max_height_mm']:.0f} mm high "
-        f"({ws['seconds']:.2f} s)"
-    )
+    if is_unavailable(ws):
+        # The section failed as a whole: its one line (why, what to do) instead of its figures.
+        print(f"dexterous workspace: {ws['line']}")
+    else:
+        print(
+            f"dexterous workspace: {ws['nodes']} nodes, V = {ws['volume_m3']:.3e} m³, "
+            f"{ws['max_width_mm']:.0f} mm wide × {ws['max_height_mm']:.0f} mm high "
+            f"({ws['seconds']:.2f} s)"
+        )
     rd = rep.results.get("reading")
     if rd:
         c = rd["rows"][rd["closest"]]
@@ -117,9 +130,16 @@ def _report(args: argparse.Namespace) -> int:
             f"{c['max_width_mm']:.0f} mm wide × {c['max_height_mm']:.0f} mm high "
             "(the report's reading study)"
         )
-    for case, v in rep.results["sizing"]["nominal"].items():
-        if isinstance(v, dict):
-            print(f"sizing {case:6s}: upper {v['upper_Nm']:.2f} N·m, lower {v['lower_Nm']:.2f} N·m")
+    sizing = rep.results["sizing"]
+    if is_unavailable(sizing):
+        print(f"sizing: {sizing['line']}")
+    else:
+        for case, v in sizing["nominal"].items():
+            if isinstance(v, dict):
+                print(
+                    f"sizing {case:6s}: upper {v['upper_Nm']:.2f} N·m, "
+                    f"lower {v['lower_Nm']:.2f} N·m"
+                )
     ds = rep.results.get("datasheet", {})
     if "measures" in ds:
         w, m, sb = ds["workspaces"], ds["measures"], ds["summary_box"]

@@ -107,15 +107,20 @@ def add_physical_option(p: argparse.ArgumentParser, ideal: bool = True) -> None:
     )
 
 
+#: Said of physical data read from a file: its masses do not follow the design's lengths.
+FIXED_MASSES = " (masses as given: fixed, they do not follow the lengths)"
+
+
 def device_with_physical(
     design_file: str | None, physical: str | None, allow_ideal: bool = True
 ) -> tuple[Any, str]:
     """The device of ``--design FILE`` (Table 2 when None) with the physical data of
     ``--physical``, and a phrase naming that data for the output. The rule, shared by
-    ``export`` and ``simulate``: ``--physical FILE`` (its physical sections), ``example``
-    (``Physical.example()``), ``ideal`` (the paper's idealisation; refused where
-    ``allow_ideal`` is false); without it the design file's sections when it has any, else
-    ``Physical.example()``. A bad file is a :class:`UsageError` naming it."""
+    ``export`` and ``simulate``: ``--physical FILE`` (its physical sections, masses fixed),
+    ``example`` (``Physical.example(design)``: link masses from the design's lengths),
+    ``ideal`` (the paper's idealisation; refused where ``allow_ideal`` is false); without it
+    the design file's sections when it has any, else ``Physical.example(design)``. A bad file
+    is a :class:`UsageError` naming it."""
     from .._core import Design, Physical
     from ..design import file as design_file_module
     from ..device import Device, LowerMotor
@@ -135,19 +140,21 @@ def device_with_physical(
                 )
             phys, source = Physical(), "the paper's idealisation (--physical ideal)"
         elif physical == "example":
-            phys, source = Physical.example(), "Physical.example() (--physical example)"
+            phys = Physical.example(design)
+            source = "Physical.example() (--physical example; link masses from the lengths)"
         elif physical:
             try:
                 phys = design_file_module.load_physical(physical)
             except design_file_module.DesignFileError as e:
                 raise UsageError(f"--physical {e}") from None
-            source = f"the physical data of {physical}"
+            source = f"the physical data of {physical}{FIXED_MASSES}"
         elif own is not None:
-            phys, source = own, f"the physical data of {design_file}"
+            phys, source = own, f"the physical data of {design_file}{FIXED_MASSES}"
         else:
-            phys = Physical.example()
+            phys = Physical.example(design)
             source = (
-                "Physical.example() (the design has no physical data; --physical FILE to give some)"
+                "Physical.example() with link masses from the lengths (the design has no "
+                "physical data; --physical FILE to give some)"
             )
     except design_file_module.DesignFileError as e:
         raise UsageError(str(e)) from None

@@ -261,8 +261,12 @@ def _datasheet(
     if physical is None:
         import parahaptic as ph
 
-        physical = ph.Physical.example()
-        physical_source = physical_source or "the realistic example, Physical.example()"
+        # The example's link masses follow this design's lengths (ρ·A·L, Physical.example).
+        physical = ph.Physical.example(design)
+        physical_source = physical_source or (
+            "the realistic example, Physical.example(design) (link masses from this design's "
+            "lengths)"
+        )
     return compute_datasheet(
         design,
         lower_motor,

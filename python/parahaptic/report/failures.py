@@ -51,6 +51,14 @@ HINTS: dict[str, str] = {
     "singularities, within the joint limits and collision-free (sections 1 and 10), or give "
     "other physical data (--physical)",
 }
+#: What to do for a failure of its own kind, by its class name (whatever the section; the
+#: classes live in modules this one does not import, e.g. the engine's).
+ERROR_HINTS: dict[str, str] = {
+    "StartPoseError": "the run starts at the home pose (0, 0, 150 mm), which this design cannot "
+    "hold (named above: out of reach, outside a joint limit, colliding or near a singularity); "
+    "simulate a design whose home pose is inside its limits and regular, or give physical "
+    "data whose joint limits admit it (--physical FILE)",
+}
 DEFAULT_HINT = "try a design nearer Table 2 (parahaptic report without --design), or a finer --step"
 #: The hint for a missing optional package.
 IMPORT_HINT = "install the optional package it names (pip install 'parahaptic[sim]' for MuJoCo)"
@@ -71,7 +79,10 @@ class Unavailable:
     def of(cls, section: str, error: BaseException) -> Unavailable:
         """The section ``section`` failed with ``error`` (logged)."""
         reason = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
-        hint = IMPORT_HINT if isinstance(error, ImportError) else HINTS.get(section, DEFAULT_HINT)
+        if isinstance(error, ImportError):
+            hint = IMPORT_HINT
+        else:
+            hint = ERROR_HINTS.get(type(error).__name__) or HINTS.get(section, DEFAULT_HINT)
         LOG.warning("report section %r not computed: %s: %s", section, type(error).__name__, reason)
         return cls(section, type(error).__name__, reason, hint)
 

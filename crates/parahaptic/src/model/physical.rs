@@ -289,7 +289,7 @@ impl Masses {
                     part: "masses",
                     name,
                     value: format!("{} kg", num(v)),
-                    expected: "a mass in [0, 100] kg (masses are in kg: was it given in g?)",
+                    expected: "a mass in [0, 100] kg",
                 });
             }
         }
