@@ -2,9 +2,9 @@
 values, none of which may give a NaN flagged valid.
 
 Each case draws every field of ``JointLimits``, ``LinkGeometry``, ``Masses`` and ``Motors``
-from a seeded generator: most fields a plausible value (log-uniform over several decades
-around the example's), some an extreme one (0, ±1e300, 5e-324, ±inf, NaN, negative, the
-ends of the documented ranges and just beyond). A case passes when either
+from a seeded generator: half the cases *plausible* (each field log-uniform over ±1 decade
+around the example's), half *wide* (±4 decades, and each field with probability 0.1 an
+extreme: 0, ±1, ±1e300, 5e-324, 1e-300, ±inf, NaN, 1e9, 1e10). A case passes when either
 
 - building the ``Physical`` raises ``ValueError`` with one line naming the field (the
   validators refuse it), or
@@ -39,49 +39,64 @@ POSES = np.array(
 )
 
 
-def draw(rng: np.random.Generator, typical: float, decades: float = 3.0) -> float:
-    """A plausible value near ``typical`` (log-uniform over ±``decades``), or an extreme."""
-    if rng.random() < 0.15:
-        return float(EXTREMES[rng.integers(len(EXTREMES))])
-    return float(typical * 10 ** rng.uniform(-decades, decades))
+class Draw:
+    """One case's generator: a *plausible* case draws every field near the example's values
+    (log-uniform over ±1 decade, valid by construction); a *wide* case spreads over ±4 decades
+    and makes each field an extreme with probability 0.1 (so most wide cases are refused and
+    the rest probe the ends of the ranges)."""
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+        self.wide = bool(rng.random() < 0.5)
+
+    def __call__(self, typical: float, decades: float = 1.0) -> float:
+        rng = self.rng
+        if self.wide and rng.random() < 0.1:
+            return float(EXTREMES[rng.integers(len(EXTREMES))])
+        spread = 4.0 if self.wide else decades
+        return float(typical * 10 ** rng.uniform(-spread, spread))
+
+    def range_(self) -> tuple[float, float]:
+        rng = self.rng
+        u = rng.random()
+        if u < 0.1:
+            return (-math.inf, math.inf)
+        if self.wide and u < 0.2:
+            return (self(1.0), self(1.0))
+        lo = rng.uniform(-math.pi, math.pi)
+        return (lo, lo + rng.uniform(0.0, 2 * math.pi))
+
+    def cone(self) -> float:
+        return self(1.0) if self.wide else float(self.rng.uniform(0.1, math.pi))
+
+    def moments(self, typical: float) -> tuple[float, float, float]:
+        a = self(typical)
+        return (a, a, a * float(self.rng.uniform(0.0, 2.0)))  # a body's moments
 
 
-def draw_range(rng: np.random.Generator) -> tuple[float, float]:
-    u = rng.random()
-    if u < 0.1:
-        return (-math.inf, math.inf)
-    if u < 0.2:
-        return (draw(rng, 1.0, 4), draw(rng, 1.0, 4))
-    lo = rng.uniform(-math.pi, math.pi)
-    return (lo, lo + rng.uniform(0.0, 2 * math.pi))
-
-
-def physical(rng: np.random.Generator) -> ph.Physical:
-    """One random Physical (ValueError when a validator refuses a field)."""
-    limits = ph.JointLimits(
-        *[draw_range(rng) for _ in range(6)],
-        cone_c=draw(rng, 1.0, 1),
-        cone_d=draw(rng, 1.0, 1),
-    )
-    links = ph.LinkGeometry(*[draw(rng, 0.01, 2) for _ in range(10)])
+def physical(rng: np.random.Generator) -> tuple[ph.Physical, bool]:
+    """One random Physical and whether it was a wide case (ValueError when a validator
+    refuses a field)."""
+    d = Draw(rng)
+    limits = ph.JointLimits(*[d.range_() for _ in range(6)], cone_c=d.cone(), cone_d=d.cone())
+    links = ph.LinkGeometry(*[d(0.01) for _ in range(10)])
     masses = ph.Masses(
-        plate=draw(rng, 0.1),
-        plate_inertia=tuple(draw(rng, 1e-4) for _ in range(3)),
-        handle=draw(rng, 0.05),
-        handle_inertia=tuple(draw(rng, 1e-4) for _ in range(3)),
-        **{k: draw(rng, 0.01) for k in ("l1", "l2", "l5", "l3", "l4")},
+        plate=d(0.1),
+        plate_inertia=d.moments(1e-4),
+        handle=d(0.05),
+        handle_inertia=d.moments(1e-4),
+        **{k: d(0.01) for k in ("l1", "l2", "l5", "l3", "l4")},
     )
-    pair = lambda typical, decades=3.0: (draw(rng, typical, decades), draw(rng, typical, decades))  # noqa: E731
-    cont = pair(1.0)
+    cont = (d(1.0), d(1.0))
     motors = ph.Motors(
         continuous_torque=cont,
         peak_torque=tuple(c * 10 ** rng.uniform(0, 1) for c in cont),
-        encoder_counts=pair(2000.0),
-        gear_ratio=pair(10.0, 4),
-        rotor_inertia=pair(1e-5, 4),
-        stiffness=pair(1e3, 5),
+        encoder_counts=(d(2000.0), d(2000.0)),
+        gear_ratio=(d(10.0), d(10.0)),
+        rotor_inertia=(d(1e-5), d(1e-5)),
+        stiffness=(d(1e3), d(1e3)),
     )
-    return ph.Physical(limits, links, masses, motors)
+    return ph.Physical(limits, links, masses, motors), d.wide
 
 
 def main() -> int:
@@ -96,7 +111,7 @@ def main() -> int:
     t0 = time.perf_counter()
     for case in range(args.cases):
         try:
-            phys = physical(rng)
+            phys, wide = physical(rng)
             dev = ph.Device(design, physical=phys)
         except ValueError as e:
             msg = str(e)
@@ -107,6 +122,7 @@ def main() -> int:
                 failures.append(f"case {case}: refusal not one line naming the field: {msg!r}")
             continue
         tally["accepted"] += 1
+        tally["accepted wide"] += wide
         feel = dev.feel(POSES)
         values = np.column_stack(
             [np.asarray(getattr(feel, k), float) for k in ph.FEEL_NAMES]  # type: ignore[attr-defined]
@@ -125,7 +141,8 @@ def main() -> int:
     seconds = time.perf_counter() - t0
     print(
         f"FUZZ physical: {args.cases} random Physical (seed {args.seed}) in {seconds:.1f} s: "
-        f"{tally['refused']} refused by the validators, {tally['accepted']} accepted; "
+        f"{tally['refused']} refused by the validators, {tally['accepted']} accepted "
+        f"({tally['accepted wide']} of them wide); "
         f"{tally['poses valid']} feel rows valid, {tally['poses invalid']} invalid; "
         f"{tally['NaN flagged valid']} NaN flagged valid; {len(failures)} failures"
     )
