@@ -779,7 +779,8 @@ mod tests {
     /// field, the value and the range on one line.
     #[test]
     fn out_of_range_physical_data_are_refused_naming_field_value_and_range() {
-        let cases: [(fn(&mut Physical), &str, &str); 6] = [
+        type Case = (fn(&mut Physical), &'static str, &'static str);
+        let cases: [Case; 6] = [
             (
                 |p| p.masses.l1 = 1e300,
                 "masses.l1 = 1e300 kg",
