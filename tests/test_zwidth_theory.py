@@ -79,7 +79,7 @@ def _grows(m: float, b: float, k: float, wall_b: float, period: float, alpha: fl
         prev = x
         f = -k * x - wall_b * vel
 
-        def acc(vv: float) -> float:
+        def acc(vv: float, f: float = f) -> float:
             return (f - b * vv) / m
 
         for _ in range(64):

@@ -178,8 +178,9 @@ class ZWidthTheory:
     ``k_passive`` Colgate & Schenkel's 2(b − |B|)/T (N/m); ``passive_exact`` True when that
     condition is the exact one (plain backward difference, no delay); ``k_stable`` the smallest K
     at which a closed-loop pole leaves the unit circle (N/m; 0 or inf, see the module doc);
-    ``crossings`` every K at which ρ crosses 1 on the scanned range; ``mass`` kg, ``physical_damping``
-    N·s/m, ``rate`` Hz, ``wall_damping`` N·s/m, ``velocity_cutoff`` Hz or None, ``delay`` samples."""
+    ``crossings`` every K at which ρ crosses 1 on the scanned range; ``mass`` kg,
+    ``physical_damping`` N·s/m, ``rate`` Hz, ``wall_damping`` N·s/m, ``velocity_cutoff`` Hz or
+    None, ``delay`` samples."""
 
     rate: float
     wall_damping: float
