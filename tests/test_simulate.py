@@ -9,6 +9,7 @@ physical design, and the servo's fault contract (zero torque at the faulty step)
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -18,15 +19,16 @@ import pytest
 
 import parahaptic as ph
 from parahaptic.cli import main
+from parahaptic.engine import MjcfSettings, plate_damping, zwidth_theory
 from parahaptic.engine.simulate import (
     HandSettings,
     StartPoseError,
     WallSettings,
+    boundary_search,
     check_start,
     fault_drill,
     quantise,
     simulate_wall,
-    z_width,
 )
 from parahaptic.report.simulation import compute_simulation, render_simulation
 
@@ -40,7 +42,8 @@ def test_wall_settles_at_the_balance_of_the_hand_and_wall_springs(device: ph.Dev
     hand = HandSettings()
     st = WallSettings(stiffness=2000.0, damping=5.0, seconds=1.5)
     run = simulate_wall(device, st)
-    assert run.stable and run.passive, run.summary()
+    # no physical damping in the export's default: stable, but no sampled wall is passive
+    assert run.stable and run.passive is False, run.summary()
     # Series springs: the hand's set point is push/k_h beyond the wall, so in equilibrium
     # F = push · k / (k + k_h) and the penetration F / k.
     f_eq = hand.push * st.stiffness / (st.stiffness + hand.stiffness)
@@ -79,30 +82,76 @@ def test_torques_stay_within_the_peak_torques(device: ph.Device) -> None:
     assert not run.stable  # 200 N/mm at 1 kHz without damping chatters
 
 
-@pytest.mark.parametrize("rate", [1000.0, 10000.0])
-def test_passivity_follows_colgates_condition(device: ph.Device, rate: float) -> None:
-    """A sampled wall is passive when b > kT/2 (Colgate & Schenkel 1997): at half the bound's
-    stiffness the contact stays passive, at twice it does not."""
-    b = 5.0
-    k_bound = 2 * b * rate
-    base = WallSettings(damping=b, rate=rate, seconds=0.5)
-    assert simulate_wall(device, replace(base, stiffness=0.5 * k_bound)).passive
-    assert not simulate_wall(device, replace(base, stiffness=2.0 * k_bound)).passive
+def _damped(device: ph.Device, joint_damping: float) -> tuple[ph.Device, MjcfSettings, float]:
+    """The example device with continuous encoders (no quantisation chatter), the MJCF with
+    ``joint_damping`` N·m·s/rad on every motor joint, and that damping at the plate (N·s/m)."""
+    motors = device.physical.motors.replace(encoder_counts=(float("inf"), float("inf")))
+    smooth = ph.Device(device.design, physical=device.physical.replace(motors=motors))
+    jd = (joint_damping, joint_damping)
+    return smooth, MjcfSettings(motor_damping=jd), plate_damping(smooth, jd)
 
 
-def test_z_width_grows_with_damping(device: ph.Device) -> None:
-    zw = z_width(
-        device,
-        rates=(1000.0,),
-        dampings=(2.0, 5.0),
-        k_range=(1e3, 1e5),
-        iterations=4,
-        base=WallSettings(seconds=0.4),
+# A slow approach (0.6 s) keeps the plate pressed on the wall: the linear loop the theory models.
+_SLOW = HandSettings(approach=0.6)
+
+
+@pytest.mark.parametrize("stiffness", [1000.0, 5000.0])
+def test_without_physical_damping_no_wall_is_passive(device: ph.Device, stiffness: float) -> None:
+    """Colgate & Schenkel: with b = 0 no sampled wall with K > 0 is passive; the observer says
+    so (the export's default has no joint damping)."""
+    smooth, _, b = _damped(device, 0.0)
+    assert b == 0.0
+    st = WallSettings(stiffness=stiffness, velocity_cutoff=None, seconds=1.0, hand=_SLOW)
+    run = simulate_wall(smooth, st)
+    assert run.passive is False, run.summary()
+
+
+def test_passivity_follows_colgate_schenkel_with_physical_damping(device: ph.Device) -> None:
+    """b > KT/2 (B = 0, 1 kHz, the motors' damping 0.02 N·m·s/rad ≈ 5.5 N·s/m at the plate):
+    passive at half Colgate & Schenkel's limit, not at twice it, by the passivity observer."""
+    smooth, mj, b = _damped(device, 0.02)
+    k_p = zwidth_theory(smooth, 1000.0, 0.0, b).k_passive
+    base = WallSettings(velocity_cutoff=None, seconds=1.2, hand=_SLOW, mjcf=mj)
+    assert simulate_wall(smooth, replace(base, stiffness=0.5 * k_p)).passive
+    assert simulate_wall(smooth, replace(base, stiffness=2.0 * k_p)).passive is False
+
+
+def test_stability_by_oscillation_growth_brackets_the_theory(device: ph.Device) -> None:
+    """The analytic boundary (hand's mass and damping in the loop) against the simulated one:
+    stable below it, unstable above it (measured: the simulated boundary sits 10-20 % above
+    the analytic one at 1 kHz, B = 0; docs/mjcf.md)."""
+    smooth, mj, b = _damped(device, 0.02)
+    hand = _SLOW
+    th = zwidth_theory(
+        smooth,
+        1000.0,
+        0.0,
+        b,
+        added_mass=hand.mass,
+        added_damping=hand.damping,
+        parallel_stiffness=hand.stiffness,
     )
-    assert zw.k_passive.shape == (1, 2) and zw.runs > 4
-    assert zw.k_passive[0, 1] > zw.k_passive[0, 0] > 0
-    for j, b in enumerate(zw.dampings):  # within the bisection's resolution of 2b/T
-        assert 0.25 * 2 * b * 1000 <= zw.k_passive[0, j] <= 2 * 2 * b * 1000
+    base = WallSettings(velocity_cutoff=None, seconds=1.5, hand=hand, mjcf=mj)
+    low = simulate_wall(smooth, replace(base, stiffness=0.8 * th.k_stable))
+    high = simulate_wall(smooth, replace(base, stiffness=1.3 * th.k_stable))
+    assert low.stable and low.growth is not None and low.growth < 1, low.summary()
+    assert high.stable is False and high.growth is not None and high.growth > 1, high.summary()
+
+
+def test_boundary_search_finds_every_crossing() -> None:
+    """Scan, then refine each crossing: a verdict that is True, False, True, False in K."""
+    edges = (2e3, 9e3, 4e4)
+
+    def ok(k: float) -> bool:
+        return sum(k > e for e in edges) % 2 == 0
+
+    limit, xs, cell = boundary_search(ok, (1e2, 1e6), 17, 8)
+    assert len(xs) == 3
+    for x, e in zip(xs, edges, strict=True):
+        assert abs(math.log(x / e)) <= math.log(cell)
+    assert limit <= edges[0] <= limit * cell
+    assert boundary_search(lambda k: True, (1.0, 10.0), 3, 2)[0] == 10.0
+    assert boundary_search(lambda k: False, (1.0, 10.0), 3, 2)[0] == 0.0
 
 
 @pytest.mark.parametrize("kind", ["theta5", "encoder"])

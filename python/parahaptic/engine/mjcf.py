@@ -85,6 +85,10 @@ class MjcfSettings:
     display_radius       m, radius of the visual-only capsule of a link of radius 0       0.003
     gravity              m/s², along −z                                                  9.81
     contacts             collisions between the solids of physical.links                True
+    motor_damping        (upper θ1, lower θ4) viscous damping at the joint, N·m·s/rad   (0, 0)
+                         (joint ``damping``; a motor's c at its shaft is c·g² here)
+    motor_friction       (upper θ1, lower θ4) Coulomb friction at the joint, N·m        (0, 0)
+                         (joint ``frictionloss``)
     ===================  =============================================================  ========
 
     ``solimp_eq`` defaults to (0.9999, 0.9999, 0.001, 0.5, 2): the connects' impedance kept
@@ -102,8 +106,16 @@ class MjcfSettings:
     display_radius: float = 0.003
     gravity: float = 9.81
     contacts: bool = True
+    motor_damping: tuple[float, float] = (0.0, 0.0)
+    motor_friction: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
+        for pname in ("motor_damping", "motor_friction"):
+            pair = getattr(self, pname)
+            if len(pair) != 2 or not all(math.isfinite(v) and v >= 0 for v in pair):
+                raise ValueError(
+                    f"MjcfSettings.{pname} = {pair!r}: expected (upper, lower), finite and >= 0"
+                )
         positive = {
             "timestep": self.timestep,
             "mass_floor": self.mass_floor,
@@ -273,6 +285,8 @@ def _hinge(
     limits: tuple[float, float],
     keyframe: list[float],
     armature: float = 0.0,
+    damping: float = 0.0,
+    friction: float = 0.0,
 ) -> None:
     attrs = {"name": name, "type": "hinge", "axis": _fmt(axis), "ref": _fmt(ref)}
     lo, hi = limits
@@ -283,6 +297,10 @@ def _hinge(
         attrs["limited"] = "false"
     if armature > 0:
         attrs["armature"] = _fmt(armature)
+    if damping > 0:
+        attrs["damping"] = _fmt(damping)
+    if friction > 0:
+        attrs["frictionloss"] = _fmt(friction)
     ET.SubElement(body, "joint", attrs)
     keyframe.append(ref)
 
@@ -365,6 +383,8 @@ def mjcf_tree(device: Device, settings: MjcfSettings | None = None) -> ET.Elemen
             ph.limits["theta1"],
             key,
             ph.rotor_inertia[0] * g_up**2,
+            st.motor_damping[0],
+            st.motor_friction[0],
         )
         mass, xc, diag = _rods_inertial([(ph.mass["l1"], 0.0, l1)], st)
         _inertial(ua, mass, (xc, 0.0, 0.0), diag)
@@ -396,7 +416,17 @@ def mjcf_tree(device: Device, settings: MjcfSettings | None = None) -> ET.Elemen
             pos=_fmt(b),
             quat=_fmt(_quat_mul(qz, _quat_axis(a4, th4))),
         )
-        _hinge(yk, f"theta4_{m}", a4, th4, ph.limits["theta4"], key, ph.rotor_inertia[1] * g_lo**2)
+        _hinge(
+            yk,
+            f"theta4_{m}",
+            a4,
+            th4,
+            ph.limits["theta4"],
+            key,
+            ph.rotor_inertia[1] * g_lo**2,
+            st.motor_damping[1],
+            st.motor_friction[1],
+        )
         _inertial(yk, st.mass_floor, (0.0, 0.0, 0.0), (st.inertia_floor,) * 3)
         if ph.motor_radius > 0 and ph.motor_length > 0:
             ET.SubElement(

@@ -15,14 +15,19 @@ damper b_h from a set point that moves from the home pose down to z_w − F_push
 ``approach`` seconds (cosine ramp), plus rotational spring/damper k_hr, b_hr holding the
 orientation, and the same spring on x and y holding the plate on the z axis.
 
-Passivity (documented in docs/mjcf.md): the energy that enters the wall,
-E_in(t) = −Σ F_k (z_{k+1} − z_k) (the commanded force, held over the period, times the true
-plate displacement), must never fall below −``energy_tolerance``. The contact is *stable* when
-every step is ``ok``, the engine never diverged, the true penetration stays below
-``max_penetration``, and over the last quarter of the run (before a fault) the true plate
-height's peak-to-peak is at most ``settle`` (m) and the wall force's at most ``chatter`` ×
-F_push — or each has decayed to at most ``decay_ratio`` × its value over the quarter before (a
-sustained or growing oscillation, bouncing or force chatter, is unstable).
+Passivity (Hannaford & Ryu's time-domain passivity observer, documented in docs/mjcf.md): the
+energy that has entered the device at the hand's port, with what the device still stores taken
+off, E(n) = Σ_k −F_k (z_{k+1} − z_k) + D(n) − ½ k δ_{n+1}² (the commanded wall force, held over
+the period, times the true plate displacement; D the energy the device's physical damping has
+dissipated, from MuJoCo's ``qfrc_damper`` at every physics step; δ the true penetration; the
+kinetic energy cancels between the hand's work and the plate's motion, so it is not in either
+term), must never fall below −``energy_tolerance``. The contact is *stable* when every step is
+``ok``, the engine never diverged, the true penetration stays below ``max_penetration``, and the
+oscillation energy ½ m_z ż² + ½ k (z − z̄)² (m_z the plate's effective mass along z plus the
+hand's, z̄ the window's mean height), averaged over windows of ``window`` seconds after the
+hand's approach, has not grown from the first such window to the last by more than
+``growth`` (a growing oscillation is unstable; a decaying one or one below ``energy_floor`` is
+stable).
 
 A run gives a verdict only when it measured what the verdicts are about: the start pose
 (home) must be reachable, away from a singularity (isotropy ≥ the servo's ``isotropy_full``,
@@ -35,13 +40,16 @@ injected fault, ``passive`` and ``stable`` are None and ``no_verdict`` says why.
 Symbols: k, b the wall's stiffness (N/m) and damping (N·s/m); z_w the wall height (m); T the
 servo period (s); Δt the physics step (s).
 
-References: model.md §5-6, §9, §11; Colgate & Brown 1994 (Z-width); docs/mjcf.md.
+References: model.md §5-6, §9, §11, §15; Colgate & Brown 1994 (Z-width); J. E. Colgate,
+G. G. Schenkel, J. Robotic Systems 14(1) 1997; B. Hannaford, J.-H. Ryu, IEEE T-RA 18(1) 2002;
+docs/mjcf.md.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -63,6 +71,7 @@ __all__ = [
     "FaultDrill",
     "simulate_wall",
     "z_width",
+    "boundary_search",
     "fault_drill",
     "quantise",
 ]
@@ -101,12 +110,13 @@ class WallSettings:
                       on) or ``"encoder"`` (θ1¹'s reading jumps by encoder_jump)
     fault_time        when the fault starts, s                                    0.7
     encoder_jump      rad at the joint                                            0.02
-    energy_tolerance  passive when E_in(t) ≥ −this, J                             1e-4
+    energy_tolerance  passive when the observer E(n) ≥ −this at every n, J        1e-5
     max_penetration   stable only below this true penetration, m                  0.02
-    settle            plate height peak-to-peak that counts as settled, m         5e-5
-    chatter           wall force peak-to-peak that counts as settled, × F_push    1
-    decay_ratio       an oscillation counts as decaying below this ratio          0.8
-    velocity_cutoff   low-pass of the velocity estimate, Hz                       200
+    window            oscillation-energy window, s                                0.05
+    growth            unstable when the last window's energy > this × the first's  1
+    energy_floor      an oscillation energy below this counts as settled, J       1e-9
+    velocity_cutoff   low-pass of the velocity estimate, Hz (None: the plain      200
+                      backward difference of Colgate & Schenkel)
     mjcf              the export settings (physics step Δt, constraint softness)
     ================  ==========================================================  ===========
     """
@@ -120,12 +130,12 @@ class WallSettings:
     fault: FaultKind | None = None
     fault_time: float = 0.7
     encoder_jump: float = 0.02
-    energy_tolerance: float = 1e-4
+    energy_tolerance: float = 1e-5
     max_penetration: float = 0.02
-    settle: float = 5e-5
-    chatter: float = 1.0
-    velocity_cutoff: float = 200.0
-    decay_ratio: float = 0.8
+    window: float = 0.05
+    growth: float = 1.0
+    energy_floor: float = 1e-9
+    velocity_cutoff: float | None = 200.0
     mjcf: MjcfSettings = field(default_factory=MjcfSettings)
 
     def __post_init__(self) -> None:
@@ -136,8 +146,13 @@ class WallSettings:
             "seconds",
             "energy_tolerance",
             "velocity_cutoff",
+            "window",
+            "growth",
+            "energy_floor",
         ):
             v = getattr(self, name)
+            if v is None and name == "velocity_cutoff":
+                continue
             zero_ok = name in ("damping", "stiffness")
             if not (math.isfinite(v) and v >= 0 and (v > 0 or zero_ok)):
                 raise ValueError(
@@ -161,7 +176,8 @@ class WallRun:
     """A wall run's traces (one row per servo step) and verdicts.
 
     ``t`` s; ``z`` true plate height m; ``penetration`` true, m (z_w − z, > 0 in contact);
-    ``force`` the wall force sent to the servo N; ``energy_in`` J; ``torques`` (N, 6) N·m at
+    ``force`` the wall force sent to the servo N; ``energy_in`` J the observer E(n) (module
+    doc); ``torques`` (N, 6) N·m at
     the joints; ``status`` codes (``STATUS_NAMES``); ``latency`` s per step; ``closure`` max
     connect violation m per step; ``passive``, ``stable`` (None: no verdict, ``no_verdict``
     says why: no contact, or faulted steps before an injected fault); ``faulted_steps`` the
@@ -183,6 +199,11 @@ class WallRun:
     wall_seconds: float
     faulted_steps: int = 0
     no_verdict: str | None = None
+    velocity: NDArray[np.float64] | None = None
+    wall_energy: NDArray[np.float64] | None = None
+    dissipated: NDArray[np.float64] | None = None
+    oscillation: NDArray[np.float64] | None = None
+    growth: float | None = None
 
     @property
     def verdict(self) -> str:
@@ -209,6 +230,9 @@ class WallRun:
             "faulted_steps": self.faulted_steps,
             "steps": len(self.t),
             "min_energy_in_J": float(np.min(self.energy_in)),
+            "min_observer_J": float(np.min(self.energy_in)),
+            "energy_tolerance_J": self.settings.energy_tolerance,
+            "oscillation_growth": self.growth,
             "max_penetration_m": float(np.max(self.penetration)),
             "final_force_N": float(self.force[-1]),
             "latency_mean_s": float(np.mean(lat)),
@@ -292,6 +316,13 @@ def check_start(
     return f"{at}: " + "; ".join(problems) if problems else None
 
 
+def _plate_mass_z(device: Device) -> float:
+    """The plate's effective mass along z at home, kg (``theory.plate_mass``)."""
+    from .theory import plate_mass
+
+    return plate_mass(device)
+
+
 def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallRun:
     """One run of the wall with the hand (module doc). Raises :class:`StartPoseError` when
     the start pose (home) cannot start a meaningful run (:func:`check_start`)."""
@@ -337,7 +368,16 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
     energy = 0.0
     prev_z: float | None = None
     vel = 0.0
-    alpha = 1.0 - math.exp(-2 * math.pi * st.velocity_cutoff * period)
+    alpha = (
+        1.0
+        if st.velocity_cutoff is None
+        else 1.0 - math.exp(-2 * math.pi * st.velocity_cutoff * period)
+    )
+    dt = st.mjcf.timestep
+    vz = eng.plate_dofs[2]
+    out_v, out_wall, out_diss = np.zeros(n), np.zeros(n), np.zeros(n)
+    dissipated = 0.0
+    e_start: float | None = None  # the observer starts when the wall first pushes
     wrench = np.zeros(6)
     frc = np.zeros(6)
     weight = hand.mass * st.mjcf.gravity
@@ -384,9 +424,16 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
         frc[3:] = -hand.rot_stiffness * _rotvec(rot) - hand.rot_damping * omega
         d.xfrc_applied[body] = frc
         z_before = float(d.qpos[zq])
-        mj.mj_step(m, d, nstep=substeps)
+        for _ in range(substeps):
+            mj.mj_step(m, d)
+            # the power the physical damping takes out (qfrc_damper · qvel ≤ 0)
+            dissipated -= float(d.qfrc_damper @ d.qvel) * dt
         z_after = float(d.qpos[zq])
         energy -= float(out.wrench[2]) * (z_after - z_before)
+        pen_after = max(st.wall_height - z_after, 0.0)
+        out_wall[k] = energy
+        out_diss[k] = dissipated
+        out_v[k] = float(d.qvel[vz])
         if eq_rows is None:
             eq_rows = d.efc_type[: d.nefc] == mj.mjtConstraint.mjCNSTR_EQUALITY
         rows = d.efc_type[: d.nefc] == mj.mjtConstraint.mjCNSTR_EQUALITY
@@ -394,20 +441,37 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
         out_z[k] = z_after
         out_pen[k] = st.wall_height - z_after
         out_f[k] = float(out.wrench[2])
-        out_e[k] = energy
+        if contact_steps == 1 and e_start is None:
+            e_start = (
+                energy + dissipated - 0.5 * st.stiffness * max(st.wall_height - z_before, 0.0) ** 2
+            )
+        out_e[k] = (
+            energy + dissipated - 0.5 * st.stiffness * pen_after**2 - e_start
+            if e_start is not None
+            else 0.0
+        )
         out_tau[k] = out.torques
         out_status[k] = STATUS_NAMES.index(out.status)
     wall = time.perf_counter() - start
     blew_up = int(d.warning[mj.mjtWarning.mjWARN_BADQACC].number) > 0
     last = min(fault_step, n)
 
-    def settled(x: NDArray[np.float64], small: float) -> bool:
-        """Peak-to-peak of the last quarter small, or decayed from the quarter before."""
-        if last < 8:
-            return True
-        a_prev = float(np.ptp(x[last // 2 : 3 * last // 4]))
-        a_last = float(np.ptp(x[3 * last // 4 : last]))
-        return a_last <= small or a_last <= st.decay_ratio * a_prev
+    # Oscillation energy per window after the approach (module doc).
+    m_z = _plate_mass_z(device) + hand.mass
+    w = max(round(st.window * st.rate), 2)
+    first = min(round(hand.approach * st.rate), last)
+    energies = []
+    for a in range(first, last - w + 1, w):
+        zz, vv = out_z[a : a + w], out_v[a : a + w]
+        energies.append(
+            float(np.mean(0.5 * m_z * vv**2 + 0.5 * st.stiffness * (zz - np.mean(zz)) ** 2))
+        )
+    osc = np.array(energies)
+    growth_ratio: float | None = None
+    grew = False
+    if len(osc) >= 2:
+        growth_ratio = float(osc[-1] / osc[0]) if osc[0] > 0 else math.inf
+        grew = bool(osc[-1] > st.energy_floor and osc[-1] > st.growth * osc[0])
 
     faulted = int(np.count_nonzero(out_status != 0))
     faulted_before = int(np.count_nonzero(out_status[:last] != 0))
@@ -425,8 +489,7 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
             not blew_up
             and bool(np.all(np.isfinite(out_z)))
             and float(np.max(out_pen)) <= st.max_penetration
-            and settled(out_z, st.settle)
-            and settled(out_f, st.chatter * hand.push)
+            and not grew
         )
         passive = bool(np.min(out_e) >= -st.energy_tolerance)
     return WallRun(
@@ -445,15 +508,23 @@ def simulate_wall(device: Device, settings: WallSettings | None = None) -> WallR
         wall,
         faulted,
         no_verdict,
+        out_v,
+        out_wall,
+        out_diss,
+        osc,
+        growth_ratio,
     )
 
 
 @dataclass(frozen=True)
 class ZWidth:
     """Z-width: the largest wall stiffness (N/m) at each servo rate (Hz) and wall damping
-    (N·s/m) for which the contact stayed stable (``k_stable[i, j]`` for ``rates[i]``,
-    ``dampings[j]``) and for which it stayed passive (``k_passive``); 0 when none in ``k_range``
-    was, ``k_range[1]`` when all were; ``runs`` the number of simulated runs."""
+    (N·s/m) below which every scanned stiffness stayed stable (``k_stable[i, j]`` for
+    ``rates[i]``, ``dampings[j]``) and passive (``k_passive``), refined to ``cell`` (the ratio of
+    the final bracket); 0 when the smallest in ``k_range`` already failed, ``k_range[1]`` when all
+    passed. ``crossings_stable`` / ``crossings_passive`` list, per (rate, damping), every K at
+    which the verdict changed (the search does not assume monotonicity); ``runs`` the number of
+    simulated runs; ``seconds`` the length of each."""
 
     rates: tuple[float, ...]
     dampings: tuple[float, ...]
@@ -461,6 +532,10 @@ class ZWidth:
     k_passive: NDArray[np.float64]
     k_range: tuple[float, float]
     runs: int
+    cell: float = 1.0
+    seconds: float = 0.0
+    crossings_stable: tuple[tuple[tuple[float, ...], ...], ...] = ()
+    crossings_passive: tuple[tuple[tuple[float, ...], ...], ...] = ()
 
     def summary(self) -> dict[str, object]:
         """Plain data (N/m) for JSON."""
@@ -470,8 +545,47 @@ class ZWidth:
             "k_stable_N_per_m": self.k_stable.tolist(),
             "k_passive_N_per_m": self.k_passive.tolist(),
             "k_range_N_per_m": list(self.k_range),
+            "cell_ratio": self.cell,
+            "seconds_per_run": self.seconds,
+            "crossings_stable_N_per_m": [list(map(list, r)) for r in self.crossings_stable],
+            "crossings_passive_N_per_m": [list(map(list, r)) for r in self.crossings_passive],
             "runs": self.runs,
         }
+
+
+def boundary_search(
+    verdict: Callable[[float], bool], k_range: tuple[float, float], scan: int, iterations: int
+) -> tuple[float, tuple[float, ...], float]:
+    """Scan ``scan`` log-spaced K over ``k_range``, then bisect (in log K, ``iterations``
+    halvings) every interval in which ``verdict`` changes. Returns the boundary (the first
+    crossing from below: the lower end of its final bracket; 0 if the first K fails,
+    ``k_range[1]`` if none does), every crossing (geometric middle of its bracket) and the
+    final bracket ratio (the search cell)."""
+    ks = np.geomspace(k_range[0], k_range[1], scan)
+    ok = [verdict(float(k)) for k in ks]
+    crossings: list[float] = []
+    lowers: list[float] = []
+    ratio = float(ks[1] / ks[0]) if scan > 1 else 1.0
+    for i in range(scan - 1):
+        if ok[i] == ok[i + 1]:
+            continue
+        lo, hi = float(ks[i]), float(ks[i + 1])
+        for _ in range(iterations):
+            mid = math.sqrt(lo * hi)
+            if verdict(mid) == ok[i]:
+                lo = mid
+            else:
+                hi = mid
+        crossings.append(math.sqrt(lo * hi))
+        lowers.append(lo)
+        ratio = hi / lo
+    if not ok[0]:
+        limit = 0.0
+    elif lowers:
+        limit = lowers[0]
+    else:
+        limit = float(k_range[1])
+    return limit, tuple(crossings), ratio
 
 
 def z_width(
@@ -479,42 +593,55 @@ def z_width(
     rates: tuple[float, ...] = (1000.0, 10000.0),
     dampings: tuple[float, ...] = (0.0, 2.0, 5.0),
     k_range: tuple[float, float] = (100.0, 1e6),
-    iterations: int = 6,
+    iterations: int = 4,
     base: WallSettings | None = None,
+    scan: int = 9,
 ) -> ZWidth:
-    """The Z-width by bisection in log k over ``k_range`` (N/m) at each rate and damping, once
-    for stability and once for passivity (each assumed monotone in k), with ``base`` (default:
-    0.5 s runs) for everything else; the verdicts are those of :func:`simulate_wall`."""
-    st0 = base or WallSettings(seconds=0.5)
-    out = {
-        "stable": np.zeros((len(rates), len(dampings))),
-        "passive": np.zeros((len(rates), len(dampings))),
-    }
+    """The Z-width by a scan of ``scan`` log-spaced k over ``k_range`` (N/m), each change of
+    verdict refined by ``iterations`` bisections (:func:`boundary_search`), at each rate and
+    damping, once for stability and once for passivity (one run gives both verdicts), with
+    ``base`` (default: 1 s runs, 0.8 s of contact after the approach) for everything else; the
+    verdicts are those of :func:`simulate_wall` (no verdict counts as a failure)."""
+    st0 = base or WallSettings(seconds=1.0)
+    shape = (len(rates), len(dampings))
+    out = {"stable": np.zeros(shape), "passive": np.zeros(shape)}
+    cross: dict[str, list[list[tuple[float, ...]]]] = {"stable": [], "passive": []}
     runs = 0
+    cell = 1.0
     cache: dict[tuple[float, float, float], WallRun] = {}
 
-    def verdict(rate: float, b: float, k: float, which: str) -> bool:
+    def run(rate: float, b: float, k: float) -> WallRun:
         nonlocal runs
         key = (rate, b, k)
         if key not in cache:
             runs += 1
             cache[key] = simulate_wall(device, replace(st0, rate=rate, damping=b, stiffness=k))
-        return bool(getattr(cache[key], which))  # no verdict counts as not stable/passive
+        return cache[key]
 
     for which, table in out.items():
         for i, rate in enumerate(rates):
+            cross[which].append([])
             for j, b in enumerate(dampings):
-                lo, hi = k_range
-                if not verdict(rate, b, lo, which):
-                    continue
-                if verdict(rate, b, hi, which):
-                    table[i, j] = hi
-                    continue
-                for _ in range(iterations):
-                    mid = math.sqrt(lo * hi)
-                    lo, hi = (mid, hi) if verdict(rate, b, mid, which) else (lo, mid)
-                table[i, j] = lo
-    return ZWidth(tuple(rates), tuple(dampings), out["stable"], out["passive"], k_range, runs)
+                limit, xs, cell = boundary_search(
+                    lambda k, r=rate, bb=b, w=which: bool(getattr(run(r, bb, k), w)),
+                    k_range,
+                    scan,
+                    iterations,
+                )
+                table[i, j] = limit
+                cross[which][i].append(xs)
+    return ZWidth(
+        tuple(rates),
+        tuple(dampings),
+        out["stable"],
+        out["passive"],
+        k_range,
+        runs,
+        cell,
+        st0.seconds,
+        tuple(tuple(r) for r in cross["stable"]),
+        tuple(tuple(r) for r in cross["passive"]),
+    )
 
 
 @dataclass(frozen=True)
