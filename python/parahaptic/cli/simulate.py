@@ -90,6 +90,16 @@ def _wall(args: argparse.Namespace) -> int:
             f"fault {fd.kind}: {fd.status_after}, zero torque "
             f"{fd.steps_to_zero} step(s) after the fault"
         )
+    zt = out.numbers.get("zwidth")
+    if isinstance(zt, dict):
+        for i, rate in enumerate(zt["rates_Hz"]):
+            cells = ", ".join(
+                f"B = {b:g}: {zt['k_stable_N_per_m'][i][j] / 1e3:.3g} "
+                f"(passive {zt['k_passive_N_per_m'][i][j] / 1e3:.3g})"
+                for j, b in enumerate(zt["dampings_Ns_per_m"])
+                if b in (0.0, 2.0, 5.0)
+            )
+            print(f"Z-width (theory) at {rate:g} Hz, N/mm: {cells}")
     if out.zwidth is not None:
         zw = out.zwidth
         for i, rate in enumerate(zw.rates):
@@ -139,7 +149,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         help="wall damping, N·s/m, >= 0 (0)",
     )
     w.add_argument("--seconds", type=_seconds, default=1.0, help="simulated time, s (1)")
-    w.add_argument("--no-zwidth", action="store_true", help="skip the Z-width search (~30 s)")
+    w.add_argument("--no-zwidth", action="store_true", help="skip the Z-width (theory and two simulated checks, ~2 s)")
     w.add_argument("--out", default="out/simulate", help="output directory (default: %(default)s)")
     w.set_defaults(func=_wall)
     return p

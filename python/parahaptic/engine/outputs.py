@@ -23,6 +23,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from ..device import Device  # noqa: E402
 from .simulate import (  # noqa: E402
     FaultDrill,
+    HandSettings,
     WallRun,
     WallSettings,
     ZWidth,
@@ -30,11 +31,14 @@ from .simulate import (  # noqa: E402
     simulate_wall,
     z_width,
 )
+from .theory import zwidth_theory  # noqa: E402
 
 __all__ = [
     "SimulationOutputs",
     "wall_figure",
     "zwidth_figure",
+    "zwidth_theory_figure",
+    "theory_zwidth",
     "fault_figure",
     "write_simulation",
 ]
@@ -82,6 +86,112 @@ def zwidth_figure(zw: ZWidth) -> Figure:
     return fig
 
 
+def theory_zwidth(
+    device: Device,
+    rates: tuple[float, ...] = (1000.0, 10000.0),
+    dampings: tuple[float, ...] = tuple(np.linspace(0.0, 10.0, 21)),
+    physical_damping: float | None = None,
+    hand: HandSettings | None = None,
+    checks: bool = True,
+) -> dict[str, object]:
+    """The analytic Z-width (``engine.theory``) over wall dampings at each rate, SI, with the
+    hand's mass and damping in the stability model; with ``checks``, two simulated runs at the
+    first rate and B = 0 (stable at 0.8 × the analytic boundary, unstable at 1.3 ×; plain
+    backward difference, continuous encoders) and whether each agrees with the theory."""
+    h = hand or HandSettings(approach=0.6)
+    ks, kp = [], []
+    b = 0.0
+    for rate in rates:
+        row_s, row_p = [], []
+        for bw in dampings:
+            th = zwidth_theory(
+                device,
+                rate,
+                bw,
+                physical_damping,
+                added_mass=h.mass,
+                added_damping=h.damping,
+                parallel_stiffness=h.stiffness,
+                grid=41,
+            )
+            b = th.physical_damping
+            row_s.append(th.k_stable)
+            row_p.append(th.k_passive)
+        ks.append(row_s)
+        kp.append(row_p)
+    out_checks = []
+    if checks:
+        motors = device.physical.motors.replace(encoder_counts=(float("inf"), float("inf")))
+        smooth = Device(device.design, device.lower_motor, device.physical.replace(motors=motors))
+        k0 = ks[0][0]
+        for factor in (0.8, 1.3):
+            st = WallSettings(
+                stiffness=factor * k0, rate=rates[0], velocity_cutoff=None, seconds=1.0, hand=h
+            )
+            r = simulate_wall(smooth, st)
+            out_checks.append(
+                {
+                    "rate_Hz": rates[0],
+                    "wall_damping_Ns_per_m": 0.0,
+                    "stiffness_N_per_m": factor * k0,
+                    "theory_stable": factor < 1,
+                    "simulated_stable": r.stable,
+                    "simulated_passive": r.passive,
+                    "oscillation_growth": r.growth,
+                    "agree": r.stable == (factor < 1),
+                }
+            )
+    return {
+        "source": "linearised sampled-data loop (engine.theory), simulated checks",
+        "rates_Hz": list(rates),
+        "dampings_Ns_per_m": [float(v) for v in dampings],
+        "physical_damping_Ns_per_m": b,
+        "k_stable_N_per_m": ks,
+        "k_passive_N_per_m": kp,
+        "checks": out_checks,
+    }
+
+
+def zwidth_theory_figure(zt: dict) -> Figure:  # type: ignore[type-arg]
+    """K against B for each rate: the analytic stability boundary (solid), Colgate & Schenkel's
+    passivity line 2(b − |B|)/T (dashed), and the simulated checks (filled: stable, open: not)."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    bs = np.array(zt["dampings_Ns_per_m"])
+    for i, rate in enumerate(zt["rates_Hz"]):
+        c = f"C{i}"
+        ks = np.array(zt["k_stable_N_per_m"][i]) / 1e3
+        kp = np.array(zt["k_passive_N_per_m"][i]) / 1e3
+        ax.plot(
+            bs, np.where(ks > 0, ks, np.nan), "-", color=c, label=f"{rate:g} Hz, stable (theory)"
+        )
+        ax.plot(
+            bs,
+            np.where(kp > 0, kp, np.nan),
+            "--",
+            color=c,
+            label=f"{rate:g} Hz, passive 2(b−|B|)/T",
+        )
+    for ch in zt["checks"]:
+        i = zt["rates_Hz"].index(ch["rate_Hz"])
+        ax.plot(
+            ch["wall_damping_Ns_per_m"],
+            ch["stiffness_N_per_m"] / 1e3,
+            "o",
+            color=f"C{i}",
+            mfc=f"C{i}" if ch["simulated_stable"] else "none",
+            label="simulated: stable (filled) / not (open)" if ch is zt["checks"][0] else None,
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("wall damping B (N·s/m)")
+    ax.set_ylabel("wall stiffness K (N/mm)")
+    ax.set_title(
+        f"Z-width at home along z, physical damping b = {zt['physical_damping_Ns_per_m']:.3g} N·s/m"
+    )
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 def fault_figure(drills: list[FaultDrill], window: float = 0.02) -> Figure:
     """The six joint torques around each fault (± ``window`` s), the fault's step marked."""
     fig, axes = plt.subplots(len(drills), 1, figsize=(8, 3.2 * len(drills)), squeeze=False)
@@ -125,11 +235,12 @@ def write_simulation(
     out_dir: str | Path,
     settings: WallSettings | None = None,
     *,
-    zwidth: bool = True,
-    zwidth_iterations: int = 6,
+    zwidth: bool | str = True,
+    zwidth_iterations: int = 4,
 ) -> SimulationOutputs:
     """Run the wall (``settings``), the fault drill (θ5 sensor, encoder jump) and, with
-    ``zwidth``, the Z-width search; write ``wall.csv``, ``wall.png``, ``faults.png``,
+    ``zwidth``, the analytic Z-width with two simulated checks (``"simulated"``: also the
+    simulated scan-and-refine search, minutes); write ``wall.csv``, ``wall.png``, ``faults.png``,
     ``zwidth.png`` and ``simulation.json`` in ``out_dir``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -163,9 +274,12 @@ def write_simulation(
     )
     drills = tuple(fault_drill(device, k, fault_base) for k in ("theta5", "encoder"))
     files["faults_png"] = _save(fault_figure(list(drills)), out / "faults.png")
-    zw = z_width(device, iterations=zwidth_iterations) if zwidth else None
+    zw = z_width(device, iterations=zwidth_iterations) if zwidth == "simulated" else None
+    zt = theory_zwidth(device) if zwidth else None
+    if zt is not None:
+        files["zwidth_png"] = _save(zwidth_theory_figure(zt), out / "zwidth.png")
     if zw is not None:
-        files["zwidth_png"] = _save(zwidth_figure(zw), out / "zwidth.png")
+        files["zwidth_simulated_png"] = _save(zwidth_figure(zw), out / "zwidth_simulated.png")
     numbers: dict[str, object] = {
         "wall": run.summary(),
         "faults": [
@@ -177,7 +291,8 @@ def write_simulation(
             }
             for fd in drills
         ],
-        "zwidth": zw.summary() if zw is not None else None,
+        "zwidth": zt,
+        "zwidth_simulated": zw.summary() if zw is not None else None,
         "loop_speed": {
             "seconds_simulated": st.seconds,
             "wall_seconds": run.wall_seconds,
