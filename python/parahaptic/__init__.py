@@ -29,7 +29,6 @@ from .design.kcdi import (
     estimate_bounds,
     kcdi,
 )
-from .joints import JointRequirements, joint_requirements
 from .device import (
     APPARENT_MASS_NAMES,
     FEEL_NAMES,
@@ -60,6 +59,7 @@ from .device import (
     release_buffers,
 )
 from .engine import MjcfSettings, export_mjcf
+from .joints import JointRequirements, joint_requirements
 from .runtime import ServoSettings
 from .sizing import (
     ActuatorSizing,

@@ -196,9 +196,7 @@ def target_poses(target: DexterousWorkspace | ArrayLike) -> NDArray[np.float64]:
             raise ValueError(
                 "target: the workspace has no dexterous node (no pose to require anything of)"
             )
-        return np.hstack(
-            [np.repeat(pts, len(samples), axis=0), np.tile(samples, (len(pts), 1))]
-        )
+        return np.hstack([np.repeat(pts, len(samples), axis=0), np.tile(samples, (len(pts), 1))])
     poses = np.asarray(target, dtype=np.float64)
     if poses.ndim == 1 and poses.shape == (6,):
         poses = poses[None, :]
@@ -217,9 +215,7 @@ def target_poses(target: DexterousWorkspace | ArrayLike) -> NDArray[np.float64]:
     return poses
 
 
-def joint_requirements(
-    device: Device, target: DexterousWorkspace | ArrayLike
-) -> JointRequirements:
+def joint_requirements(device: Device, target: DexterousWorkspace | ArrayLike) -> JointRequirements:
     """The requirements of every joint over ``target`` (module doc). Raises ``ValueError`` for an
     empty target, a non-finite pose or a pose the device cannot reach (named by its index)."""
     raw = _core_joint_requirements(device._inner, target_poses(target))

@@ -38,8 +38,11 @@ def add_parser(sub: Any) -> None:
         "Physical.example()); without it only the requirements are printed",
     )
     p.add_argument(
-        "--step", type=step_mm, default=0.01, metavar="MM", help="workspace grid step in mm "
-        "(default: 10)"
+        "--step",
+        type=step_mm,
+        default=0.01,
+        metavar="MM",
+        help="workspace grid step in mm (default: 10)",
     )
     add_reading_options(p)
     p.add_argument(

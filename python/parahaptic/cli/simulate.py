@@ -149,7 +149,11 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         help="wall damping, N·s/m, >= 0 (0)",
     )
     w.add_argument("--seconds", type=_seconds, default=1.0, help="simulated time, s (1)")
-    w.add_argument("--no-zwidth", action="store_true", help="skip the Z-width (theory and two simulated checks, ~2 s)")
+    w.add_argument(
+        "--no-zwidth",
+        action="store_true",
+        help="skip the Z-width (theory and two simulated checks, ~2 s)",
+    )
     w.add_argument("--out", default="out/simulate", help="output directory (default: %(default)s)")
     w.set_defaults(func=_wall)
     return p

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -122,7 +123,11 @@ def theory_zwidth(
     out_checks = []
     if checks:
         motors = device.physical.motors.replace(encoder_counts=(float("inf"), float("inf")))
-        smooth = Device(device.design, device.lower_motor, device.physical.replace(motors=motors))
+        smooth = Device(
+            device.design,
+            device.lower_motor,  # type: ignore[arg-type]
+            device.physical.replace(motors=motors),
+        )
         k0 = ks[0][0]
         for factor in (0.8, 1.3):
             st = WallSettings(
@@ -152,7 +157,7 @@ def theory_zwidth(
     }
 
 
-def zwidth_theory_figure(zt: dict) -> Figure:  # type: ignore[type-arg]
+def zwidth_theory_figure(zt: dict[str, Any]) -> Figure:
     """K against B for each rate: the analytic stability boundary (solid), Colgate & Schenkel's
     passivity line 2(b − |B|)/T (dashed), and the simulated checks (filled: stable, open: not)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))

@@ -622,8 +622,12 @@ def z_width(
         for i, rate in enumerate(rates):
             cross[which].append([])
             for j, b in enumerate(dampings):
+
+                def ok(k: float, r: float = rate, bb: float = b, w: str = which) -> bool:
+                    return bool(getattr(run(r, bb, k), w))
+
                 limit, xs, cell = boundary_search(
-                    lambda k, r=rate, bb=b, w=which: bool(getattr(run(r, bb, k), w)),
+                    ok,
                     k_range,
                     scan,
                     iterations,
