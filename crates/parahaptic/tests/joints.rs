@@ -36,12 +36,15 @@ fn dirs_c(dev: &Device, poses: &[Pose], i: usize) -> Vec<Vector3<f64>> {
 }
 
 fn max_angle(axis: &Vector3<f64>, dirs: &[Vector3<f64>]) -> f64 {
-    let min_dot = dirs.iter().map(|d| axis.dot(d)).fold(f64::INFINITY, f64::min);
+    let min_dot = dirs
+        .iter()
+        .map(|d| axis.dot(d))
+        .fold(f64::INFINITY, f64::min);
     min_dot.clamp(-1.0, 1.0).acos()
 }
 
 /// Brute-force smallest cone (the test's own, independent of the core): see its caller.
-fn brute_cone(dirs: &[Vector3<f64>], thin: &[Vector3<f64>]) -> f64 {
+fn brute_cone(dirs: &[Vector3<f64>]) -> f64 {
     let n = 40_000;
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let coarse = (0..n)
@@ -50,14 +53,14 @@ fn brute_cone(dirs: &[Vector3<f64>], thin: &[Vector3<f64>]) -> f64 {
             let r = (1.0 - z * z).sqrt();
             let t = golden * k as f64;
             let a = Vector3::new(r * t.cos(), r * t.sin(), z);
-            (max_angle(&a, thin), a)
+            (max_angle(&a, dirs), a)
         })
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .unwrap()
         .1;
     let u = coarse.cross(&Vector3::x()).normalize();
     let w = coarse.cross(&u);
-    let (span, m) = (1.5f64.to_radians(), 50);
+    let (span, m) = (2.0f64.to_radians(), 50);
     let mut best = f64::INFINITY;
     for i in -m..=m {
         for j in -m..=m {
@@ -93,10 +96,9 @@ fn table2_cones_agree_with_brute_force_sampling() {
         let dirs = dirs_c(&dev, &target, 0);
         let cone = req.legs[0].cones[0];
         // Brute force, independent of the core's methods: the best of 40 000 axes spread over
-        // the sphere (1° apart) on every 7th direction, then the best of a dense patch of
-        // axes 0.03° apart within 1.5° of it on every direction.
-        let thin: Vec<Vector3<f64>> = dirs.iter().step_by(7).copied().collect();
-        let brute = brute_cone(&dirs, &thin);
+        // the sphere (1° apart), then the best of a dense patch of
+        // axes 0.04° apart within 2° of it.
+        let brute = brute_cone(&dirs);
         assert!(
             (cone.half_angle - brute).abs() < 0.2f64.to_radians(),
             "{label}: core {:.3}° vs brute force {:.3}°",
@@ -169,12 +171,13 @@ fn ranges_hold_every_angle_of_the_ik_and_legs_agree_by_symmetry() {
         .map(|p| p.rotated_about_z(2.0 * std::f64::consts::FRAC_PI_3))
         .collect();
     let req2 = dev.joint_requirements(&turned).unwrap();
-    for j in 0..6 {
-        let (a, b) = (req.legs[0].ranges[j], req2.legs[1].ranges[j]);
+    for (name, (a, b)) in JOINT_NAMES
+        .iter()
+        .zip(req.legs[0].ranges.iter().zip(&req2.legs[1].ranges))
+    {
         assert!(
             (a.min - b.min).abs() < 1e-9 && (a.max - b.max).abs() < 1e-9,
-            "{}",
-            JOINT_NAMES[j]
+            "{name}"
         );
     }
     for s in 0..2 {

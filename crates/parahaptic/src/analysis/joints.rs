@@ -23,7 +23,7 @@
 //! (expected linear time) with caps through one, two or three directions. When the directions do
 //! not fit in a hemisphere no exact convex form exists: the axis minimising the largest angle is
 //! searched on a Fibonacci grid of [`SEARCH_AXES`] axes over the directions reduced to one per
-//! cell of [`REDUCE_CELL`] rad, then refined by a pattern search on every direction down to
+//! cell of [`REDUCE_CELL`] rad (≈ 3°), then refined by a pattern search on every direction down to
 //! 1e-7 rad ([`ConeMethod::Search`]). The gimbal's first axis is placed by the same search,
 //! minimising the largest |f · d| (the axis farthest from every link direction and its
 //! antipode), its zero at the cone's axis projected orthogonally to f.
@@ -36,9 +36,13 @@ use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Axes of the global search of a cone above 90° and of a gimbal's mounting.
-pub const SEARCH_AXES: usize = 4000;
-/// Cell of the direction reduction before the global search, rad (≈ 0.3°).
-pub const REDUCE_CELL: f64 = 0.005;
+pub const SEARCH_AXES: usize = 2000;
+/// Cell of the direction reduction before the global search, rad (≈ 3°): the grid only finds
+/// the basin; the refinement reads every direction.
+pub const REDUCE_CELL: f64 = 0.05;
+/// Containment tests per direction that the exact cone may spend (expected: a small constant)
+/// before the directions are taken not to fit in a hemisphere.
+const WELZL_BUDGET: usize = 64;
 /// Containment tolerance of the exact cone, rad (rounding of the dot products).
 const CAP_TOL: f64 = 1e-12;
 
@@ -241,9 +245,14 @@ fn shuffled(n: usize) -> Vec<usize> {
 }
 
 /// The minimum enclosing cap of unit directions by Welzl's move-to-front iteration; None when
-/// no cap below a hemisphere holds them all.
+/// no cap below a hemisphere holds them all. The iteration is LP-type (expected linear) only
+/// when the directions fit in a hemisphere: past one, the caps through three directions stop
+/// being the smallest of the processed set and the loops churn. So the tests of containment
+/// are bounded by [`WELZL_BUDGET`] per direction, and the answer is checked against every
+/// direction; either failing hands the cone to the search.
 fn min_cap(dirs: &[Vector3<f64>]) -> Option<Cap> {
     let d: Vec<Vector3<f64>> = shuffled(dirs.len()).into_iter().map(|k| dirs[k]).collect();
+    let mut budget = WELZL_BUDGET * d.len();
     let mut cap = Cap {
         axis: d[0],
         cos: 1.0,
@@ -261,17 +270,14 @@ fn min_cap(dirs: &[Vector3<f64>]) -> Option<Cap> {
                 continue;
             }
             cap = Cap::of2(&d[i], &d[j])?;
+            budget = budget.checked_sub(j)?;
             for k in 0..j {
                 if !cap.holds(&d[k]) {
                     cap = Cap::of3(&d[i], &d[j], &d[k])?;
                 }
             }
         }
-        if cap.cos <= 0.0 {
-            return None;
-        }
     }
-    // LP-type only below a hemisphere: check the answer holds every direction.
     (cap.cos > 0.0 && d.iter().all(|x| cap.holds(x))).then_some(cap)
 }
 
@@ -298,35 +304,63 @@ fn fibonacci_axes(n: usize) -> impl Iterator<Item = Vector3<f64>> {
     })
 }
 
-/// The unit axis minimising `cost(axis, dirs)` (a maximum over the directions): the best of the
-/// Fibonacci grid on the reduced directions, then a pattern search on every direction.
+/// The unit axis minimising the largest `per(axis, d)` over the directions, and that largest
+/// value: the best of the Fibonacci grid on the reduced directions, then a pattern search on
+/// every direction. `per` must change by at most |Δaxis| when the axis moves (a dot product
+/// does), so a trial at distance `step` can only be decided by the directions within `2 step`
+/// of the current largest value: the pattern search tests those alone (exact, and much fewer).
 fn search_axis(
     dirs: &[Vector3<f64>],
-    cost: impl Fn(&Vector3<f64>, &[Vector3<f64>]) -> f64,
+    per: impl Fn(&Vector3<f64>, &Vector3<f64>) -> f64,
 ) -> (Vector3<f64>, f64) {
+    let cost = |a: &Vector3<f64>, set: &[Vector3<f64>]| {
+        set.iter()
+            .map(|d| per(a, d))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
     let few = reduced(dirs);
     let mut best = fibonacci_axes(SEARCH_AXES)
         .map(|a| (cost(&a, &few), a))
         .min_by(|x, y| x.0.total_cmp(&y.0))
         .map(|(_, a)| a)
         .unwrap_or_else(Vector3::z);
-    let mut value = cost(&best, dirs);
     // Grid spacing ≈ sqrt(4π / n) rad.
     let mut step = (4.0 * PI / SEARCH_AXES as f64).sqrt();
+    // The directions that can decide a trial within `reach` of `a`: those whose value is within
+    // 2 reach of the largest (each value moves by at most the axis's displacement).
+    let active_set = |a: &Vector3<f64>, reach: f64| {
+        let value = cost(a, dirs);
+        let active: Vec<Vector3<f64>> = dirs
+            .iter()
+            .filter(|d| per(a, d) >= value - 2.0 * reach)
+            .copied()
+            .collect();
+        (value, active)
+    };
+    // Refreshed once the axis has moved half its reach from where the set was taken.
+    let mut reach = 16.0 * step;
+    let (mut value, mut active) = active_set(&best, reach);
+    let mut moved = 0.0;
     while step > 1e-7 {
         let (u, w) = tangent_basis(&best);
-        let mut moved = false;
+        let mut accepted = false;
         for k in 0..8 {
             let (s, c) = (k as f64 * PI / 4.0).sin_cos();
             let trial = (best + step * (c * u + s * w)).normalize();
-            let v = cost(&trial, dirs);
+            let v = cost(&trial, &active);
             if v < value {
-                (best, value, moved) = (trial, v, true);
+                moved += (trial - best).norm();
+                (best, value, accepted) = (trial, v, true);
                 break;
             }
         }
-        if !moved {
+        if !accepted {
             step *= 0.5;
+        }
+        if moved + step > 0.5 * reach || (!accepted && step < reach / 64.0) {
+            reach = 16.0 * step;
+            (value, active) = active_set(&best, reach);
+            moved = 0.0;
         }
     }
     (best, value)
@@ -367,7 +401,8 @@ pub fn smallest_cone(dirs: &[Vector3<f64>], default_axis: &Vector3<f64>) -> Cone
             }
         }
         None => {
-            let (axis, half_angle) = search_axis(dirs, max_angle);
+            let (axis, neg_cos) = search_axis(dirs, |a, d| -a.dot(d));
+            let half_angle = (-neg_cos).clamp(-1.0, 1.0).acos();
             Cone {
                 half_angle,
                 axis,
@@ -376,11 +411,6 @@ pub fn smallest_cone(dirs: &[Vector3<f64>], default_axis: &Vector3<f64>) -> Cone
             }
         }
     }
-}
-
-/// The largest |f · d| over the directions: sin of 90° minus the smallest lock distance.
-fn lock_cost(f: &Vector3<f64>, dirs: &[Vector3<f64>]) -> f64 {
-    dirs.iter().map(|d| f.dot(d).abs()).fold(0.0, f64::max)
 }
 
 /// The mounting of a gimbal whose first axis is `f`, with its zero at `zero` projected
@@ -405,7 +435,8 @@ pub fn gimbal_angles(m: &Matrix3<f64>, l: &Matrix3<f64>) -> [f64; 3] {
 }
 
 fn gimbal(frames: &[Matrix3<f64>], dirs: &[Vector3<f64>], cone: &Cone) -> Gimbal {
-    let (f, _) = search_axis(dirs, lock_cost);
+    // The largest |f · d| is the sine of 90° minus the smallest lock distance.
+    let (f, _) = search_axis(dirs, |f, d| f.dot(d).abs());
     let mounting = gimbal_mounting(&f, &cone.axis);
     let angles: Vec<[f64; 3]> = frames.iter().map(|l| gimbal_angles(&mounting, l)).collect();
     let range = |j: usize| {
