@@ -66,7 +66,9 @@ class DexterousWorkspace:
     ``points`` (K, 3) m; ``nodes`` (K, 3) grid indices; ``local`` the local indices at each node
     (means over the orientation samples); ``volume`` V in m³ (eq 35); ``global_indices`` the
     means over the nodes (eq 40, 42); ``touches_box`` True when a node lies on the box boundary;
-    ``within_limits`` and ``collision_free`` the physical parts of the criterion that were asked.
+    ``within_limits`` and ``collision_free`` the physical parts of the criterion that were asked;
+    ``method`` "grid" or "adaptive" and ``evaluated_nodes`` the grid nodes evaluated (None for a
+    workspace built by hand).
     ``handle`` is the core's workspace these were read from: :func:`parahaptic.size_actuators`
     and :func:`parahaptic.feel_summary` run the core's forms on it (a workspace built by hand,
     or unpickled, has none and is evaluated at its ``points``).
@@ -85,6 +87,8 @@ class DexterousWorkspace:
     criterion: str
     within_limits: bool = False
     collision_free: bool = False
+    method: str = "grid"
+    evaluated_nodes: int | None = None
     handle: _core.Workspace | None = field(default=None, compare=False)
     extent: Extent = field(init=False)
 
@@ -136,6 +140,7 @@ def workspace_settings(
     serial_margin: float = _DEFAULT.serial_margin,
     within_limits: bool = _DEFAULT.within_limits,
     collision_free: bool = _DEFAULT.collision_free,
+    method: str = _DEFAULT.method,
 ) -> _core.WorkspaceSettings:
     """A :class:`WorkspaceSettings` from the keyword arguments of :func:`dexterous_workspace`
     (``box`` as ((xmin, xmax), (ymin, ymax), (zmin, zmax)) m). Raises ``ValueError`` naming a
@@ -145,6 +150,8 @@ def workspace_settings(
         raise ValueError(f"box must be ((xmin, xmax), (ymin, ymax), (zmin, zmax)) in m, got {box}")
     if criterion not in ("paper", "strict"):
         raise ValueError(f"criterion must be 'paper' or 'strict', got {criterion!r}")
+    if method not in ("grid", "adaptive"):
+        raise ValueError(f"method must be 'grid' or 'adaptive', got {method!r}")
     return WorkspaceSettings(
         step=float(step),
         box_min=(float(b[0, 0]), float(b[1, 0]), float(b[2, 0])),
@@ -156,6 +163,7 @@ def workspace_settings(
         serial_margin=float(serial_margin),
         within_limits=bool(within_limits),
         collision_free=bool(collision_free),
+        method=method,
     )
 
 
@@ -171,13 +179,17 @@ def dexterous_workspace(
     *,
     within_limits: bool = _DEFAULT.within_limits,
     collision_free: bool = _DEFAULT.collision_free,
+    method: str = _DEFAULT.method,
     settings: WorkspaceSettings | None = None,
 ) -> DexterousWorkspace:
     """The dexterous workspace of ``device`` and its global indices (model.md §7), with the
     given ``settings`` or those of the keyword arguments (:func:`workspace_settings`).
     ``within_limits`` and ``collision_free`` also ask every orientation sample to keep the
     joints within ``device.physical``'s limits and its solids apart (model.md §11,
-    docs/collision.md).
+    docs/collision.md). ``method="adaptive"`` finds the nodes of the same grid by refining a
+    coarse grid (at most 10 mm, 16 x ``step``; README "Adaptive refinement"): the grid's nodes,
+    V and global indices except islands farther than 20 mm from every dexterous coarse node;
+    it accepts grids up to 1e9 nodes (the grid 5e7), steps >= 0.1 mm for both.
 
     Warns with :class:`BoxTooSmallWarning` when the workspace touches the box.
     """
@@ -192,6 +204,7 @@ def dexterous_workspace(
             serial_margin,
             within_limits,
             collision_free,
+            method,
         )
     raw = _core.dexterous_workspace(device._inner, settings)
     ws = DexterousWorkspace(
@@ -208,6 +221,8 @@ def dexterous_workspace(
         criterion=settings.criterion,
         within_limits=settings.within_limits,
         collision_free=settings.collision_free,
+        method=settings.method,
+        evaluated_nodes=raw.evaluated_nodes,
         handle=raw,
     )
     if ws.touches_box:

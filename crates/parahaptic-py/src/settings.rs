@@ -417,6 +417,8 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", fields {
     within_limits: bool = |s| s.within_limits,
     /// No two bodies of the device intersect at any sample (model.md §11).
     collision_free: bool = |s| s.collision_free,
+    /// "grid" (every node) or "adaptive" (a coarse grid refined, README "Adaptive refinement").
+    method: &'static str = |s| s.method.name(),
 }, {
     #[new]
     #[pyo3(signature = (
@@ -430,6 +432,7 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", fields {
         serial_margin = WorkspaceSettings::default().serial_margin,
         within_limits = WorkspaceSettings::default().within_limits,
         collision_free = WorkspaceSettings::default().collision_free,
+        method = WorkspaceSettings::default().method.name(),
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -443,6 +446,7 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", fields {
         serial_margin: f64,
         within_limits: bool,
         collision_free: bool,
+        method: &str,
     ) -> CoreResult<Self> {
         let inner = WorkspaceSettings {
             step,
@@ -455,6 +459,7 @@ settings_class!(PyWorkspaceSettings, "WorkspaceSettings", fields {
             serial_margin,
             within_limits,
             collision_free,
+            method: method.parse()?,
         };
         inner.validate()?;
         Ok(PyWorkspaceSettings { inner })

@@ -21,7 +21,8 @@ use pyo3::types::PyTuple;
 /// A dexterous workspace (eq 35, 40, 42): `points` (K, 3) m and `nodes` (K, 3) grid indices
 /// of the dexterous nodes, `local` (K, 6) the local indices at each (means over the orientation
 /// samples, `INDEX_NAMES` order), `volume` V (m³), `global_indices` (6,) their means,
-/// `grid_shape`, `touches_box` (a node on the box boundary) and the `settings` used.
+/// `grid_shape`, `touches_box` (a node on the box boundary), `evaluated_nodes` and the
+/// `settings` used.
 #[pyclass(name = "Workspace", module = "parahaptic._core", frozen)]
 pub struct PyWorkspace {
     pub(crate) inner: parahaptic::Workspace,
@@ -63,6 +64,12 @@ impl PyWorkspace {
     #[getter]
     fn touches_box(&self) -> bool {
         self.inner.touches_box
+    }
+    /// Grid nodes evaluated (after the mirror fold): all with method "grid", fewer with
+    /// "adaptive".
+    #[getter]
+    fn evaluated_nodes(&self) -> usize {
+        self.inner.evaluated_nodes
     }
     #[getter]
     fn settings(&self) -> PyWorkspaceSettings {

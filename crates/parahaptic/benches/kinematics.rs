@@ -238,6 +238,30 @@ fn kinematics(c: &mut Criterion) {
         w.bench_function(name, |b| b.iter(|| real.dexterous_workspace(black_box(&s))));
     }
     w.finish();
+
+    // Issue 22: Table 2 at the default box, full grid 10/5/2.5 mm vs adaptive 10/5/2.5/1 mm
+    // (the same rows, one run each with node counts and V: examples/adaptive_timing.rs).
+    let mut a = c.benchmark_group("workspace_adaptive");
+    a.sample_size(10);
+    let table2 = parahaptic::Device::paper();
+    for (method, step) in [
+        (parahaptic::WorkspaceMethod::Grid, 0.010),
+        (parahaptic::WorkspaceMethod::Grid, 0.005),
+        (parahaptic::WorkspaceMethod::Grid, 0.0025),
+        (parahaptic::WorkspaceMethod::Adaptive, 0.010),
+        (parahaptic::WorkspaceMethod::Adaptive, 0.005),
+        (parahaptic::WorkspaceMethod::Adaptive, 0.0025),
+        (parahaptic::WorkspaceMethod::Adaptive, 0.001),
+    ] {
+        let s = parahaptic::WorkspaceSettings {
+            step,
+            method,
+            ..Default::default()
+        };
+        let name = format!("table2_{}_{}mm", method.name(), step * 1e3);
+        a.bench_function(name, |b| b.iter(|| table2.dexterous_workspace(black_box(&s))));
+    }
+    a.finish();
 }
 
 criterion_group!(benches, kinematics);

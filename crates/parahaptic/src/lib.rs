@@ -52,7 +52,7 @@ pub mod runtime;
 pub use analysis::{
     design_indices, ActuatorTorques, ApparentMass, CaseSizing, Criterion, DesignIndices, Feel,
     FeelSummary, MotorMax, OrientationBox, Over, Payload, Scheme, Sizing, SizingSettings,
-    Workspace, WorkspaceSettings,
+    Workspace, WorkspaceMethod, WorkspaceSettings,
 };
 pub use error::{Chain, Error, Result};
 pub use kernel::{

@@ -36,7 +36,10 @@ fn dirs_c(dev: &Device, poses: &[Pose], i: usize) -> Vec<Vector3<f64>> {
 }
 
 fn max_angle(axis: &Vector3<f64>, dirs: &[Vector3<f64>]) -> f64 {
-    let min_dot = dirs.iter().map(|d| axis.dot(d)).fold(f64::INFINITY, f64::min);
+    let min_dot = dirs
+        .iter()
+        .map(|d| axis.dot(d))
+        .fold(f64::INFINITY, f64::min);
     min_dot.clamp(-1.0, 1.0).acos()
 }
 

@@ -4,6 +4,7 @@
 //! bodies and the joint limits. It reads [`crate::kernel`] and [`crate::model`]; the parallel
 //! loops come from [`crate::par`].
 
+mod adaptive;
 mod collision;
 mod dynamics;
 mod feel;
@@ -12,6 +13,10 @@ mod limits;
 mod sizing;
 mod workspace;
 
+pub use adaptive::{
+    adaptive_factor, adaptive_margin_cells, ADAPTIVE_COARSE_STEP, ADAPTIVE_MARGIN,
+    ADAPTIVE_MAX_FACTOR,
+};
 pub use collision::{
     clearance, clearance_of, collides, min_distance, pair_name, segment_distance, signed_distance,
     solid_distance, solids, Solid, BODIES, BODY_NAMES, NO_PAIR, N_PAIRS, PAIRS, PAIR_NAMES,
@@ -38,6 +43,7 @@ pub use sizing::{
     Sizing, SizingSettings,
 };
 pub use workspace::{
-    design_indices, Criterion, DesignIndices, OrientationBox, Scheme, Workspace, WorkspaceSettings,
-    MAX_ORIENTATION_SAMPLES, MIRROR_TOLERANCE,
+    design_indices, Criterion, DesignIndices, OrientationBox, Scheme, Workspace, WorkspaceMethod,
+    WorkspaceSettings, MAX_ADAPTIVE_NODES, MAX_GRID_NODES, MAX_ORIENTATION_SAMPLES, MIN_STEP,
+    MIRROR_TOLERANCE,
 };

@@ -258,6 +258,57 @@ impl std::str::FromStr for Criterion {
     }
 }
 
+/// How the grid of a dexterous workspace is evaluated (model.md §7; README "Adaptive
+/// refinement"). Both give the workspace on the same grid of step `step`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum WorkspaceMethod {
+    /// Every node of the grid (on the rows y ≤ 0 and mirrored where that holds).
+    #[default]
+    Grid,
+    /// A coarse grid of [`adaptive_factor`] × `step` first, then every node of the coarse cells
+    /// that are not out at all eight corners with no mixed neighbour ([`crate::analysis`]'s
+    /// adaptive module doc: what it can miss).
+    Adaptive,
+}
+
+impl WorkspaceMethod {
+    /// The name [`WorkspaceMethod::from_str`](std::str::FromStr) reads: "grid" or "adaptive".
+    pub fn name(self) -> &'static str {
+        match self {
+            WorkspaceMethod::Grid => "grid",
+            WorkspaceMethod::Adaptive => "adaptive",
+        }
+    }
+}
+
+impl std::str::FromStr for WorkspaceMethod {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "grid" => Ok(WorkspaceMethod::Grid),
+            "adaptive" => Ok(WorkspaceMethod::Adaptive),
+            other => Err(Error::InvalidOption {
+                name: "method",
+                value: other.to_string(),
+                expected: "\"grid\" or \"adaptive\"",
+            }),
+        }
+    }
+}
+
+/// Smallest grid step accepted, m (0.1 mm): finer grids are beyond any use of the workspace
+/// here and beyond the memory bounds below on any box worth the name.
+pub const MIN_STEP: f64 = 1e-4;
+
+/// Largest number of grid nodes of [`WorkspaceMethod::Grid`] (its per-node results are kept:
+/// about 56 bytes a node, 2.8 GB at the bound).
+pub const MAX_GRID_NODES: f64 = 5e7;
+
+/// Largest number of nodes of the fine grid of [`WorkspaceMethod::Adaptive`] (one mark bit a
+/// node on the evaluated half: 125 MB at the bound; the results are kept for the evaluated
+/// nodes only).
+pub const MAX_ADAPTIVE_NODES: f64 = 1e9;
+
 /// Settings of the dexterous-workspace evaluation, with the defaults of model.md §7.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WorkspaceSettings {
@@ -281,6 +332,8 @@ pub struct WorkspaceSettings {
     /// Also ask no two bodies to intersect at any sample: clearance ≥ 0
     /// ([`crate::analysis`], model.md §11; default false).
     pub collision_free: bool,
+    /// How the grid is evaluated (default [`WorkspaceMethod::Grid`]).
+    pub method: WorkspaceMethod,
 }
 
 impl Default for WorkspaceSettings {
@@ -296,6 +349,7 @@ impl Default for WorkspaceSettings {
             serial_margin: 1e-9,
             within_limits: false,
             collision_free: false,
+            method: WorkspaceMethod::Grid,
         }
     }
 }
@@ -308,8 +362,12 @@ impl WorkspaceSettings {
             value: v.to_string(),
             expected,
         };
-        if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(bad("step", self.step, "a finite step > 0 m"));
+        if !(self.step.is_finite() && self.step >= MIN_STEP) {
+            return Err(bad(
+                "step",
+                self.step,
+                "a finite step >= 1e-4 m (0.1 mm, MIN_STEP)",
+            ));
         }
         for k in 0..3 {
             let (lo, hi) = (self.box_min[k], self.box_max[k]);
@@ -327,15 +385,23 @@ impl WorkspaceSettings {
             return Err(bad("serial_margin", self.serial_margin, "a value >= 0"));
         }
         self.orientations.validate()?;
-        let n = self.grid_shape();
-        if n.iter().product::<usize>() > 50_000_000 {
-            return Err(bad(
+        let nodes: f64 = (0..3)
+            .map(|k| ((self.box_max[k] - self.box_min[k]) / self.step + 1e-9).floor() + 1.0)
+            .product();
+        match self.method {
+            WorkspaceMethod::Grid if nodes > MAX_GRID_NODES => Err(bad(
                 "step",
                 self.step,
-                "a step giving at most 5e7 grid nodes",
-            ));
+                "a step giving at most 5e7 grid nodes (MAX_GRID_NODES; method \"adaptive\" \
+                 allows 1e9)",
+            )),
+            WorkspaceMethod::Adaptive if nodes > MAX_ADAPTIVE_NODES => Err(bad(
+                "step",
+                self.step,
+                "a step giving at most 1e9 fine-grid nodes (MAX_ADAPTIVE_NODES)",
+            )),
+            _ => Ok(()),
         }
-        Ok(())
     }
 
     /// Number of grid nodes along x, y, z: box_min + k·step, box_max included when on a node.
@@ -368,6 +434,9 @@ pub struct Workspace {
     pub grid_shape: [usize; 3],
     /// A dexterous node lies on the box boundary: the box may be too small.
     pub touches_box: bool,
+    /// Grid nodes evaluated (reach pre-test or full test; after the mirror fold): the whole
+    /// (half) grid with [`WorkspaceMethod::Grid`], fewer with [`WorkspaceMethod::Adaptive`].
+    pub evaluated_nodes: usize,
     /// The settings used.
     pub settings: WorkspaceSettings,
 }
@@ -518,12 +587,18 @@ impl Device {
 
     /// The dexterous workspace on the settings' grid, evaluated in parallel (on the rows y ≤ 0
     /// and mirrored where [`Device::mirror_applies`]).
+    /// With [`WorkspaceMethod::Adaptive`] the nodes of the grid are found by refining a coarse
+    /// grid (the adaptive module doc).
     pub fn dexterous_workspace(&self, settings: &WorkspaceSettings) -> Result<Workspace> {
-        self.workspace_on_grid(settings, true, true)
+        match settings.method {
+            WorkspaceMethod::Grid => self.workspace_on_grid(settings, true, true),
+            WorkspaceMethod::Adaptive => self.adaptive_workspace(settings),
+        }
     }
 
     /// [`Device::dexterous_workspace`] on every node of the grid, without the mirror: the
     /// reference the mirrored evaluation is tested against.
+    /// `settings.method` is not read.
     pub fn dexterous_workspace_full_grid(&self, settings: &WorkspaceSettings) -> Result<Workspace> {
         self.workspace_on_grid(settings, false, true)
     }
@@ -539,11 +614,14 @@ impl Device {
         use_mirror: bool,
         pretest: bool,
     ) -> Result<Workspace> {
-        settings.validate()?;
+        // Every node's result is kept here: the grid's bound, whatever `settings.method` says.
+        WorkspaceSettings {
+            method: WorkspaceMethod::Grid,
+            ..settings.clone()
+        }
+        .validate()?;
         let shape = settings.grid_shape();
-        let mut samples = settings.orientations.samples();
-        // Extreme orientations first: a failing node is usually rejected by its first sample.
-        samples.sort_by(|a, b| b.norm_squared().total_cmp(&a.norm_squared()));
+        let samples = sorted_samples(settings);
         let home_sign = self.home_sign();
         // Mirror symmetry (module doc): evaluate the rows y ≤ 0 only when it holds.
         let mirror = use_mirror && self.mirror_applies(settings, &samples);
@@ -552,32 +630,13 @@ impl Device {
         } else {
             shape[1]
         };
-        let idx: Vec<[usize; 3]> = (0..shape[0])
+        let positions: Vec<[f64; 3]> = (0..shape[0])
             .flat_map(|i| (0..ny_eval).flat_map(move |j| (0..shape[2]).map(move |k| [i, j, k])))
+            .map(|n| settings.node(n))
             .collect();
-        let mut rejected = vec![false; idx.len()];
-        if pretest {
-            let positions: Vec<[f64; 3]> = idx.iter().map(|n| settings.node(*n)).collect();
-            let rotations: Vec<_> = samples
-                .iter()
-                .map(|a| rotation([a.x, a.y, a.z].map(crate::kernel::F::splat)))
-                .collect();
-            crate::par::fill_rows(rejected.as_mut_slice(), |start, out: &mut [bool]| {
-                let nodes = &positions[start..start + out.len()];
-                crate::kernel::reach_rejects(self, nodes, &rotations, settings.serial_margin, out)
-            });
-        }
-        let items: Vec<([usize; 3], bool)> = idx.iter().copied().zip(rejected).collect();
-        let results = crate::par::map_chunked(&items, 4, |(n, rejected)| {
-            if *rejected {
-                return None;
-            }
-            self.dexterous_at(&settings.node(*n), &samples, settings, home_sign)
-        });
-        let mut points = Vec::new();
+        let results = self.evaluate_nodes(settings, &samples, home_sign, pretest, &positions);
         let mut nodes = Vec::new();
         let mut local = Vec::new();
-        let mut touches_box = false;
         let full = (0..shape[0])
             .flat_map(|i| (0..shape[1]).flat_map(move |j| (0..shape[2]).map(move |k| [i, j, k])));
         for n in full {
@@ -589,32 +648,86 @@ impl Device {
                 results[(n[0] * shape[1] + n[1]) * shape[2] + n[2]]
             };
             if let Some(ix) = r {
-                touches_box |= (0..3).any(|a| n[a] == 0 || n[a] + 1 == shape[a]);
-                points.push(settings.node(n));
                 nodes.push(n);
                 local.push(ix);
             }
         }
-        let count = local.len() as f64;
-        let mean = |f: fn(&LocalIndices) -> f64| local.iter().map(f).sum::<f64>() / count;
-        let global = LocalIndices {
-            isotropy: mean(|l| l.isotropy),
-            isotropy_t: mean(|l| l.isotropy_t),
-            isotropy_r: mean(|l| l.isotropy_r),
-            force_ratio: mean(|l| l.force_ratio),
-            force_ratio_t: mean(|l| l.force_ratio_t),
-            force_ratio_r: mean(|l| l.force_ratio_r),
-        };
-        Ok(Workspace {
-            volume: count * settings.step.powi(3),
-            points,
-            nodes,
-            local,
-            global,
-            grid_shape: shape,
-            touches_box,
-            settings: settings.clone(),
+        Ok(assemble(settings, nodes, local, positions.len()))
+    }
+
+    /// [`Device::dexterous_at`] at each of `positions`, in parallel; with `pretest`, the
+    /// positions the reach pre-test rejects (module doc) are `None` without it. `samples` as
+    /// [`sorted_samples`] gives them.
+    pub(super) fn evaluate_nodes(
+        &self,
+        settings: &WorkspaceSettings,
+        samples: &[Vector3<f64>],
+        home_sign: f64,
+        pretest: bool,
+        positions: &[[f64; 3]],
+    ) -> Vec<Option<LocalIndices>> {
+        let mut rejected = vec![false; positions.len()];
+        if pretest {
+            let rotations: Vec<_> = samples
+                .iter()
+                .map(|a| rotation([a.x, a.y, a.z].map(crate::kernel::F::splat)))
+                .collect();
+            crate::par::fill_rows(rejected.as_mut_slice(), |start, out: &mut [bool]| {
+                let nodes = &positions[start..start + out.len()];
+                crate::kernel::reach_rejects(self, nodes, &rotations, settings.serial_margin, out)
+            });
+        }
+        let items: Vec<(&[f64; 3], bool)> = positions.iter().zip(rejected).collect();
+        crate::par::map_chunked(&items, 4, |(p, rejected)| {
+            if *rejected {
+                return None;
+            }
+            self.dexterous_at(p, samples, settings, home_sign)
         })
+    }
+}
+
+/// The box's orientation samples, extreme orientations first: a failing node is usually
+/// rejected by its first sample.
+pub(super) fn sorted_samples(settings: &WorkspaceSettings) -> Vec<Vector3<f64>> {
+    let mut samples = settings.orientations.samples();
+    samples.sort_by(|a, b| b.norm_squared().total_cmp(&a.norm_squared()));
+    samples
+}
+
+/// The workspace of these dexterous `nodes` (grid order) and their `local` indices: points,
+/// V, the global indices (means in this order) and whether a node is on the box.
+pub(super) fn assemble(
+    settings: &WorkspaceSettings,
+    nodes: Vec<[usize; 3]>,
+    local: Vec<LocalIndices>,
+    evaluated_nodes: usize,
+) -> Workspace {
+    let shape = settings.grid_shape();
+    let touches_box = nodes
+        .iter()
+        .any(|n| (0..3).any(|a| n[a] == 0 || n[a] + 1 == shape[a]));
+    let points = nodes.iter().map(|n| settings.node(*n)).collect();
+    let count = local.len() as f64;
+    let mean = |f: fn(&LocalIndices) -> f64| local.iter().map(f).sum::<f64>() / count;
+    let global = LocalIndices {
+        isotropy: mean(|l| l.isotropy),
+        isotropy_t: mean(|l| l.isotropy_t),
+        isotropy_r: mean(|l| l.isotropy_r),
+        force_ratio: mean(|l| l.force_ratio),
+        force_ratio_t: mean(|l| l.force_ratio_t),
+        force_ratio_r: mean(|l| l.force_ratio_r),
+    };
+    Workspace {
+        volume: count * settings.step.powi(3),
+        points,
+        nodes,
+        local,
+        global,
+        grid_shape: shape,
+        touches_box,
+        evaluated_nodes,
+        settings: settings.clone(),
     }
 }
 

@@ -1,0 +1,242 @@
+//! Adaptive refinement of the dexterous workspace ([`WorkspaceMethod::Adaptive`], issue 22;
+//! README "Adaptive refinement").
+//!
+//! | symbol | here | meaning |
+//! |--------|------|---------|
+//! | h | `settings.step` | the requested (fine) grid step, m |
+//! | f | [`adaptive_factor`] | coarse step / h, a power of two ≤ [`ADAPTIVE_MAX_FACTOR`] with f·h ≤ [`ADAPTIVE_COARSE_STEP`] |
+//! | coarse node | — | a fine node whose index along each axis is a multiple of f, or the last |
+//! | cell | — | the fine nodes between two consecutive coarse nodes along each axis (closed) |
+//!
+//! The fine grid is the grid of [`WorkspaceMethod::Grid`] (same box, same step, same nodes).
+//! 1. Every coarse node is evaluated (the grid's test: reach pre-test, then
+//!    [`Device::dexterous_at`]).
+//! 2. A cell is *in* when its 8 corners are dexterous, *out* when none is, *mixed* otherwise.
+//! 3. Every fine node of a cell that is not out, or that is out with a mixed cell within m cells
+//!    along each axis ([`adaptive_margin_cells`]: [`ADAPTIVE_MARGIN`] = 20 mm, at least one
+//!    cell, so that a boundary that enters and leaves a cell between two corners is found, and
+//!    the islands of the speckled workspace near it) is evaluated — the nodes of in cells too,
+//!    because the workspace has holes one node wide inside it (README "What comes out
+//!    differently"), so that no node is taken as in without its own evaluation.
+//! 4. Every other fine node is taken as out without evaluation.
+//!
+//! Each evaluated node gets the grid's own result (the same function at the same position, the
+//! same mirror folding), and the dexterous nodes are put in grid order before V and the means:
+//! wherever the node sets agree, V, the local and the global indices are the grid's bit for bit.
+//!
+//! **What can be missed** (step 4 is the only approximation): a dexterous fine node in an out
+//! cell with no mixed cell within m cells — so all (2m + 1)³ cells around it are out, i.e. the
+//! (2m + 2)³ coarse nodes of those cells are all non-dexterous. A missed node is thus farther
+//! than m coarse steps (≥ 20 mm, along some axis, in every direction) from every dexterous
+//! coarse node: an island of the workspace that contains no coarse node and lies at least
+//! 20 mm from the found workspace. Nothing dexterous is ever added (every node reported is
+//! evaluated). The tests (tests/adaptive.rs) compare the node sets with the grid's on Table 2
+//! and 20 random designs at 10, 5 and 2.5 mm and check this bound on every miss.
+
+use super::workspace::{assemble, sorted_samples};
+use super::{Workspace, WorkspaceSettings};
+use crate::error::Result;
+use crate::kernel::LocalIndices;
+use crate::model::Device;
+
+#[cfg(doc)]
+use super::WorkspaceMethod;
+
+/// Largest coarse step of the adaptive method, m (10 mm, the grid's default step: with 20 mm a
+/// random design of tests/adaptive.rs whose whole workspace, 420 nodes at 2.5 mm, lies between
+/// the coarse nodes was missed; at 10 mm its coarse grid has it).
+pub const ADAPTIVE_COARSE_STEP: f64 = 0.010;
+
+/// Largest ratio of the coarse step to the fine one (16: 0.5 mm refines from 8 mm).
+pub const ADAPTIVE_MAX_FACTOR: usize = 16;
+
+/// The coarse step's ratio f to `step`: the largest power of two ≤ [`ADAPTIVE_MAX_FACTOR`]
+/// with f·step ≤ [`ADAPTIVE_COARSE_STEP`] (to 1e-9 relative), at least 1 (then the method is
+/// the full grid). 10 mm → 1 (the grid itself), 5 mm → 2, 2.5 mm → 4, 1 mm → 8, 0.5 mm → 16.
+pub fn adaptive_factor(step: f64) -> usize {
+    let mut f = 1;
+    while 2 * f <= ADAPTIVE_MAX_FACTOR
+        && (2 * f) as f64 * step <= ADAPTIVE_COARSE_STEP * (1.0 + 1e-9)
+    {
+        f *= 2;
+    }
+    f
+}
+
+/// Width of the margin of cells refined around a mixed cell, m (20 mm; at least one cell):
+/// with one 10 mm cell, Table 2 at 2.5 mm lost 78 of its 41 537 nodes, islands of the speckled
+/// workspace 10-20 mm from the nearest dexterous coarse node.
+pub const ADAPTIVE_MARGIN: f64 = 0.020;
+
+/// The margin in cells for `step`: ⌈[`ADAPTIVE_MARGIN`] / (f·step)⌉, at least 1.
+pub fn adaptive_margin_cells(step: f64) -> usize {
+    let coarse = adaptive_factor(step) as f64 * step;
+    ((ADAPTIVE_MARGIN / coarse) * (1.0 - 1e-9)).ceil().max(1.0) as usize
+}
+
+/// The coarse indices of an axis of `n` fine nodes: 0, f, 2f, … and n − 1.
+fn coarse_axis(n: usize, f: usize) -> Vec<usize> {
+    let mut v: Vec<usize> = (0..n).step_by(f).collect();
+    if v.last() != Some(&(n - 1)) {
+        v.push(n - 1);
+    }
+    v
+}
+
+/// The fine grid with the mirror folding of [`WorkspaceMethod::Grid`]: a node's result is that
+/// of its canonical node (row min(j, ny − 1 − j) when mirrored).
+struct Fold {
+    shape: [usize; 3],
+    mirror: bool,
+    /// Rows of the evaluated part.
+    ny_eval: usize,
+}
+
+impl Fold {
+    fn canonical(&self, n: [usize; 3]) -> [usize; 3] {
+        if self.mirror {
+            [n[0], n[1].min(self.shape[1] - 1 - n[1]), n[2]]
+        } else {
+            n
+        }
+    }
+    /// Linear index of a canonical node in the evaluated part.
+    fn linear(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.ny_eval + c[1]) * self.shape[2] + c[2]
+    }
+    fn from_linear(&self, l: usize) -> [usize; 3] {
+        let k = l % self.shape[2];
+        let ij = l / self.shape[2];
+        [ij / self.ny_eval, ij % self.ny_eval, k]
+    }
+}
+
+impl Device {
+    /// The dexterous workspace by adaptive refinement (module doc).
+    pub(super) fn adaptive_workspace(&self, settings: &WorkspaceSettings) -> Result<Workspace> {
+        settings.validate()?;
+        let shape = settings.grid_shape();
+        let f = adaptive_factor(settings.step);
+        let samples = sorted_samples(settings);
+        let home_sign = self.home_sign();
+        let mirror = self.mirror_applies(settings, &samples);
+        let fold = Fold {
+            shape,
+            mirror,
+            ny_eval: if mirror {
+                shape[1].div_ceil(2)
+            } else {
+                shape[1]
+            },
+        };
+        let eval_part = fold.shape[0] * fold.ny_eval * fold.shape[2];
+        // `done[l]`: canonical node l is evaluated; `result` holds the dexterous ones.
+        let mut done = vec![0u64; eval_part.div_ceil(64)];
+        let mut result: Vec<(usize, LocalIndices)> = Vec::new();
+        let evaluate = |list: Vec<usize>, result: &mut Vec<(usize, LocalIndices)>| {
+            let positions: Vec<[f64; 3]> = list
+                .iter()
+                .map(|l| settings.node(fold.from_linear(*l)))
+                .collect();
+            let r = self.evaluate_nodes(settings, &samples, home_sign, true, &positions);
+            result.extend(list.iter().zip(r).filter_map(|(l, r)| r.map(|ix| (*l, ix))));
+        };
+
+        // 1. The coarse nodes.
+        let axes: [Vec<usize>; 3] = std::array::from_fn(|a| coarse_axis(shape[a], f));
+        let mut coarse: Vec<usize> = Vec::new();
+        for &i in &axes[0] {
+            for &j in &axes[1] {
+                for &k in &axes[2] {
+                    let l = fold.linear(fold.canonical([i, j, k]));
+                    if done[l / 64] & (1 << (l % 64)) == 0 {
+                        done[l / 64] |= 1 << (l % 64);
+                        coarse.push(l);
+                    }
+                }
+            }
+        }
+        coarse.sort_unstable();
+        let mut evaluated = coarse.len();
+        evaluate(coarse, &mut result);
+        result.sort_unstable_by_key(|r| r.0);
+        let is_in = |n: [usize; 3]| {
+            let l = fold.linear(fold.canonical(n));
+            result.binary_search_by_key(&l, |r| r.0).is_ok()
+        };
+
+        // 2. The cells: 0 out, 1 mixed, 2 in.
+        let cells: [usize; 3] = std::array::from_fn(|a| (axes[a].len() - 1).max(1));
+        let corner = |a: usize, c: usize, hi: usize| axes[a][(c + hi).min(axes[a].len() - 1)];
+        let cell_index = |c: [usize; 3]| (c[0] * cells[1] + c[1]) * cells[2] + c[2];
+        let mut state = vec![0u8; cells.iter().product()];
+        for ci in 0..cells[0] {
+            for cj in 0..cells[1] {
+                for ck in 0..cells[2] {
+                    let mut count = 0;
+                    for corner_bits in 0..8 {
+                        let n = [
+                            corner(0, ci, corner_bits & 1),
+                            corner(1, cj, (corner_bits >> 1) & 1),
+                            corner(2, ck, (corner_bits >> 2) & 1),
+                        ];
+                        count += usize::from(is_in(n));
+                    }
+                    state[cell_index([ci, cj, ck])] = match count {
+                        0 => 0,
+                        8 => 2,
+                        _ => 1,
+                    };
+                }
+            }
+        }
+
+        // 3. The cells refined: not out, or out within `m` cells of a mixed cell.
+        let m = adaptive_margin_cells(settings.step);
+        let near_mixed = |c: [usize; 3]| {
+            let range = |a: usize| c[a].saturating_sub(m)..=(c[a] + m).min(cells[a] - 1);
+            range(0).any(|i| range(1).any(|j| range(2).any(|k| state[cell_index([i, j, k])] == 1)))
+        };
+        let mut fine: Vec<usize> = Vec::new();
+        for ci in 0..cells[0] {
+            for cj in 0..cells[1] {
+                for ck in 0..cells[2] {
+                    let c = [ci, cj, ck];
+                    if state[cell_index(c)] == 0 && !near_mixed(c) {
+                        continue;
+                    }
+                    let span = |a: usize| corner(a, c[a], 0)..=corner(a, c[a], 1);
+                    for i in span(0) {
+                        for j in span(1) {
+                            for k in span(2) {
+                                let l = fold.linear(fold.canonical([i, j, k]));
+                                if done[l / 64] & (1 << (l % 64)) == 0 {
+                                    done[l / 64] |= 1 << (l % 64);
+                                    fine.push(l);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        fine.sort_unstable();
+        evaluated += fine.len();
+        evaluate(fine, &mut result);
+
+        // 4. The dexterous nodes of the full grid (each canonical node and its mirror), in grid
+        // order; every other node is out.
+        let mut found: Vec<([usize; 3], LocalIndices)> = Vec::with_capacity(2 * result.len());
+        for (l, ix) in &result {
+            let c = fold.from_linear(*l);
+            found.push((c, *ix));
+            let m = shape[1] - 1 - c[1];
+            if fold.mirror && m != c[1] {
+                found.push(([c[0], m, c[2]], *ix));
+            }
+        }
+        found.sort_unstable_by_key(|(n, _)| *n);
+        let (nodes, local) = found.into_iter().unzip();
+        Ok(assemble(settings, nodes, local, evaluated))
+    }
+}
