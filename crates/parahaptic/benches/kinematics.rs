@@ -259,7 +259,9 @@ fn kinematics(c: &mut Criterion) {
             ..Default::default()
         };
         let name = format!("table2_{}_{}mm", method.name(), step * 1e3);
-        a.bench_function(name, |b| b.iter(|| table2.dexterous_workspace(black_box(&s))));
+        a.bench_function(name, |b| {
+            b.iter(|| table2.dexterous_workspace(black_box(&s)))
+        });
     }
     a.finish();
 }
