@@ -104,7 +104,7 @@ impl Fold {
     fn linear(&self, c: [usize; 3]) -> usize {
         (c[0] * self.ny_eval + c[1]) * self.shape[2] + c[2]
     }
-    fn from_linear(&self, l: usize) -> [usize; 3] {
+    fn node_of(&self, l: usize) -> [usize; 3] {
         let k = l % self.shape[2];
         let ij = l / self.shape[2];
         [ij / self.ny_eval, ij % self.ny_eval, k]
@@ -136,7 +136,7 @@ impl Device {
         let evaluate = |list: Vec<usize>, result: &mut Vec<(usize, LocalIndices)>| {
             let positions: Vec<[f64; 3]> = list
                 .iter()
-                .map(|l| settings.node(fold.from_linear(*l)))
+                .map(|l| settings.node(fold.node_of(*l)))
                 .collect();
             let r = self.evaluate_nodes(settings, &samples, home_sign, true, &positions);
             result.extend(list.iter().zip(r).filter_map(|(l, r)| r.map(|ix| (*l, ix))));
@@ -228,7 +228,7 @@ impl Device {
         // order; every other node is out.
         let mut found: Vec<([usize; 3], LocalIndices)> = Vec::with_capacity(2 * result.len());
         for (l, ix) in &result {
-            let c = fold.from_linear(*l);
+            let c = fold.node_of(*l);
             found.push((c, *ix));
             let m = shape[1] - 1 - c[1];
             if fold.mirror && m != c[1] {
