@@ -265,7 +265,7 @@ pub enum WorkspaceMethod {
     /// Every node of the grid (on the rows y ≤ 0 and mirrored where that holds).
     #[default]
     Grid,
-    /// A coarse grid of [`adaptive_factor`] × `step` first, then every node of the coarse cells
+    /// A coarse grid of [`adaptive_factor`](super::adaptive_factor) × `step` first, then every node of the coarse cells
     /// that are not out at all eight corners with no mixed neighbour ([`crate::analysis`]'s
     /// adaptive module doc: what it can miss).
     Adaptive,

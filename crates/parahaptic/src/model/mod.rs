@@ -12,8 +12,9 @@ pub use design::{Bound, Design, DesignBounds, LegFrame, LowerMotor, MAX_LENGTH, 
 pub use device::Device;
 pub(crate) use device::{KernelConst, LegConst};
 pub use physical::{
-    JointLimits, LinkGeometry, MassModel, Masses, Motors, Physical, Range, ALUMINIUM_DENSITY,
-    EXAMPLE_TUBE_SECTION, GRAVITY, MOTOR_KINDS, UNLIMITED,
+    JointLimits, LinkGeometry, MassModel, Masses, MotorRange, Motors, Physical, Range,
+    ALUMINIUM_DENSITY, EXAMPLE_TUBE_SECTION, GRAVITY, MAX_ANGLE, MAX_INERTIA, MAX_MASS,
+    MOTOR_KINDS, MOTOR_RANGES, UNLIMITED,
 };
 pub use pose::Pose;
 pub(crate) use pose::{angles_of_entries, plate_point, rotation};
