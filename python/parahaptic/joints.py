@@ -31,7 +31,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._core import JOINT_NAMES, SOCKET_NAMES
+from ._core import DEFAULT_AXES, JOINT_NAMES, SOCKET_NAMES
 from ._core import joint_requirements as _core_joint_requirements
 from .device import Device
 from .workspace import DexterousWorkspace
@@ -256,7 +256,9 @@ class JointVerdict:
     allows (rad). ``fits_as_mounted``: the requirement lies inside the part's range (or cone
     about its default axis) as the part is mounted now; ``fits_if_mounted``: the part's width
     (or cone) is enough once its stop centre (or socket axis) is placed by the requirement;
-    ``advice`` one sentence for the designer."""
+    ``advice`` one sentence for the designer. For a socket mounted off its default axis,
+    ``required_as_mounted`` is the bound cone + angle(cone axis, part axis): sufficient, so a
+    pass is never false (it may call a fitting part too small by that slack)."""
 
     joint: str
     leg: int
@@ -312,7 +314,16 @@ def bill_of_joints(req: JointRequirements, limits: Any) -> list[JointVerdict]:
             c = req.cone_of(socket, leg)
             g = req.gimbal(socket, leg)
             cone = float(limits.cone_c if socket == "C" else limits.cone_d)
-            as_mounted = c.about_default <= cone + 1e-12
+            axis = np.asarray(limits.axis_c if socket == "C" else limits.axis_d, dtype=float)
+            default = np.asarray(DEFAULT_AXES[0 if socket == "C" else 1], dtype=float)
+            if np.allclose(axis, default, atol=1e-12):
+                about_part = c.about_default
+            else:
+                # About another axis a: at most the cone plus the angle from its axis to a
+                # (triangle inequality on the sphere) — a sufficient test, never a false pass.
+                gap = float(np.arccos(np.clip(axis @ c.axis, -1.0, 1.0)))
+                about_part = c.half_angle + gap
+            as_mounted = about_part <= cone + 1e-12
             if_mounted = c.half_angle <= cone + 1e-12
             if as_mounted:
                 advice = "a ball joint fits as mounted"
@@ -337,7 +348,7 @@ def bill_of_joints(req: JointRequirements, limits: Any) -> list[JointVerdict]:
                     leg,
                     "spherical",
                     c.half_angle,
-                    c.about_default,
+                    about_part,
                     cone,
                     as_mounted,
                     if_mounted,

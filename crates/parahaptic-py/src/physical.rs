@@ -44,6 +44,8 @@ settings_class!(
         theta6: Range = |s| s.theta6,
         cone_c: f64 = |s| s.cone_c,
         cone_d: f64 = |s| s.cone_d,
+        axis_c: T3 = |s| t3(s.axis_c),
+        axis_d: T3 = |s| t3(s.axis_d),
     },
     {
         #[new]
@@ -56,6 +58,8 @@ settings_class!(
         theta6 = <[f64; 2]>::from(JointLimits::default().theta6),
         cone_c = JointLimits::default().cone_c,
         cone_d = JointLimits::default().cone_d,
+        axis_c = JointLimits::default().axis_c,
+        axis_d = JointLimits::default().axis_d,
     ))]
         #[allow(clippy::too_many_arguments)]
         fn new(
@@ -67,6 +71,8 @@ settings_class!(
             theta6: [f64; 2],
             cone_c: f64,
             cone_d: f64,
+            axis_c: [f64; 3],
+            axis_d: [f64; 3],
         ) -> CoreResult<Self> {
             let inner = JointLimits {
                 theta1: t2(theta1),
@@ -77,6 +83,8 @@ settings_class!(
                 theta6: t2(theta6),
                 cone_c,
                 cone_d,
+                axis_c,
+                axis_d,
             };
             inner.validate()?;
             Ok(PyJointLimits { inner })
@@ -351,6 +359,35 @@ settings_class!(
         /// Every field is the paper's idealisation.
         fn is_paper(&self) -> bool {
             self.inner.is_paper()
+        }
+        /// `device.physical` mounted for `target` (model.md §13): every finite revolute range
+        /// keeps its width, centred on the arc the legs sweep; each socket axis on the smallest
+        /// cone of the legs' link directions; cones, solids, masses and motors kept. `target`:
+        /// a DexterousWorkspace (its nodes × its orientation samples) or (N, 6) poses, read by
+        /// `parahaptic.joints.target_poses`. A ValueError names an empty target or a pose the
+        /// device cannot reach.
+        #[staticmethod]
+        fn mounted_for(
+            py: Python<'_>,
+            device: &Bound<'_, PyAny>,
+            target: &Bound<'_, PyAny>,
+        ) -> PyResult<Self> {
+            // The core device, or parahaptic.Device around it.
+            let device: PyRef<'_, crate::PyDevice> = match device.extract() {
+                Ok(d) => d,
+                Err(_) => device.getattr("_inner")?.extract()?,
+            };
+            let arr = py
+                .import("parahaptic.joints")?
+                .getattr("target_poses")?
+                .call1((target,))?;
+            let arr: numpy::PyReadonlyArray2<'_, f64> = arr.extract()?;
+            let ps = crate::poses(&arr)?;
+            let dev = &device.inner;
+            let physical = py
+                .allow_threads(|| dev.mounted_for(&ps))
+                .map_err(crate::CoreError)?;
+            Ok(PyPhysical::from(physical))
         }
     }
 );

@@ -202,3 +202,49 @@ fn bad_targets_are_named() {
     let e = dev.joint_requirements(&nan).unwrap_err().to_string();
     assert!(e.contains("pose 0") && e.contains("non-finite"), "{e}");
 }
+
+/// model.md §13: the example's parts mounted for Table 2's θ = 0 workspace keep at least the
+/// nodes the unmounted parts keep at θ = 0 (counted by the workspace's own limit test, which
+/// reads the mounting), and the default mounting reproduces the unmounted margins exactly.
+#[test]
+fn mounting_for_the_workspace_keeps_at_least_as_much() {
+    use parahaptic::{Design, LowerMotor, Physical};
+    let nodes = table2_nodes();
+    let target = poses(&nodes, &[[0.0; 3]]);
+    let example = Physical::example();
+    let dev = Device::with_physical(Design::paper(), LowerMotor::Vertical, example).unwrap();
+    let mounted = dev.mounted_for(&target).unwrap();
+    assert_ne!(mounted.limits, example.limits);
+    let dev_m = Device::with_physical(Design::paper(), LowerMotor::Vertical, mounted).unwrap();
+    let kept = |d: &Device| {
+        target
+            .iter()
+            .filter(|p| d.limit_margin(p).map(|(m, _)| m >= 0.0).unwrap_or(false))
+            .count()
+    };
+    let (before, after) = (kept(&dev), kept(&dev_m));
+    eprintln!(
+        "θ = 0 nodes within the limits: {before} unmounted, {after} mounted of {}",
+        target.len()
+    );
+    assert!(after >= before, "{after} < {before}");
+    assert!(
+        after > before,
+        "mounting should help Table 2's example ({before} -> {after})"
+    );
+    // Widths kept, cones kept.
+    for ((_, a), (_, b)) in example
+        .limits
+        .ranges()
+        .iter()
+        .zip(mounted.limits.ranges().iter())
+    {
+        assert!(((a.1 - a.0) - (b.1 - b.0)).abs() < 1e-12);
+    }
+    assert_eq!(example.limits.cone_c, mounted.limits.cone_c);
+    // A non-unit axis is refused, naming it.
+    let mut bad = example;
+    bad.limits.axis_c = [0.0, 0.0, -2.0];
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("axis_c") && e.contains("unit vector"), "{e}");
+}

@@ -112,6 +112,10 @@ SECTIONS: dict[str, dict[str, FieldSpec]] = {
         **{f"theta{i}": _RANGE for i in range(1, 7)},
         "cone_c": FieldSpec("angle"),
         "cone_d": FieldSpec("angle"),
+        # Socket axes (model.md §13): unit vectors, C in the leg's plate frame (r_m, t_m, z_T),
+        # D in the lever's frame (w, v, w × v); plain numbers.
+        "axis_c": FieldSpec("dimensionless", "axis"),
+        "axis_d": FieldSpec("dimensionless", "axis"),
     },
     "links": {
         k: FieldSpec("length")
@@ -154,6 +158,7 @@ WRITE_UNITS = {
     "torque": "N·m",
     "counts": "",
     "ratio": "",
+    "dimensionless": "",
     "stiffness_r": "N·m/rad",
 }
 
@@ -161,6 +166,7 @@ _SHAPE_TEXT = {
     "range": "a range [lower, upper]",
     "pair": "a pair [upper motor θ1, lower motor θ4]",
     3: "three principal moments [Ixx, Iyy, Izz]",
+    "axis": "a unit vector [x, y, z]",
 }
 
 
@@ -173,7 +179,7 @@ def did_you_mean(word: str, choices: Any) -> str:
 def _physical_value(section: str, key: str, value: object, where: str) -> float | tuple[float, ...]:
     spec = SECTIONS[section][key]
     at = f"{where}: [{section}] {key}"
-    n = {"range": 2, "pair": 2, 0: 0}.get(spec.shape, spec.shape)
+    n = {"range": 2, "pair": 2, "axis": 3, 0: 0}.get(spec.shape, spec.shape)
     assert isinstance(n, int)
     if n:
         if not isinstance(value, list) or len(value) != n:

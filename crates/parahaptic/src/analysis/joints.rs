@@ -4,7 +4,7 @@
 //! | symbol | here | meaning |
 //! |--------|------|---------|
 //! | θ1 … θ6 | [`JointRange`] | the arc a revolute joint sweeps over the target, rad, with the poses at its ends |
-//! | d_C | — | the link C→E (−w) in the plate frame {T} (the socket at C is fixed in the plate) |
+//! | d_C | — | the link C→E (−w) in the leg's plate frame (r_m, t_m, z_T) (the socket at C is fixed in the plate) |
 //! | d_D | — | the link D→F in the lever's frame (the socket at D is fixed on the lever) |
 //! | (α, a) | [`Cone`] | smallest cone holding every d: half-angle α (rad) about the unit axis a |
 //! | f | [`Gimbal::mounting`] column 0 | a 3-revolute gimbal's first axis, fixed in the socket's body |
@@ -14,7 +14,8 @@
 //! Frames (model.md §3, §13). The lever's frame is (w, v, w × v) with v the θ3 axis of the
 //! universal joint at E, v = −sin(θ1+θ2) r + cos(θ1+θ2) z, fixed in the lever. The link l4's
 //! frame at D is (a, d × a, d) with d = D→F and a = h × n the axis of θ5, θ6. A link's frame at
-//! C is (v, d × v, d) with d = C→E: the lever seen from the plate.
+//! C is (v, d × v, d) with d = C→E: the lever seen from the plate, in the leg's plate frame
+//! (r_m, t_m, z_T), the plate frame turned by the leg's azimuth, so the three legs read alike.
 //!
 //! Methods. A revolute range is the shortest arc holding every angle of the target (the
 //! complement of the widest gap between sorted angles), so a range across ±π is not reported as
@@ -28,9 +29,10 @@
 //! minimising the largest |f · d| (the axis farthest from every link direction and its
 //! antipode), its zero at the cone's axis projected orthogonally to f.
 
+use super::limits::{leg_plate_frame, lever_frame};
 use crate::error::{Error, Result};
 use crate::kernel::{IkSolution, LegIk};
-use crate::model::{Device, Pose};
+use crate::model::{Device, Physical, Pose, DEFAULT_AXIS_C, DEFAULT_AXIS_D};
 use crate::par;
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
@@ -136,25 +138,18 @@ pub struct JointRequirements {
 /// (x, y, link direction).
 type LinkFrames = [[Matrix3<f64>; 2]; 3];
 
-/// The lever's frame (w, v, w × v) in {B} (module doc).
-fn lever_frame(dev: &Device, i: usize, leg: &LegIk) -> Matrix3<f64> {
-    let f = dev.leg_frame(i);
-    let s = leg.theta1 + leg.theta2;
-    let v = -s.sin() * f.r + s.cos() * Vector3::z();
-    Matrix3::from_columns(&[leg.w, v, leg.w.cross(&v)])
-}
-
 /// A frame with third column `d` and first column `x` (both unit, orthogonal).
 fn frame_of(x: Vector3<f64>, d: Vector3<f64>) -> Matrix3<f64> {
     Matrix3::from_columns(&[x, d.cross(&x), d])
 }
 
-fn link_frames(dev: &Device, rot: &Matrix3<f64>, ik: &IkSolution) -> LinkFrames {
+fn link_frames(rot: &Matrix3<f64>, ik: &IkSolution) -> LinkFrames {
     std::array::from_fn(|i| {
         let leg = &ik.legs[i];
-        let lever = lever_frame(dev, i, leg);
-        // At C: the lever seen from the plate, third axis C→E = −w.
-        let at_c = rot.transpose() * frame_of(lever.column(1).into_owned(), -leg.w);
+        let lever = lever_frame(i, leg);
+        // At C: the lever seen from the leg's plate frame, third axis C→E = −w.
+        let at_c =
+            leg_plate_frame(i, rot).transpose() * frame_of(lever.column(1).into_owned(), -leg.w);
         // At D: the arm l4 seen from the lever, third axis D→F.
         let d = (leg.f - leg.d).normalize();
         let a = leg.h.cross(&leg.n).normalize();
@@ -459,12 +454,12 @@ fn gimbal(frames: &[Matrix3<f64>], dirs: &[Vector3<f64>], cone: &Cone) -> Gimbal
 
 /// The default socket axes in their frames: −z_T at C; at D the lever continued E→D, −x of
 /// the lever's frame (model.md §13).
-pub const DEFAULT_AXES: [[f64; 3]; 2] = [[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0]];
+pub const DEFAULT_AXES: [[f64; 3]; 2] = [DEFAULT_AXIS_C, DEFAULT_AXIS_D];
 
 impl Device {
-    /// The joint requirements of a target (module doc). Errors: an empty target, a non-finite
-    /// pose or a pose the device cannot reach, named by its index.
-    pub fn joint_requirements(&self, poses: &[Pose]) -> Result<JointRequirements> {
+    /// The IK and the link frames of every pose of a target (errors as
+    /// [`Device::joint_requirements`]).
+    fn solve_target(&self, poses: &[Pose]) -> Result<(Vec<IkSolution>, Vec<LinkFrames>)> {
         if poses.is_empty() {
             return Err(Error::InvalidOption {
                 name: "target",
@@ -472,11 +467,20 @@ impl Device {
                 expected: "at least one pose",
             });
         }
-        let solved = par::map(poses, |p| self.ik(p).map(|ik| (ik, p.rotation())));
+        let solved = par::map(poses, |p| {
+            self.ik(p).map(|ik| {
+                let frames = link_frames(&p.rotation(), &ik);
+                (ik, frames)
+            })
+        });
         let mut iks = Vec::with_capacity(poses.len());
+        let mut frames = Vec::with_capacity(poses.len());
         for (k, r) in solved.into_iter().enumerate() {
             match r {
-                Ok(x) => iks.push(x),
+                Ok((ik, f)) => {
+                    iks.push(ik);
+                    frames.push(f);
+                }
                 Err(e) => {
                     return Err(Error::InvalidOption {
                         name: "target",
@@ -487,10 +491,65 @@ impl Device {
                 }
             }
         }
-        let frames: Vec<LinkFrames> = iks
-            .iter()
-            .map(|(ik, rot)| link_frames(self, rot, ik))
-            .collect();
+        Ok((iks, frames))
+    }
+
+    /// The device's physical data mounted for a target (model.md §13): every finite revolute
+    /// range keeps its width and is centred on the arc the three legs sweep together, and each
+    /// socket axis is placed on the smallest cone of the three legs' link directions (in the
+    /// leg's frames, so one mounting serves every leg). The parts' cones, widths, solids,
+    /// masses and motors are kept. Errors as [`Device::joint_requirements`].
+    pub fn mounted_for(&self, poses: &[Pose]) -> Result<Physical> {
+        let (iks, frames) = self.solve_target(poses)?;
+        let mut physical = *self.physical();
+        let lim = &mut physical.limits;
+        let ranges = [
+            &mut lim.theta1,
+            &mut lim.theta2,
+            &mut lim.theta3,
+            &mut lim.theta4,
+            &mut lim.theta5,
+            &mut lim.theta6,
+        ];
+        for (j, range) in ranges.into_iter().enumerate() {
+            let (lo, hi) = *range;
+            if !(lo.is_finite() && hi.is_finite() && hi - lo < TAU) {
+                continue;
+            }
+            let pooled: Vec<(f64, usize)> = iks
+                .iter()
+                .enumerate()
+                .flat_map(|(k, ik)| ik.legs.iter().map(move |l| (joint_angle(l, j), k)))
+                .collect();
+            let c = shortest_arc(&pooled).centre();
+            let half = 0.5 * (hi - lo);
+            *range = (c - half, c + half);
+        }
+        for s in 0..2 {
+            let dirs: Vec<Vector3<f64>> = frames
+                .iter()
+                .flat_map(|f| f.iter().map(move |leg| leg[s].column(2).into_owned()))
+                .collect();
+            let axis = smallest_cone(&dirs, &Vector3::from(DEFAULT_AXES[s]))
+                .axis
+                .normalize();
+            let a = [axis.x, axis.y, axis.z];
+            if s == 0 {
+                lim.axis_c = a;
+            } else {
+                lim.axis_d = a;
+            }
+        }
+        physical.validate()?;
+        Ok(physical)
+    }
+}
+
+impl Device {
+    /// The joint requirements of a target (module doc). Errors: an empty target, a non-finite
+    /// pose or a pose the device cannot reach, named by its index.
+    pub fn joint_requirements(&self, poses: &[Pose]) -> Result<JointRequirements> {
+        let (iks, frames) = self.solve_target(poses)?;
         // The six spherical joints (3 legs × C, D) are independent: in parallel.
         let sockets: Vec<(usize, usize)> = (0..3).flat_map(|i| [(i, 0), (i, 1)]).collect();
         let spherical = par::map_chunked(&sockets, 1, |&(i, s)| {
@@ -505,7 +564,7 @@ impl Device {
                 let a: Vec<(f64, usize)> = iks
                     .iter()
                     .enumerate()
-                    .map(|(k, (ik, _))| (joint_angle(&ik.legs[i], j), k))
+                    .map(|(k, ik)| (joint_angle(&ik.legs[i], j), k))
                     .collect();
                 shortest_arc(&a)
             });

@@ -4,8 +4,8 @@
 //! |--------|------|---------|
 //! | θ1 … θ6 | [`crate::LegIk`] | joint angles of a leg as the IK returns them (model.md §4), rad |
 //! | (lo, hi) | [`Range`] | a joint's range, rad |
-//! | α_C | `cone_angles()[0]` | angle between the link C→E (−w) and the socket axis −z_T, rad |
-//! | α_D | `cone_angles()[1]` | angle between the socket axis E→D (−w) and the link D→F, rad |
+//! | α_C | `cone_angles()[0]` | angle between the link C→E (−w) and the socket axis `axis_c` (default −z_T), in the leg's plate frame, rad |
+//! | α_D | `cone_angles()[1]` | angle between the socket axis `axis_d` (default E→D, −w) and the link D→F, in the lever's frame, rad |
 //! | margin | [`limit_margin_of`] | smallest signed distance of any angle to its range, rad (negative outside) |
 //!
 //! How an angle is compared with a range (the IK's conventions, model.md §4: θ1, θ2, θ4, θ5 in
@@ -25,6 +25,7 @@ use crate::kernel::IkSolution;
 use crate::kernel::LegIk;
 use crate::model::Device;
 use crate::model::JointLimits;
+use crate::model::LegFrame;
 use crate::model::Pose;
 use crate::model::Range;
 use nalgebra::{Matrix3, Vector3};
@@ -74,13 +75,38 @@ fn angle_between(u: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
     u.cross(v).norm().atan2(u.dot(v))
 }
 
-/// The cone angles (α_C, α_D) of a leg (module doc) at a plate normal `z_t` (column 2 of R).
-pub fn cone_angles(leg: &LegIk, z_t: &Vector3<f64>) -> [f64; 2] {
-    // α_C: between C→E = −w and −z_T, i.e. between w and z_T.
-    let alpha_c = angle_between(&leg.w, z_t);
-    // α_D: between E→D = −w and D→F.
-    let alpha_d = angle_between(&(-leg.w), &(leg.f - leg.d));
-    [alpha_c, alpha_d]
+/// The lever's frame (w, v, w × v) of leg index `i` in {B}: v = −sin(θ1+θ2) r + cos(θ1+θ2) z
+/// is the θ3 axis of the universal joint at E, fixed in the lever (model.md §3, §13).
+pub fn lever_frame(i: usize, leg: &LegIk) -> Matrix3<f64> {
+    let r = LegFrame::new(i).r;
+    let s = leg.theta1 + leg.theta2;
+    let v = -s.sin() * r + s.cos() * Vector3::z();
+    Matrix3::from_columns(&[leg.w, v, leg.w.cross(&v)])
+}
+
+/// The leg's plate frame (r_m, t_m, z_T) in {B}: the plate frame `rot` turned by the leg's
+/// azimuth about z_T (model.md §13), where the socket axis at C is given.
+pub fn leg_plate_frame(i: usize, rot: &Matrix3<f64>) -> Matrix3<f64> {
+    let f = LegFrame::new(i);
+    rot * Matrix3::from_columns(&[f.r, f.t, Vector3::z()])
+}
+
+/// The link directions at the sockets of leg index `i`: C→E in the leg's plate frame and D→F
+/// in the lever's frame (unit vectors).
+pub fn socket_directions(i: usize, leg: &LegIk, rot: &Matrix3<f64>) -> [Vector3<f64>; 2] {
+    let at_c = leg_plate_frame(i, rot).transpose() * -leg.w;
+    let at_d = lever_frame(i, leg).transpose() * (leg.f - leg.d).normalize();
+    [at_c, at_d]
+}
+
+/// The cone angles (α_C, α_D) of leg index `i` (module doc) at a plate rotation `rot`, about the
+/// socket axes of `limits`.
+pub fn cone_angles(limits: &JointLimits, i: usize, leg: &LegIk, rot: &Matrix3<f64>) -> [f64; 2] {
+    let [c, d] = socket_directions(i, leg, rot);
+    [
+        angle_between(&c, &Vector3::from(limits.axis_c)),
+        angle_between(&d, &Vector3::from(limits.axis_d)),
+    ]
 }
 
 /// The joint-limit margin (rad) and its code ([`LIMIT_NAMES`]) of a solved pose under `limits`
@@ -97,7 +123,6 @@ pub fn limit_margin_of(limits: &JointLimits, ik: &IkSolution, rot: &Matrix3<f64>
     ];
     let cones = [limits.cone_c, limits.cone_d];
     let cones_bind = cones.iter().any(|c| *c < PI);
-    let z_t = rot.column(2).into_owned();
     let mut best = (f64::INFINITY, NO_LIMIT);
     for (i, leg) in ik.legs.iter().enumerate() {
         let angles = [
@@ -110,7 +135,7 @@ pub fn limit_margin_of(limits: &JointLimits, ik: &IkSolution, rot: &Matrix3<f64>
             }
         }
         if cones_bind {
-            let alpha = cone_angles(leg, &z_t);
+            let alpha = cone_angles(limits, i, leg, rot);
             for (j, (a, c)) in alpha.iter().zip(&cones).enumerate() {
                 if *c < PI && c - a < best.0 {
                     best = (c - a, (8 * i + 6 + j) as u8);

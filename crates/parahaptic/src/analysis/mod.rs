@@ -35,8 +35,8 @@ pub use joints::{
     SEARCH_AXES, SOCKET_NAMES,
 };
 pub use limits::{
-    cone_angles, limit_margin, limit_margin_of, limit_name, range_margin, LIMIT_NAMES, NO_LIMIT,
-    N_LIMITS,
+    cone_angles, leg_plate_frame, lever_frame, limit_margin, limit_margin_of, limit_name,
+    range_margin, socket_directions, LIMIT_NAMES, NO_LIMIT, N_LIMITS,
 };
 pub use sizing::{
     external_torques, required_torques, ActuatorTorques, CaseSizing, MotorMax, Over, Payload,

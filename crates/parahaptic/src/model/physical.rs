@@ -68,6 +68,13 @@ pub struct JointLimits {
     /// Half-angle of the spherical joint at D, rad: the socket is fixed on the lever with axis
     /// E→D (the lever continued); the angle between that axis and the link D→F. π: no limit.
     pub cone_d: f64,
+    /// The socket axis at C (model.md §13), a unit vector in the leg's plate frame (r_m, t_m,
+    /// z_T): the plate frame turned by the leg's azimuth, so one number serves the three legs.
+    /// Default −z_T, (0, 0, −1).
+    pub axis_c: [f64; 3],
+    /// The socket axis at D, a unit vector in the lever's frame (w, v, w × v), v the θ3 axis
+    /// (model.md §13, `analysis::joints`). Default the lever continued E→D, (−1, 0, 0).
+    pub axis_d: [f64; 3],
 }
 
 impl Default for JointLimits {
@@ -81,9 +88,16 @@ impl Default for JointLimits {
             theta6: UNLIMITED,
             cone_c: PI,
             cone_d: PI,
+            axis_c: DEFAULT_AXIS_C,
+            axis_d: DEFAULT_AXIS_D,
         }
     }
 }
+
+/// The default socket axis at C in the leg's plate frame: −z_T.
+pub const DEFAULT_AXIS_C: [f64; 3] = [0.0, 0.0, -1.0];
+/// The default socket axis at D in the lever's frame: E→D, the lever continued.
+pub const DEFAULT_AXIS_D: [f64; 3] = [-1.0, 0.0, 0.0];
 
 impl JointLimits {
     /// The six ranges with their names, θ1 … θ6.
@@ -111,6 +125,25 @@ impl JointLimits {
     /// Each range: no NaN, lower ≤ upper, not empty (lower < ∞, upper > −∞), every finite end
     /// within ±[`MAX_ANGLE`]; each cone half-angle in (0, π].
     pub fn validate(&self) -> Result<()> {
+        // A socket axis is refused unless it is a unit vector (to 1e-9): a silently normalised
+        // axis would hide a unit or sign mistake in a design file.
+        for (name, a) in [("axis_c", self.axis_c), ("axis_d", self.axis_d)] {
+            let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            if !(a.iter().all(|x| x.is_finite()) && (n - 1.0).abs() <= 1e-9) {
+                return Err(Error::InvalidPhysical {
+                    part: "limits",
+                    name,
+                    value: format!(
+                        "({}, {}, {}) (norm {})",
+                        num(a[0]),
+                        num(a[1]),
+                        num(a[2]),
+                        num(n)
+                    ),
+                    expected: "a unit vector (divide it by its norm)",
+                });
+            }
+        }
         for (name, (lo, hi)) in self.ranges() {
             let bad = |expected| Error::InvalidPhysical {
                 part: "limits",
@@ -622,6 +655,8 @@ impl Physical {
                 theta6: (deg(30.0), deg(150.0)),
                 cone_c: deg(60.0),
                 cone_d: deg(85.0),
+                axis_c: DEFAULT_AXIS_C,
+                axis_d: DEFAULT_AXIS_D,
             },
             links: LinkGeometry {
                 l1: 0.005,
