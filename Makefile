@@ -2,6 +2,8 @@
 #   make test    set up .venv, build the Rust extension, lint, cargo test, pytest
 #   make report  set up, then run the main job on the paper's design (writes out/report)
 #   make bench   criterion benches and the Python benchmark (figures in benches/results.md)
+#   make install PREFIX=DIR  the C library: lib/libparahaptic.{a,so}, include/parahaptic.h,
+#                pkg-config and CMake package files (README, "Use from C/C++")
 #   make fuzz    the reliability campaign (minutes, bounded by FUZZ_TIMEOUT per part; not in test)
 SHELL := /bin/bash
 PYTHON ?= python3
@@ -17,7 +19,7 @@ CARGO_TEST_FLAGS ?= $(CARGO_PROFILE) --workspace --exclude parahaptic-py
 # What the extension is built from: `make dev` rebuilds it only when one of these changed.
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml Cargo.lock
 
-.PHONY: all setup browser dev lint test test-rust test-python report reading-ga bench fuzz clean
+.PHONY: all setup browser cmake install dev lint test test-rust test-python report reading-ga bench fuzz clean
 
 all: test
 
@@ -36,6 +38,33 @@ setup: $(VENV)/.installed
 # Headless Chromium for the report's HTML test (tests/test_report.py); CI runs as root on Debian.
 browser:
 	command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)
+
+# CMake for the install test's CMake half (it skips with a reason when cmake is absent).
+cmake:
+	command -v cmake >/dev/null || (apt-get update && apt-get install -y cmake)
+
+# The C library as a system package: `make install PREFIX=DIR` (default /usr/local; DESTDIR
+# for staging). The shared library is libparahaptic.so.<C ABI> (its soname, set by the ffi
+# crate's build.rs) with the link libparahaptic.so beside it; the .pc and CMake files come from
+# crates/parahaptic-ffi/pkg/*.in with the prefix, the version and the ABI filled in.
+PREFIX ?= /usr/local
+CARGO_TARGET_DIR ?= target
+PKG_DIR := crates/parahaptic-ffi/pkg
+PH_VERSION = $(shell sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
+PH_ABI = $(shell sed -n 's/^\#define PH_ABI_VERSION \([0-9]*\)/\1/p' include/parahaptic.h)
+PH_SUBST = sed -e 's|@PREFIX@|$(abspath $(PREFIX))|g' -e 's|@VERSION@|$(PH_VERSION)|g' -e 's|@ABI@|$(PH_ABI)|g'
+install:
+	cargo build --release -p parahaptic-ffi --target-dir $(CARGO_TARGET_DIR)
+	@test -n "$(PH_ABI)" || (echo "make install: no PH_ABI_VERSION in include/parahaptic.h" >&2; exit 1)
+	install -d $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/lib/cmake/parahaptic $(DESTDIR)$(PREFIX)/include
+	install -m 644 $(CARGO_TARGET_DIR)/release/libparahaptic.a $(DESTDIR)$(PREFIX)/lib/libparahaptic.a
+	install -m 755 $(CARGO_TARGET_DIR)/release/libparahaptic.so $(DESTDIR)$(PREFIX)/lib/libparahaptic.so.$(PH_ABI)
+	ln -sf libparahaptic.so.$(PH_ABI) $(DESTDIR)$(PREFIX)/lib/libparahaptic.so
+	install -m 644 include/parahaptic.h $(DESTDIR)$(PREFIX)/include/parahaptic.h
+	$(PH_SUBST) $(PKG_DIR)/parahaptic.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/parahaptic.pc
+	$(PH_SUBST) $(PKG_DIR)/parahapticConfig.cmake.in > $(DESTDIR)$(PREFIX)/lib/cmake/parahaptic/parahapticConfig.cmake
+	$(PH_SUBST) $(PKG_DIR)/parahapticConfigVersion.cmake.in > $(DESTDIR)$(PREFIX)/lib/cmake/parahaptic/parahapticConfigVersion.cmake
+	@echo "make: installed libparahaptic $(PH_VERSION) (C ABI $(PH_ABI)) into $(PREFIX)"
 
 # Rebuild the extension in place when the Rust code changed (silent when it did not).
 $(VENV)/.built: $(VENV)/.installed $(RUST_SOURCES)

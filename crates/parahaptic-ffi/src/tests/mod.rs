@@ -4,5 +4,6 @@
 
 mod abi;
 mod header;
+mod install;
 mod issue24;
 mod wall_example;
