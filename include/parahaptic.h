@@ -19,9 +19,13 @@
 // Flag bit: no previous pose; the motor-only FK started from the sensor FK (or home).
 #define PH_FLAG_COLD_START 8
 
+// Flag bit: a torque is beyond its `torque_limits` entry, within `peak_torque_limits` (the
+// `peak_steps` budget is being spent).
+#define PH_FLAG_PEAK_TORQUE 16
+
 // Version of the C ABI (structs, status codes, signatures): changes whenever one of them does.
 // Compare it with [`ph_abi_version`] at start-up.
-#define PH_ABI_VERSION 3
+#define PH_ABI_VERSION 4
 
 // Status codes of every function. Codes 0-6 are the servo step's own outcomes
 // ([`parahaptic_core::StepStatus`]); 10 and above are errors of the call itself.
@@ -94,8 +98,14 @@ typedef struct PhServoSettings {
   uint32_t gravity_compensation;
   // Isotropy by SVD (non-zero) or the cheap Frobenius bound (0, default).
   uint32_t isotropy_exact;
-  // Per-motor torque limits, N·m, paper order.
+  // Per-motor torque limits, N·m, paper order (the continuous ratings for a device's data).
   double torque_limits[6];
+  // Per-motor peak torque limits, N·m: the limit for at most `peak_steps` steps beyond
+  // `torque_limits` (an entry below its `torque_limits` entry counts as that entry).
+  double peak_torque_limits[6];
+  // Steps a torque may exceed `torque_limits` before the limits fall back to them (the
+  // budget refills one step per step within them); 0: never.
+  uint32_t peak_steps;
   // Largest rendered force, N.
   double max_force;
   // Largest rendered moment, N·m.
@@ -119,6 +129,26 @@ typedef struct PhServoSettings {
   // Without θ5 sensors: largest rotation between two steps, rad (beyond: `POSE_LOST`).
   double max_pose_step_angle;
 } PhServoSettings;
+
+// The physical data the servo uses (model.md §11), SI: the masses for gravity compensation
+// (kg: plate, handle at the plate centre, each link of every leg at its middle) and the
+// motors' torque ratings at the joint, `[upper θ1, lower θ4]`, N·m (`INFINITY`: unrated).
+// Get a filled one from `ph_physical_example` or `ph_physical_paper` (they set `size`).
+typedef struct PhPhysical {
+  // `sizeof(PhPhysical)`; the functions taking one refuse another value.
+  uint32_t size;
+  double plate;
+  double handle;
+  double l1;
+  double l2;
+  double l5;
+  double l3;
+  double l4;
+  // Continuous torque at the joint, N·m, `[upper, lower]`.
+  double continuous_torque[2];
+  // Peak torque at the joint, N·m, `[upper, lower]` (>= continuous).
+  double peak_torque[2];
+} PhPhysical;
 
 // Lumped masses, kg: plate + handle at the plate centre, each link at its middle (per leg).
 typedef struct PhMassModel {
@@ -197,6 +227,22 @@ enum PhStatus ph_design_paper(struct PhDesign *out);
 // Write the default servo settings to `out`.
 enum PhStatus ph_servo_settings_default(struct PhServoSettings *out);
 
+// Write the physical data of `Physical::example()` (a realistic Table 2 device: masses of
+// aluminium links, plate and handle; Pittman motors through 10:1 and 20:1, continuous
+// 0.71 / 3.0 N·m, peak 4.4 / 22 N·m at the joint) to `out`.
+enum PhStatus ph_physical_example(struct PhPhysical *out);
+
+// Write the paper's idealisation (massless, unrated motors) to `out`.
+enum PhStatus ph_physical_paper(struct PhPhysical *out);
+
+// Write the servo settings of a device with physical data `physical` to `out`: torque limits
+// the motors' continuous ratings, peak limits their peak ratings (used once `peak_steps` > 0),
+// Table 4's limits for an unrated motor, the rest the defaults (the core's
+// `ServoSettings::for_physical`). `PH_STATUS_ABI_MISMATCH` for a wrong `size`,
+// `PH_STATUS_INVALID_ARGUMENT` for invalid data; `*out` untouched on error.
+enum PhStatus ph_servo_settings_for_physical(const struct PhPhysical *physical,
+                                             struct PhServoSettings *out);
+
 // Create a servo for `design`. `mass` may be NULL (all masses zero), `settings` may be NULL
 // (defaults). On success `*out` holds a new handle to free with `ph_servo_destroy`; on error
 // `*out` is set to NULL and the status says why (`PH_STATUS_INVALID_ARGUMENT` for an invalid
@@ -205,6 +251,17 @@ enum PhStatus ph_servo_create(const struct PhDesign *design,
                               const struct PhMassModel *mass,
                               const struct PhServoSettings *settings,
                               struct PhServo **out);
+
+// Create a servo for `design` on its physical data `physical` (required): gravity
+// compensation from its masses and, when `settings` is NULL, the limits of
+// `ph_servo_settings_for_physical` (motors' continuous torques; Table 4's for unrated ones).
+// A non-NULL `settings` is used as given (start from `ph_servo_settings_for_physical`).
+// Statuses as `ph_servo_create`, and `PH_STATUS_ABI_MISMATCH` for a `PhPhysical` of another
+// size. The same servo as the core's `Servo::for_device` and Python's `ServoLoop(device)`.
+enum PhStatus ph_servo_create_for_physical(const struct PhDesign *design,
+                                           const struct PhPhysical *physical,
+                                           const struct PhServoSettings *settings,
+                                           struct PhServo **out);
 
 // Free a handle from `ph_servo_create`. NULL is accepted (no-op).
 enum PhStatus ph_servo_destroy(struct PhServo *servo);

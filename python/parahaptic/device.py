@@ -151,10 +151,14 @@ def _squeeze(single: bool, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
     return tuple(a[0] if single else a for a in arrays)
 
 
-def as_mass(mass: _core.MassModel | ArrayLike) -> _core.MassModel:
-    """A :class:`MassModel`, or ``(plate, l1, l2, l3, l4, l5)`` kg as one."""
+def as_mass(mass: _core.MassModel | _core.Masses | ArrayLike) -> _core.MassModel:
+    """A :class:`MassModel`; the physical data's :class:`Masses` as its gravity model
+    (``Masses.mass_model()``: plate + handle at the plate centre, each rod at its middle); or
+    ``(plate, l1, l2, l3, l4, l5)`` kg as one."""
     if isinstance(mass, _core.MassModel):
         return mass
+    if isinstance(mass, _core.Masses):
+        return mass.mass_model()
     arr = as_vector(mass, 6, "mass (plate, l1, l2, l3, l4, l5) kg")
     return _core.MassModel(*(float(v) for v in arr))
 
@@ -606,10 +610,13 @@ class Device:
         t, _ok = self._inner.torques(p, w)
         return t[0] if (single and single_w) else t
 
-    def gravity_torques(self, poses: ArrayLike, mass: _core.MassModel | ArrayLike) -> np.ndarray:
+    def gravity_torques(
+        self, poses: ArrayLike, mass: _core.MassModel | _core.Masses | ArrayLike
+    ) -> np.ndarray:
         """Motor torques T^G (N, 6) that hold the device static against gravity (model.md §9,
-        by virtual work) at poses (N, 6) or (6,), for a :class:`MassModel` or
-        ``(plate, l1, l2, l3, l4, l5)`` kg. NaN rows where unreachable or singular."""
+        by virtual work) at poses (N, 6) or (6,), for a :class:`MassModel`, the physical data's
+        :class:`Masses` (``dev.physical.masses``) or ``(plate, l1, l2, l3, l4, l5)`` kg. NaN
+        rows where unreachable or singular."""
         p, single = self._poses(poses)
         t, _ok = self._inner.gravity_torques(p, as_mass(mass))
         return t[0] if single else t

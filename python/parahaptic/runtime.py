@@ -90,7 +90,7 @@ def torques(device: Device, poses: ArrayLike, wrenches: ArrayLike) -> NDArray[np
 
 
 def gravity_torques(
-    device: Device, poses: ArrayLike, mass: MassModel | ArrayLike
+    device: Device, poses: ArrayLike, mass: MassModel | _core.Masses | ArrayLike
 ) -> NDArray[np.float64]:
     """Motor torques T^G that hold the device static against gravity (model.md §9, by virtual
     work) at poses (N, 6) or (6,), for a :class:`parahaptic.MassModel` or
@@ -104,9 +104,18 @@ class ServoLoop:
     previous pose, cross-checked against the θ5 sensors), torques for the wanted wrench plus
     gravity compensation, and the safety limits.
 
-    ``mass`` a :class:`parahaptic.MassModel` or ``(plate, l1, l2, l3, l4, l5)`` kg (default:
-    none); ``settings`` a :class:`ServoSettings` (default: the core's). The keywords override
-    the settings' fields of the same names: ``torque_limits`` (6,) N·m; ``max_force`` N;
+    By default the loop runs on the device's own physical data (``device.physical``, the core's
+    ``Servo::for_device``): gravity compensation from ``device.physical.masses`` and the limits
+    of ``ServoSettings.for_physical(device.physical)``, i.e. the motors' continuous torques at
+    the joint as ``torque_limits`` and their peak torques as ``peak_torque_limits``, used for at
+    most ``peak_steps`` steps (0 by default: continuous only); Table 4's 5 / 15 N·m for a
+    motor without a rating (the paper's idealisation).
+
+    ``mass`` a :class:`parahaptic.MassModel`, a :class:`parahaptic.Masses` or
+    ``(plate, l1, l2, l3, l4, l5)`` kg instead of the device's masses; ``settings`` a
+    :class:`ServoSettings` instead of the device's. The keywords override the settings' fields
+    of the same names: ``torque_limits`` (6,) N·m; ``peak_torque_limits`` (6,) N·m (an entry
+    below its ``torque_limits`` entry counts as that entry); ``peak_steps`` steps; ``max_force`` N;
     ``max_moment`` N·m; ``isotropy_stop`` / ``isotropy_full`` the singularity scaling band;
     ``use_theta5`` whether the θ5 sensors are fitted; and the others of :class:`ServoSettings`.
 
@@ -120,11 +129,13 @@ class ServoLoop:
     def __init__(
         self,
         device: Device,
-        mass: MassModel | ArrayLike | None = None,
+        mass: MassModel | _core.Masses | ArrayLike | None = None,
         *,
         settings: ServoSettings | None = None,
         use_theta5: bool | None = None,
         torque_limits: ArrayLike | None = None,
+        peak_torque_limits: ArrayLike | None = None,
+        peak_steps: int | None = None,
         max_force: float | None = None,
         max_moment: float | None = None,
         isotropy_stop: float | None = None,
@@ -137,6 +148,7 @@ class ServoLoop:
     ) -> None:
         changes: dict[str, object] = {
             "use_theta5": use_theta5,
+            "peak_steps": peak_steps,
             "max_force": max_force,
             "max_moment": max_moment,
             "isotropy_stop": isotropy_stop,
@@ -147,15 +159,17 @@ class ServoLoop:
             "max_disagreement_position": max_disagreement_position,
             "max_disagreement_angle": max_disagreement_angle,
         }
+        if not isinstance(device, Device):
+            raise TypeError(f"device must be a parahaptic.Device, got {type(device).__name__}")
+        base = settings or ServoSettings.for_physical(device.physical)
         if torque_limits is not None:
             limits = as_vector(torque_limits, 6, "torque_limits")
             changes["torque_limits"] = tuple(float(v) for v in limits)
-        st = (settings or ServoSettings()).replace(
-            **{k: v for k, v in changes.items() if v is not None}
-        )
-        if not isinstance(device, Device):
-            raise TypeError(f"device must be a parahaptic.Device, got {type(device).__name__}")
-        m = MassModel() if mass is None else as_mass(mass)
+        if peak_torque_limits is not None:
+            peak = as_vector(peak_torque_limits, 6, "peak_torque_limits")
+            changes["peak_torque_limits"] = tuple(float(v) for v in peak)
+        st = base.replace(**{k: v for k, v in changes.items() if v is not None})
+        m = device.physical.masses.mass_model() if mass is None else as_mass(mass)
         self._inner = _core.ServoLoop(device._inner, m, st)
 
     @property

@@ -48,8 +48,8 @@
 #![allow(clippy::missing_safety_doc)] // the safety contract is the module's "Contract" above
 
 use parahaptic_core::{
-    Design, Device, IsotropyEstimate, LowerMotor, MassModel, MotorFkSettings, Pose, Servo,
-    ServoSettings, StepOutput, StepStatus,
+    Design, Device, IsotropyEstimate, LowerMotor, MassModel, Masses, MotorFkSettings, Motors,
+    Physical, Pose, Servo, ServoSettings, StepOutput, StepStatus,
 };
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -122,10 +122,13 @@ pub const PH_FLAG_TORQUE_LIMITED: u32 = 2;
 pub const PH_FLAG_NEAR_SINGULAR: u32 = 4;
 /// Flag bit: no previous pose; the motor-only FK started from the sensor FK (or home).
 pub const PH_FLAG_COLD_START: u32 = 8;
+/// Flag bit: a torque is beyond its `torque_limits` entry, within `peak_torque_limits` (the
+/// `peak_steps` budget is being spent).
+pub const PH_FLAG_PEAK_TORQUE: u32 = 16;
 
 /// Version of the C ABI (structs, status codes, signatures): changes whenever one of them does.
 /// Compare it with [`ph_abi_version`] at start-up.
-pub const PH_ABI_VERSION: u32 = 3;
+pub const PH_ABI_VERSION: u32 = 4;
 
 /// Design parameters (Table 1-2), metres. `lower_motor`: 0 vertical (the paper's device),
 /// 1 horizontal (Gosselin-type variant).
@@ -179,8 +182,14 @@ pub struct PhServoSettings {
     pub gravity_compensation: u32,
     /// Isotropy by SVD (non-zero) or the cheap Frobenius bound (0, default).
     pub isotropy_exact: u32,
-    /// Per-motor torque limits, N·m, paper order.
+    /// Per-motor torque limits, N·m, paper order (the continuous ratings for a device's data).
     pub torque_limits: [f64; 6],
+    /// Per-motor peak torque limits, N·m: the limit for at most `peak_steps` steps beyond
+    /// `torque_limits` (an entry below its `torque_limits` entry counts as that entry).
+    pub peak_torque_limits: [f64; 6],
+    /// Steps a torque may exceed `torque_limits` before the limits fall back to them (the
+    /// budget refills one step per step within them); 0: never.
+    pub peak_steps: u32,
     /// Largest rendered force, N.
     pub max_force: f64,
     /// Largest rendered moment, N·m.
@@ -244,6 +253,28 @@ pub struct PhStepOutput {
     pub disagreement_angle: f64,
     /// Newton updates of the motor-only FK.
     pub fk_iterations: u32,
+}
+
+/// The physical data the servo uses (model.md §11), SI: the masses for gravity compensation
+/// (kg: plate, handle at the plate centre, each link of every leg at its middle) and the
+/// motors' torque ratings at the joint, `[upper θ1, lower θ4]`, N·m (`INFINITY`: unrated).
+/// Get a filled one from `ph_physical_example` or `ph_physical_paper` (they set `size`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhPhysical {
+    /// `sizeof(PhPhysical)`; the functions taking one refuse another value.
+    pub size: u32,
+    pub plate: f64,
+    pub handle: f64,
+    pub l1: f64,
+    pub l2: f64,
+    pub l5: f64,
+    pub l3: f64,
+    pub l4: f64,
+    /// Continuous torque at the joint, N·m, `[upper, lower]`.
+    pub continuous_torque: [f64; 2],
+    /// Peak torque at the joint, N·m, `[upper, lower]` (>= continuous).
+    pub peak_torque: [f64; 2],
 }
 
 /// Result of `ph_fk_motors`.
@@ -318,7 +349,52 @@ const _: () = assert!(
         && PH_FLAG_TORQUE_LIMITED == parahaptic_core::StepFlags::TORQUE_LIMITED
         && PH_FLAG_NEAR_SINGULAR == parahaptic_core::StepFlags::NEAR_SINGULAR
         && PH_FLAG_COLD_START == parahaptic_core::StepFlags::COLD_START
+        && PH_FLAG_PEAK_TORQUE == parahaptic_core::StepFlags::PEAK_TORQUE
 );
+
+fn physical_to_c(p: &Physical) -> PhPhysical {
+    let m = &p.masses;
+    PhPhysical {
+        size: std::mem::size_of::<PhPhysical>() as u32,
+        plate: m.plate,
+        handle: m.handle,
+        l1: m.l1,
+        l2: m.l2,
+        l5: m.l5,
+        l3: m.l3,
+        l4: m.l4,
+        continuous_torque: p.motors.continuous_torque,
+        peak_torque: p.motors.peak_torque,
+    }
+}
+
+/// The core's physical data of a `PhPhysical` (the fields it does not carry are the
+/// idealisation's), validated; `Err` with the status to return.
+fn physical_from_c(c: &PhPhysical) -> Result<Physical, PhStatus> {
+    if c.size as usize != std::mem::size_of::<PhPhysical>() {
+        return Err(PhStatus::AbiMismatch);
+    }
+    let p = Physical {
+        masses: Masses {
+            plate: c.plate,
+            handle: c.handle,
+            l1: c.l1,
+            l2: c.l2,
+            l5: c.l5,
+            l3: c.l3,
+            l4: c.l4,
+            ..Masses::default()
+        },
+        motors: Motors {
+            continuous_torque: c.continuous_torque,
+            peak_torque: c.peak_torque,
+            ..Motors::default()
+        },
+        ..Physical::default()
+    };
+    p.validate().map_err(|_| PhStatus::InvalidArgument)?;
+    Ok(p)
+}
 
 fn output_of(o: &StepOutput) -> PhStepOutput {
     PhStepOutput {
@@ -350,6 +426,8 @@ fn settings_to_c(s: &ServoSettings) -> PhServoSettings {
         gravity_compensation: s.gravity_compensation as u32,
         isotropy_exact: (s.isotropy_estimate == IsotropyEstimate::Exact) as u32,
         torque_limits: s.torque_limits,
+        peak_torque_limits: s.peak_torque_limits,
+        peak_steps: s.peak_steps,
         max_force: s.max_force,
         max_moment: s.max_moment,
         isotropy_stop: s.isotropy_stop,
@@ -375,6 +453,8 @@ fn settings_from_c(c: &PhServoSettings) -> ServoSettings {
         },
         use_theta5: c.use_theta5 != 0,
         torque_limits: c.torque_limits,
+        peak_torque_limits: c.peak_torque_limits,
+        peak_steps: c.peak_steps,
         max_force: c.max_force,
         max_moment: c.max_moment,
         isotropy_stop: c.isotropy_stop,
@@ -499,6 +579,56 @@ pub unsafe extern "C" fn ph_servo_settings_default(out: *mut PhServoSettings) ->
     })
 }
 
+/// Write the physical data of `Physical::example()` (a realistic Table 2 device: masses of
+/// aluminium links, plate and handle; Pittman motors through 10:1 and 20:1, continuous
+/// 0.71 / 3.0 N·m, peak 4.4 / 22 N·m at the joint) to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn ph_physical_example(out: *mut PhPhysical) -> PhStatus {
+    guard(|| match as_mut(out) {
+        Some(o) => {
+            *o = physical_to_c(&Physical::example());
+            PhStatus::Ok
+        }
+        None => PhStatus::NullPointer,
+    })
+}
+
+/// Write the paper's idealisation (massless, unrated motors) to `out`.
+#[no_mangle]
+pub unsafe extern "C" fn ph_physical_paper(out: *mut PhPhysical) -> PhStatus {
+    guard(|| match as_mut(out) {
+        Some(o) => {
+            *o = physical_to_c(&Physical::paper());
+            PhStatus::Ok
+        }
+        None => PhStatus::NullPointer,
+    })
+}
+
+/// Write the servo settings of a device with physical data `physical` to `out`: torque limits
+/// the motors' continuous ratings, peak limits their peak ratings (used once `peak_steps` > 0),
+/// Table 4's limits for an unrated motor, the rest the defaults (the core's
+/// `ServoSettings::for_physical`). `PH_STATUS_ABI_MISMATCH` for a wrong `size`,
+/// `PH_STATUS_INVALID_ARGUMENT` for invalid data; `*out` untouched on error.
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_settings_for_physical(
+    physical: *const PhPhysical,
+    out: *mut PhServoSettings,
+) -> PhStatus {
+    guard(|| {
+        let (Some(p), Some(out)) = (as_ref(physical), as_mut(out)) else {
+            return PhStatus::NullPointer;
+        };
+        match physical_from_c(p) {
+            Ok(p) => {
+                *out = settings_to_c(&ServoSettings::for_physical(&p));
+                PhStatus::Ok
+            }
+            Err(s) => s,
+        }
+    })
+}
+
 // ---------------------------------------------------------------------------------------------
 // Handle
 // ---------------------------------------------------------------------------------------------
@@ -522,24 +652,9 @@ pub unsafe extern "C" fn ph_servo_create(
         let Some(d) = as_ref(design) else {
             return PhStatus::NullPointer;
         };
-        let lower = match d.lower_motor {
-            0 => LowerMotor::Vertical,
-            1 => LowerMotor::Horizontal,
-            _ => return PhStatus::InvalidArgument,
-        };
-        let design = Design {
-            l1: d.l1,
-            l3: d.l3,
-            l4: d.l4,
-            l5: d.l5,
-            r_t: d.r_t,
-            r_b2: d.r_b2,
-            h_b: d.h_b,
-            r_b1: d.r_b1,
-            l12: d.l12,
-        };
-        let Ok(device) = Device::new(design, lower) else {
-            return PhStatus::InvalidArgument;
+        let device = match device_from_c(d, Physical::default()) {
+            Ok(dev) => dev,
+            Err(s) => return s,
         };
         let mass = if mass.is_null() {
             MassModel::default()
@@ -556,25 +671,97 @@ pub unsafe extern "C" fn ph_servo_create(
                 l5: m.l5,
             }
         };
-        let settings = if settings.is_null() {
-            ServoSettings::default()
-        } else {
-            let Some(s) = as_ref(settings) else {
-                return PhStatus::NullPointer;
-            };
-            if s.size as usize != std::mem::size_of::<PhServoSettings>() {
-                return PhStatus::AbiMismatch;
-            }
-            settings_from_c(s)
+        let settings = match settings_arg(settings, ServoSettings::default()) {
+            Ok(st) => st,
+            Err(s) => return s,
         };
-        match Servo::new(device, mass, settings) {
-            Ok(servo) => {
-                *out = Box::into_raw(Box::new(PhServo { servo }));
-                PhStatus::Ok
-            }
-            Err(e) => PhStatus::from(&e),
+        new_handle(Servo::new(device, mass, settings), out)
+    })
+}
+
+/// Create a servo for `design` on its physical data `physical` (required): gravity
+/// compensation from its masses and, when `settings` is NULL, the limits of
+/// `ph_servo_settings_for_physical` (motors' continuous torques; Table 4's for unrated ones).
+/// A non-NULL `settings` is used as given (start from `ph_servo_settings_for_physical`).
+/// Statuses as `ph_servo_create`, and `PH_STATUS_ABI_MISMATCH` for a `PhPhysical` of another
+/// size. The same servo as the core's `Servo::for_device` and Python's `ServoLoop(device)`.
+#[no_mangle]
+pub unsafe extern "C" fn ph_servo_create_for_physical(
+    design: *const PhDesign,
+    physical: *const PhPhysical,
+    settings: *const PhServoSettings,
+    out: *mut *mut PhServo,
+) -> PhStatus {
+    guard(|| {
+        let Some(out) = as_mut(out) else {
+            return PhStatus::NullPointer;
+        };
+        *out = std::ptr::null_mut();
+        let (Some(d), Some(p)) = (as_ref(design), as_ref(physical)) else {
+            return PhStatus::NullPointer;
+        };
+        let device = match physical_from_c(p).and_then(|p| device_from_c(d, p)) {
+            Ok(dev) => dev,
+            Err(s) => return s,
+        };
+        if settings.is_null() {
+            return new_handle(Servo::for_device(device), out);
+        }
+        let physical = *device.physical();
+        match settings_arg(settings, ServoSettings::for_physical(&physical)) {
+            Ok(st) => new_handle(Servo::new(device, physical.masses.mass_model(), st), out),
+            Err(s) => s,
         }
     })
+}
+
+/// The device of a `PhDesign` with `physical`; `Err` with the status to return.
+fn device_from_c(d: &PhDesign, physical: Physical) -> Result<Device, PhStatus> {
+    let lower = match d.lower_motor {
+        0 => LowerMotor::Vertical,
+        1 => LowerMotor::Horizontal,
+        _ => return Err(PhStatus::InvalidArgument),
+    };
+    let design = Design {
+        l1: d.l1,
+        l3: d.l3,
+        l4: d.l4,
+        l5: d.l5,
+        r_t: d.r_t,
+        r_b2: d.r_b2,
+        h_b: d.h_b,
+        r_b1: d.r_b1,
+        l12: d.l12,
+    };
+    Device::with_physical(design, lower, physical).map_err(|_| PhStatus::InvalidArgument)
+}
+
+/// The settings behind an optional pointer (`fallback` for NULL), their size checked.
+unsafe fn settings_arg(
+    settings: *const PhServoSettings,
+    fallback: ServoSettings,
+) -> Result<ServoSettings, PhStatus> {
+    if settings.is_null() {
+        return Ok(fallback);
+    }
+    let Some(s) = as_ref(settings) else {
+        return Err(PhStatus::NullPointer);
+    };
+    if s.size as usize != std::mem::size_of::<PhServoSettings>() {
+        return Err(PhStatus::AbiMismatch);
+    }
+    Ok(settings_from_c(s))
+}
+
+/// Box a new servo into `*out`, or the status of its error.
+fn new_handle(servo: parahaptic_core::Result<Servo>, out: &mut *mut PhServo) -> PhStatus {
+    match servo {
+        Ok(servo) => {
+            *out = Box::into_raw(Box::new(PhServo { servo }));
+            PhStatus::Ok
+        }
+        Err(e) => PhStatus::from(&e),
+    }
 }
 
 /// Free a handle from `ph_servo_create`. NULL is accepted (no-op).

@@ -689,6 +689,11 @@ settings_class!(
             let t = s.torque_limits;
             (t[0], t[1], t[2], t[3], t[4], t[5])
         },
+        peak_torque_limits: (f64, f64, f64, f64, f64, f64) = |s| {
+            let t = s.peak_torque_limits;
+            (t[0], t[1], t[2], t[3], t[4], t[5])
+        },
+        peak_steps: u32 = |s| s.peak_steps,
         max_force: f64 = |s| s.max_force,
         max_moment: f64 = |s| s.max_moment,
         isotropy_stop: f64 = |s| s.isotropy_stop,
@@ -709,6 +714,8 @@ settings_class!(
         motor_fk = PyMotorFkSettings { inner: ServoSettings::default().motor_fk },
         use_theta5 = ServoSettings::default().use_theta5,
         torque_limits = ServoSettings::default().torque_limits,
+        peak_torque_limits = None,
+        peak_steps = ServoSettings::default().peak_steps,
         max_force = ServoSettings::default().max_force,
         max_moment = ServoSettings::default().max_moment,
         isotropy_stop = ServoSettings::default().isotropy_stop,
@@ -728,6 +735,8 @@ settings_class!(
             motor_fk: PyMotorFkSettings,
             use_theta5: bool,
             torque_limits: [f64; 6],
+            peak_torque_limits: Option<[f64; 6]>,
+            peak_steps: u32,
             max_force: f64,
             max_moment: f64,
             isotropy_stop: f64,
@@ -746,6 +755,9 @@ settings_class!(
                 motor_fk: motor_fk.inner,
                 use_theta5,
                 torque_limits,
+                // Unset: the continuous limits (no peak beyond them).
+                peak_torque_limits: peak_torque_limits.unwrap_or(torque_limits),
+                peak_steps,
                 max_force,
                 max_moment,
                 isotropy_stop,
@@ -766,6 +778,17 @@ settings_class!(
             };
             inner.validate()?;
             Ok(PyServoSettings { inner })
+        }
+
+        /// The settings of a device with physical data `physical` (the core's
+        /// `ServoSettings::for_physical`): torque limits the motors' continuous ratings, peak
+        /// limits their peak ratings (used once `peak_steps` > 0), Table 4's limits for an
+        /// unrated motor; the rest the defaults.
+        #[staticmethod]
+        fn for_physical(physical: &crate::physical::PyPhysical) -> Self {
+            PyServoSettings {
+                inner: ServoSettings::for_physical(&physical.inner),
+            }
         }
     }
 );

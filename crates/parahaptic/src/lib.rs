@@ -67,4 +67,5 @@ pub use model::{
 };
 pub use runtime::{
     IsotropyEstimate, Servo, ServoSettings, StepFlags, StepInput, StepOutput, StepStatus,
+    DEFAULT_TORQUE_LIMITS,
 };

@@ -895,3 +895,117 @@ fn actuate_without_a_sense_and_set_previous_pose_say_what_happened() {
     assert_eq!((out.status, out.torques), (StepStatus::NotSensed, [0.0; 6]));
     assert_eq!(StepStatus::NotSensed.name(), "not_sensed");
 }
+
+/// Issue 23 item 2: `Servo::for_device` runs on the device's physical data — the motors'
+/// continuous torques as limits (peak ones for a bounded number of steps), gravity from its
+/// masses — and the paper's idealisation keeps the defaults.
+#[test]
+fn servo_for_device_takes_masses_and_limits_from_the_physical_data() {
+    use parahaptic::{Design, LowerMotor, Physical, DEFAULT_TORQUE_LIMITS};
+    let physical = Physical::example();
+    let dev = Device::with_physical(Design::paper(), LowerMotor::Vertical, physical).unwrap();
+    let mut servo = Servo::for_device(dev).unwrap();
+    // The example's ratings by hand (Physical::example's doc): Pittman 14201S003 through 10:1,
+    // 14203S010 through 20:1, at the joint.
+    let (cont_u, cont_l, peak_u, peak_l) = (0.071 * 10.0, 0.15 * 20.0, 0.44 * 10.0, 1.1 * 20.0);
+    let st = *servo.settings();
+    for n in 0..6 {
+        let (c, p) = if n % 2 == 0 {
+            (cont_u, peak_u)
+        } else {
+            (cont_l, peak_l)
+        };
+        assert!(
+            (st.torque_limits[n] - c).abs() < 1e-12,
+            "{:?}",
+            st.torque_limits
+        );
+        assert!((st.peak_torque_limits[n] - p).abs() < 1e-12);
+    }
+    assert_eq!(st.peak_steps, 0);
+    assert_eq!(*servo.mass(), physical.masses.mass_model());
+    // Gravity at home and elsewhere: the servo's T^G is the device's gravity torques with the
+    // example's mass model.
+    let home = Pose::home();
+    for pose in [home, Pose::new(0.02, -0.01, 0.16, 0.1, -0.05, 0.2)] {
+        servo.reset();
+        let ik = dev.ik(&pose).unwrap();
+        let out = servo.sense(&ik.q_a(), &ik.theta5());
+        assert_eq!(out.status, StepStatus::Ok);
+        let want = dev
+            .gravity_torques(&pose, &ik, &physical.masses.mass_model())
+            .unwrap();
+        for k in 0..6 {
+            assert!((out.gravity_torques[k] - want[k]).abs() < 1e-12, "{k}");
+        }
+        assert!(out.gravity_torques.iter().any(|t| t.abs() > 1e-3));
+    }
+    // The paper's idealisation: the defaults, massless.
+    let paper = Servo::for_device(Device::paper()).unwrap();
+    assert_eq!(*paper.settings(), ServoSettings::default());
+    assert_eq!(paper.settings().torque_limits, DEFAULT_TORQUE_LIMITS);
+    assert!(paper.mass().is_zero());
+}
+
+/// Independent check of the gravity torques of a plate mass: by virtual work, T^G · δq_A =
+/// m g δz for every small plate motion δu (finite differences of the IK), i.e. m g along
+/// z and nothing for x, y and the rotations about the plate centre.
+#[test]
+fn plate_gravity_torques_satisfy_virtual_work() {
+    let dev = Device::paper();
+    let m = 0.3;
+    let mass = MassModel {
+        plate: m,
+        ..MassModel::default()
+    };
+    let mut servo = Servo::new(dev, mass, ServoSettings::default()).unwrap();
+    let pose = Pose::new(0.02, -0.01, 0.16, 0.1, -0.05, 0.2);
+    let ik = dev.ik(&pose).unwrap();
+    let t_g = servo.sense(&ik.q_a(), &ik.theta5()).gravity_torques;
+    let u = pose.to_array();
+    let h = 1e-6;
+    for j in 0..6 {
+        let (mut up, mut dn) = (u, u);
+        up[j] += h;
+        dn[j] -= h;
+        let q = |a: [f64; 6]| dev.ik(&Pose::from_array(&a)).unwrap().q_a();
+        let (qp, qm) = (q(up), q(dn));
+        let work: f64 = (0..6).map(|k| t_g[k] * (qp[k] - qm[k]) / (2.0 * h)).sum();
+        let want = if j == 2 { m * parahaptic::GRAVITY } else { 0.0 };
+        assert!(
+            (work - want).abs() < 1e-6,
+            "direction {j}: {work} vs {want}"
+        );
+    }
+}
+
+/// The peak limits hold for `peak_steps` steps beyond the continuous limits, then the limits
+/// fall back to the continuous ones.
+#[test]
+fn peak_torque_lasts_peak_steps() {
+    use parahaptic::{Design, LowerMotor, Physical};
+    let dev =
+        Device::with_physical(Design::paper(), LowerMotor::Vertical, Physical::example()).unwrap();
+    let st = ServoSettings {
+        peak_steps: 3,
+        gravity_compensation: false,
+        // 100 N up at home: about 3.5 N·m at each upper motor (0.035 N·m per N), beyond the
+        // 0.71 N·m continuous and within the 4.4 N·m peak.
+        max_force: 200.0,
+        ..ServoSettings::for_physical(dev.physical())
+    };
+    let mut servo = Servo::new(dev, MassModel::default(), st).unwrap();
+    let input = input_at(&dev, &Pose::home(), [0.0, 0.0, 100.0, 0.0, 0.0, 0.0]);
+    let over = |o: &StepOutput| (0..6).any(|k| o.torques[k].abs() > st.torque_limits[k] + 1e-12);
+    for i in 0..3 {
+        let o = servo.step(&input);
+        assert!(
+            over(&o) && o.flags.contains(StepFlags::PEAK_TORQUE),
+            "step {i}"
+        );
+        assert!((0..6).all(|k| o.torques[k].abs() <= st.peak_torque_limits[k]));
+    }
+    let o = servo.step(&input);
+    assert!(!over(&o) && !o.flags.contains(StepFlags::PEAK_TORQUE));
+    assert!(o.flags.contains(StepFlags::TORQUE_LIMITED));
+}

@@ -8,7 +8,9 @@
 //! The CMake half is skipped, with the reason printed, when `cmake` is not on PATH
 //! (`make cmake` installs it); the pkg-config half likewise when `pkg-config` is missing.
 
-use parahaptic_core::{Design, Device, LowerMotor, MassModel, Pose, Servo, ServoSettings, StepInput};
+use parahaptic_core::{
+    Design, Device, LowerMotor, MassModel, Pose, Servo, ServoSettings, StepInput,
+};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -5,5 +5,6 @@
 mod abi;
 mod header;
 mod install;
+mod issue23;
 mod issue24;
 mod wall_example;

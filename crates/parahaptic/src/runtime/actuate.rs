@@ -36,9 +36,15 @@ impl Servo {
         w *= out.wrench_scale;
         // 8. eq (34) and the torque limits: scale the whole vector, keeping its direction.
         let mut t = sensed.g_a_u_t * (w + sensed.w_g);
+        // The peak limits while the peak budget lasts, else the continuous ones.
+        let limits = if self.peak_used < st.peak_steps {
+            std::array::from_fn(|k| st.peak_torque_limits[k].max(st.torque_limits[k]))
+        } else {
+            st.torque_limits
+        };
         let mut scale = 1.0f64;
         for k in 0..6 {
-            let lim = st.torque_limits[k];
+            let lim = limits[k];
             let a = t[k].abs();
             if a > lim {
                 scale = scale.min(lim / a);
@@ -54,8 +60,16 @@ impl Servo {
         out.torque_scale = scale;
         // Final guard: every torque finite and within its limit.
         for k in 0..6 {
-            let lim = st.torque_limits[k];
+            let lim = limits[k];
             out.torques[k] = t[k].clamp(-lim, lim);
+        }
+        // The peak budget: spent one step per step beyond the continuous limits, refilled one
+        // per step within them.
+        if (0..6).any(|k| out.torques[k].abs() > st.torque_limits[k]) {
+            out.flags.0 |= StepFlags::PEAK_TORQUE;
+            self.peak_used = self.peak_used.saturating_add(1);
+        } else {
+            self.peak_used = self.peak_used.saturating_sub(1);
         }
         let rendered =
             sensed.g_u_a.transpose() * Vector6::from_column_slice(&out.torques) - sensed.w_g;

@@ -31,4 +31,7 @@ mod servo;
 mod settings;
 
 pub use servo::Servo;
-pub use settings::{IsotropyEstimate, ServoSettings, StepFlags, StepInput, StepOutput, StepStatus};
+pub use settings::{
+    IsotropyEstimate, ServoSettings, StepFlags, StepInput, StepOutput, StepStatus,
+    DEFAULT_TORQUE_LIMITS,
+};

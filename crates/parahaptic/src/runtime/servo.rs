@@ -23,6 +23,9 @@ pub struct Servo {
     pub(super) lost: bool,
     /// The last sense: its report and, when it succeeded, the matrices for actuate.
     pub(super) last: (StepOutput, Option<Sensed>),
+    /// Steps of the peak budget spent (`ServoSettings::peak_steps`); kept across `reset`, as
+    /// the motors' heat is.
+    pub(super) peak_used: u32,
 }
 
 impl Servo {
@@ -38,7 +41,21 @@ impl Servo {
             mode: None,
             lost: false,
             last: not_sensed(),
+            peak_used: 0,
         })
+    }
+
+    /// The servo of a device on its own physical data ([`Device::physical`]): gravity
+    /// compensation from its masses ([`Masses::mass_model`](crate::Masses::mass_model)) and
+    /// the limits of [`ServoSettings::for_physical`]. The paper's idealisation gives
+    /// `Servo::new(device, MassModel::default(), ServoSettings::default())`.
+    pub fn for_device(device: Device) -> Result<Self> {
+        let physical = *device.physical();
+        Servo::new(
+            device,
+            physical.masses.mass_model(),
+            ServoSettings::for_physical(&physical),
+        )
     }
 
     pub fn device(&self) -> &Device {

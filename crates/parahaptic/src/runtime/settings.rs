@@ -2,7 +2,7 @@
 
 use crate::error::Result;
 use crate::kernel::{invalid, MotorFkSettings, NOMINAL_LENGTH};
-use crate::model::Pose;
+use crate::model::{Motors, Physical, Pose};
 
 /// How the singularity scaling measures the isotropy σ_i (eq 39).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -25,6 +25,14 @@ pub struct ServoSettings {
     /// Per-motor torque limits |T_A,n| ≤ limit, N·m, paper order (θ1¹, θ4¹, θ1², θ4², θ1³, θ4³).
     /// When exceeded the whole torque vector is scaled down (its direction kept).
     pub torque_limits: [f64; 6],
+    /// Per-motor peak torque limits, N·m, paper order: the limit for at most `peak_steps` steps
+    /// beyond `torque_limits` (a motor's peak rating holds for a bounded time); an entry below
+    /// its `torque_limits` entry counts as that entry. Unused while `peak_steps` is 0.
+    pub peak_torque_limits: [f64; 6],
+    /// Steps a torque may exceed `torque_limits` (up to `peak_torque_limits`) before the limits
+    /// fall back to `torque_limits`; the budget refills one step per step within them. 0: never
+    /// beyond `torque_limits` (at 1 kHz, 500 steps are 0.5 s).
+    pub peak_steps: u32,
     /// Largest rendered force |f|, N (Table 4's payload: 20 N).
     pub max_force: f64,
     /// Largest rendered moment |m|, N·m (Table 4's payload: 1 N·m).
@@ -61,7 +69,9 @@ impl Default for ServoSettings {
         ServoSettings {
             motor_fk: MotorFkSettings::default(),
             use_theta5: true,
-            torque_limits: [5.0, 15.0, 5.0, 15.0, 5.0, 15.0],
+            torque_limits: DEFAULT_TORQUE_LIMITS,
+            peak_torque_limits: DEFAULT_TORQUE_LIMITS,
+            peak_steps: 0,
             max_force: 20.0,
             max_moment: 1.0,
             isotropy_stop: 0.002,
@@ -79,7 +89,40 @@ impl Default for ServoSettings {
     }
 }
 
+/// Table 4's torque limits (upper 5 N·m, lower 15 N·m), the limits of a device whose motors
+/// are unlimited (the paper's idealisation).
+pub const DEFAULT_TORQUE_LIMITS: [f64; 6] = [5.0, 15.0, 5.0, 15.0, 5.0, 15.0];
+
 impl ServoSettings {
+    /// The settings of a device with physical data `physical`: the one place that decides the
+    /// servo's limits from the motors. `torque_limits` are the motors' continuous torques at the
+    /// joint ([`Motors::continuous_torque`]) and `peak_torque_limits` their peak torques
+    /// ([`Motors::peak_torque`]), per motor in paper order; a motor without a rating (inf, the
+    /// idealisation) keeps Table 4's limit ([`DEFAULT_TORQUE_LIMITS`]). `peak_steps` stays 0
+    /// (continuous only): the time a peak may last is the caller's setting. The force and moment
+    /// limits stay Table 4's payload (20 N, 1 N·m): the physical data rate no transmission
+    /// force. Every other field is [`ServoSettings::default`].
+    pub fn for_physical(physical: &Physical) -> Self {
+        let rated = |pair: [f64; 2], fallback: [f64; 6]| {
+            let per = Motors::per_motor(pair);
+            std::array::from_fn(|n| {
+                if per[n].is_finite() {
+                    per[n]
+                } else {
+                    fallback[n]
+                }
+            })
+        };
+        let m = &physical.motors;
+        let torque_limits = rated(m.continuous_torque, DEFAULT_TORQUE_LIMITS);
+        ServoSettings {
+            torque_limits,
+            // An unrated peak: the continuous limit.
+            peak_torque_limits: rated(m.peak_torque, torque_limits),
+            ..ServoSettings::default()
+        }
+    }
+
     /// Error naming the first setting outside its domain.
     pub fn validate(&self) -> Result<()> {
         self.motor_fk.validate()?;
@@ -92,6 +135,19 @@ impl ServoSettings {
             "torque_limits[5]",
         ];
         for (name, v) in NAMES.iter().zip(self.torque_limits) {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(name, v, "a finite torque >= 0 N·m"));
+            }
+        }
+        const PEAK_NAMES: [&str; 6] = [
+            "peak_torque_limits[0]",
+            "peak_torque_limits[1]",
+            "peak_torque_limits[2]",
+            "peak_torque_limits[3]",
+            "peak_torque_limits[4]",
+            "peak_torque_limits[5]",
+        ];
+        for (name, v) in PEAK_NAMES.iter().zip(self.peak_torque_limits) {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(invalid(name, v, "a finite torque >= 0 N·m"));
             }
@@ -209,6 +265,9 @@ impl StepFlags {
     pub const NEAR_SINGULAR: u32 = 1 << 2;
     /// No previous pose (first step or after a pose loss): nothing to warm-start from.
     pub const COLD_START: u32 = 1 << 3;
+    /// A torque is beyond its `torque_limits` entry, within `peak_torque_limits` (the peak
+    /// budget of `peak_steps` is being spent).
+    pub const PEAK_TORQUE: u32 = 1 << 4;
 
     #[inline]
     pub fn contains(&self, bit: u32) -> bool {
