@@ -150,6 +150,25 @@ typedef struct PhPhysical {
   double peak_torque[2];
 } PhPhysical;
 
+// The encoder map (counts to angles) and the torque constants, per channel, SI: channels 0-5
+// the motors in q_A order, 6-8 the θ5 sensors; θ_j = sign_j · 2π · count_j /
+// (counts_per_turn_j · gear_ratio_j) + zero_offset_j, and I_n = T_n / (gear_ratio_n ·
+// torque_constant_n). Get one from `ph_encoder_map_example` (it sets `size`) and complete it.
+typedef struct PhEncoderMap {
+  // `sizeof(PhEncoderMap)`; the functions taking one refuse another value.
+  uint32_t size;
+  // Counts per turn of the sensor's shaft (after quadrature decoding); INFINITY: not given.
+  double counts_per_turn[9];
+  // Sensor-shaft turns per joint turn.
+  double gear_ratio[9];
+  // +1 or -1.
+  double sign[9];
+  // Joint angle at count 0, rad.
+  double zero_offset[9];
+  // Motor torque constants at the motor shaft, N·m/A, q_A order; 0: not given.
+  double torque_constant[6];
+} PhEncoderMap;
+
 // Lumped masses, kg: plate + handle at the plate centre, each link at its middle (per leg).
 typedef struct PhMassModel {
   double plate;
@@ -242,6 +261,30 @@ enum PhStatus ph_physical_paper(struct PhPhysical *out);
 // `PH_STATUS_INVALID_ARGUMENT` for invalid data; `*out` untouched on error.
 enum PhStatus ph_servo_settings_for_physical(const struct PhPhysical *physical,
                                              struct PhServoSettings *out);
+
+// The map of `Physical::example()`: motor channels 2000 counts per motor turn through 10:1
+// (upper) and 20:1 (lower), signs +1, offsets 0; the θ5 sensors' resolution (INFINITY) and
+// the torque constants (0) are not given: fill them (and the calibrated signs and offsets)
+// before converting.
+enum PhStatus ph_encoder_map_example(struct PhEncoderMap *out);
+
+// The model's angles of the nine counts (`counts[9]`: the six motor encoders in q_A order,
+// then the three θ5 sensors): `q_a[6]` and `theta5[3]`, rad. `theta5` may be NULL.
+// `PH_STATUS_INVALID_ARGUMENT` for an incomplete or invalid map (a channel without counts
+// per turn, a sign not ±1, …), `PH_STATUS_ABI_MISMATCH` for a map of another size; the
+// outputs are written only on success.
+enum PhStatus ph_counts_to_angles(const struct PhEncoderMap *map,
+                                  const int64_t *counts,
+                                  double *q_a,
+                                  double *theta5);
+
+// Motor currents, A, of the joint torques `torques[6]` (N·m, q_A order): I_n = T_n /
+// (gear_ratio_n · torque_constant_n). On any error (`PH_STATUS_INVALID_ARGUMENT`: a torque
+// constant not > 0, a bad gear ratio; `PH_STATUS_NON_FINITE_INPUT`; `PH_STATUS_ABI_MISMATCH`)
+// `currents` is set to zero: command no current.
+enum PhStatus ph_torques_to_currents(const struct PhEncoderMap *map,
+                                     const double *torques,
+                                     double *currents);
 
 // Create a servo for `design`. `mass` may be NULL (all masses zero), `settings` may be NULL
 // (defaults). On success `*out` holds a new handle to free with `ph_servo_destroy`; on error

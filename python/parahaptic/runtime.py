@@ -106,7 +106,7 @@ class ServoLoop:
 
     By default the loop runs on the device's own physical data (``device.physical``, the core's
     ``Servo::for_device``): gravity compensation from ``device.physical.masses`` and the limits
-    of ``ServoSettings.for_physical(device.physical)``, i.e. the motors' continuous torques at
+    of ``device.physical.servo_settings()`` (``ServoSettings::for_physical``), i.e. the motors' continuous torques at
     the joint as ``torque_limits`` and their peak torques as ``peak_torque_limits``, used for at
     most ``peak_steps`` steps (0 by default: continuous only); Table 4's 5 / 15 N·m for a
     motor without a rating (the paper's idealisation).
@@ -161,7 +161,7 @@ class ServoLoop:
         }
         if not isinstance(device, Device):
             raise TypeError(f"device must be a parahaptic.Device, got {type(device).__name__}")
-        base = settings or ServoSettings.for_physical(device.physical)
+        base = settings or device.physical.servo_settings()
         if torque_limits is not None:
             limits = as_vector(torque_limits, 6, "torque_limits")
             changes["torque_limits"] = tuple(float(v) for v in limits)

@@ -48,8 +48,8 @@
 #![allow(clippy::missing_safety_doc)] // the safety contract is the module's "Contract" above
 
 use parahaptic_core::{
-    Design, Device, IsotropyEstimate, LowerMotor, MassModel, Masses, MotorFkSettings, Motors,
-    Physical, Pose, Servo, ServoSettings, StepOutput, StepStatus,
+    Design, Device, EncoderMap, IsotropyEstimate, LowerMotor, MassModel, Masses, MotorFkSettings,
+    Motors, Physical, Pose, Servo, ServoSettings, StepOutput, StepStatus,
 };
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -275,6 +275,27 @@ pub struct PhPhysical {
     pub continuous_torque: [f64; 2],
     /// Peak torque at the joint, N·m, `[upper, lower]` (>= continuous).
     pub peak_torque: [f64; 2],
+}
+
+/// The encoder map (counts to angles) and the torque constants, per channel, SI: channels 0-5
+/// the motors in q_A order, 6-8 the θ5 sensors; θ_j = sign_j · 2π · count_j /
+/// (counts_per_turn_j · gear_ratio_j) + zero_offset_j, and I_n = T_n / (gear_ratio_n ·
+/// torque_constant_n). Get one from `ph_encoder_map_example` (it sets `size`) and complete it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhEncoderMap {
+    /// `sizeof(PhEncoderMap)`; the functions taking one refuse another value.
+    pub size: u32,
+    /// Counts per turn of the sensor's shaft (after quadrature decoding); INFINITY: not given.
+    pub counts_per_turn: [f64; 9],
+    /// Sensor-shaft turns per joint turn.
+    pub gear_ratio: [f64; 9],
+    /// +1 or -1.
+    pub sign: [f64; 9],
+    /// Joint angle at count 0, rad.
+    pub zero_offset: [f64; 9],
+    /// Motor torque constants at the motor shaft, N·m/A, q_A order; 0: not given.
+    pub torque_constant: [f64; 6],
 }
 
 /// Result of `ph_fk_motors`.
@@ -625,6 +646,111 @@ pub unsafe extern "C" fn ph_servo_settings_for_physical(
                 PhStatus::Ok
             }
             Err(s) => s,
+        }
+    })
+}
+
+/// The map of `Physical::example()`: motor channels 2000 counts per motor turn through 10:1
+/// (upper) and 20:1 (lower), signs +1, offsets 0; the θ5 sensors' resolution (INFINITY) and
+/// the torque constants (0) are not given: fill them (and the calibrated signs and offsets)
+/// before converting.
+#[no_mangle]
+pub unsafe extern "C" fn ph_encoder_map_example(out: *mut PhEncoderMap) -> PhStatus {
+    guard(|| match as_mut(out) {
+        Some(o) => {
+            let m = EncoderMap::for_physical(&Physical::example());
+            *o = PhEncoderMap {
+                size: std::mem::size_of::<PhEncoderMap>() as u32,
+                counts_per_turn: m.counts_per_turn,
+                gear_ratio: m.gear_ratio,
+                sign: m.sign,
+                zero_offset: m.zero_offset,
+                torque_constant: m.torque_constant,
+            };
+            PhStatus::Ok
+        }
+        None => PhStatus::NullPointer,
+    })
+}
+
+fn encoder_map_from_c(c: &PhEncoderMap) -> Result<EncoderMap, PhStatus> {
+    if c.size as usize != std::mem::size_of::<PhEncoderMap>() {
+        return Err(PhStatus::AbiMismatch);
+    }
+    Ok(EncoderMap {
+        counts_per_turn: c.counts_per_turn,
+        gear_ratio: c.gear_ratio,
+        sign: c.sign,
+        zero_offset: c.zero_offset,
+        torque_constant: c.torque_constant,
+    })
+}
+
+/// The model's angles of the nine counts (`counts[9]`: the six motor encoders in q_A order,
+/// then the three θ5 sensors): `q_a[6]` and `theta5[3]`, rad. `theta5` may be NULL.
+/// `PH_STATUS_INVALID_ARGUMENT` for an incomplete or invalid map (a channel without counts
+/// per turn, a sign not ±1, …), `PH_STATUS_ABI_MISMATCH` for a map of another size; the
+/// outputs are written only on success.
+#[no_mangle]
+pub unsafe extern "C" fn ph_counts_to_angles(
+    map: *const PhEncoderMap,
+    counts: *const i64,
+    q_a: *mut f64,
+    theta5: *mut f64,
+) -> PhStatus {
+    guard(|| {
+        let (Some(m), Some(c)) = (as_ref(map), as_ref(counts as *const [i64; 9])) else {
+            return PhStatus::NullPointer;
+        };
+        if q_a.is_null() || !optional_ok(q_a) || !optional_ok(theta5) {
+            return PhStatus::NullPointer;
+        }
+        let m = match encoder_map_from_c(m) {
+            Ok(m) => m,
+            Err(s) => return s,
+        };
+        match m.counts_to_angles(c) {
+            Ok((q, t5)) => {
+                write_array(q_a, q);
+                if !theta5.is_null() {
+                    write_array(theta5, t5);
+                }
+                PhStatus::Ok
+            }
+            Err(_) => PhStatus::InvalidArgument,
+        }
+    })
+}
+
+/// Motor currents, A, of the joint torques `torques[6]` (N·m, q_A order): I_n = T_n /
+/// (gear_ratio_n · torque_constant_n). On any error (`PH_STATUS_INVALID_ARGUMENT`: a torque
+/// constant not > 0, a bad gear ratio; `PH_STATUS_NON_FINITE_INPUT`; `PH_STATUS_ABI_MISMATCH`)
+/// `currents` is set to zero: command no current.
+#[no_mangle]
+pub unsafe extern "C" fn ph_torques_to_currents(
+    map: *const PhEncoderMap,
+    torques: *const f64,
+    currents: *mut f64,
+) -> PhStatus {
+    guard(|| {
+        let Some(out) = as_mut(currents as *mut [f64; 6]) else {
+            return PhStatus::NullPointer;
+        };
+        *out = [0.0; 6];
+        let (Some(m), Some(t)) = (as_ref(map), read_array::<6>(torques)) else {
+            return PhStatus::NullPointer;
+        };
+        let m = match encoder_map_from_c(m) {
+            Ok(m) => m,
+            Err(s) => return s,
+        };
+        match m.torques_to_currents(&t) {
+            Ok(i) => {
+                *out = i;
+                PhStatus::Ok
+            }
+            Err(parahaptic_core::Error::NonFinite { .. }) => PhStatus::NonFiniteInput,
+            Err(_) => PhStatus::InvalidArgument,
         }
     })
 }

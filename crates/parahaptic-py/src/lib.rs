@@ -24,6 +24,7 @@
 mod bodies;
 mod buffers;
 mod dynamics;
+mod encoders;
 mod feel;
 mod joints;
 mod physical;
@@ -722,6 +723,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sizing::register(m)?;
     runtime::register(m)?;
     physical::register(m)?;
+    encoders::register(m)?;
     feel::register(m)?;
     dynamics::register(m)?;
     joints::register(m)?;

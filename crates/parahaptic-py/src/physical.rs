@@ -4,11 +4,14 @@
 //! `ValueError` naming the field), compare by value, hash, pickle, `to_dict()` and
 //! `replace(**changes)`. Ranges, `[upper, lower]` pairs and principal moments are tuples.
 
+use crate::encoders::{PyEncoderMap, PyEncoders};
 use crate::settings::{
-    hash_bits, plain, reduce, replaced, repr_fields, settings_class, PyMassModel,
+    hash_bits, plain, reduce, replaced, repr_fields, settings_class, PyMassModel, PyServoSettings,
 };
 use crate::CoreResult;
-use parahaptic::{JointLimits, LinkGeometry, Masses, Motors, Physical, Range};
+use parahaptic::{
+    EncoderMap, Encoders, JointLimits, LinkGeometry, Masses, Motors, Physical, Range,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
@@ -313,6 +316,7 @@ settings_class!(
         links: PyLinkGeometry = |s| PyLinkGeometry { inner: s.links },
         masses: PyMasses = |s| PyMasses { inner: s.masses },
         motors: PyMotors = |s| PyMotors { inner: s.motors },
+        encoders: PyEncoders = |s| PyEncoders { inner: s.encoders },
     },
     {
         #[new]
@@ -321,18 +325,21 @@ settings_class!(
         links = PyLinkGeometry { inner: LinkGeometry::default() },
         masses = PyMasses { inner: Masses::default() },
         motors = PyMotors { inner: Motors::default() },
+        encoders = PyEncoders { inner: Encoders::default() },
     ))]
         fn new(
             limits: PyJointLimits,
             links: PyLinkGeometry,
             masses: PyMasses,
             motors: PyMotors,
+            encoders: PyEncoders,
         ) -> CoreResult<Self> {
             let inner = Physical {
                 limits: limits.inner,
                 links: links.inner,
                 masses: masses.inner,
                 motors: motors.inner,
+                encoders: encoders.inner,
             };
             inner.validate()?;
             Ok(PyPhysical { inner })
@@ -347,6 +354,22 @@ settings_class!(
                 Some(d) => Physical::example_for(&d.inner),
                 None => Physical::example(),
             })
+        }
+        /// The encoder map of these data (`parahaptic::EncoderMap::for_physical`): the motor
+        /// channels' counts and ratios from `motors`, the rest from `encoders`.
+        fn encoder_map(&self) -> PyEncoderMap {
+            PyEncoderMap {
+                inner: EncoderMap::for_physical(&self.inner),
+            }
+        }
+        /// The servo settings of a device with these data (the core's
+        /// `ServoSettings::for_physical`): torque limits the motors' continuous ratings, peak
+        /// limits their peak ratings (used once `peak_steps` > 0), Table 4's limits for an
+        /// unrated motor; the rest the defaults.
+        fn servo_settings(&self) -> PyServoSettings {
+            PyServoSettings {
+                inner: parahaptic::ServoSettings::for_physical(&self.inner),
+            }
         }
         /// Every field is the paper's idealisation.
         fn is_paper(&self) -> bool {

@@ -147,6 +147,14 @@ impl<A: HashBits, B: HashBits, C: HashBits> HashBits for (A, B, C) {
     }
 }
 
+impl<T: HashBits, const N: usize> HashBits for [T; N] {
+    fn push_bits(&self, v: &mut Vec<u64>) {
+        for x in self {
+            x.push_bits(v);
+        }
+    }
+}
+
 impl<T: HashBits> HashBits for (T, T, T, T, T, T) {
     fn push_bits(&self, v: &mut Vec<u64>) {
         for x in [&self.0, &self.1, &self.2, &self.3, &self.4, &self.5] {
@@ -778,17 +786,6 @@ settings_class!(
             };
             inner.validate()?;
             Ok(PyServoSettings { inner })
-        }
-
-        /// The settings of a device with physical data `physical` (the core's
-        /// `ServoSettings::for_physical`): torque limits the motors' continuous ratings, peak
-        /// limits their peak ratings (used once `peak_steps` > 0), Table 4's limits for an
-        /// unrated motor; the rest the defaults.
-        #[staticmethod]
-        fn for_physical(physical: &crate::physical::PyPhysical) -> Self {
-            PyServoSettings {
-                inner: ServoSettings::for_physical(&physical.inner),
-            }
         }
     }
 );

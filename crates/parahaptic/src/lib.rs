@@ -65,6 +65,7 @@ pub use model::{
     Design, DesignBounds, Device, JointLimits, LegFrame, LinkGeometry, LowerMotor, MassModel,
     Masses, Motors, Physical, Pose, Range, GRAVITY,
 };
+pub use model::{EncoderMap, Encoders, ENCODER_CHANNELS};
 pub use runtime::{
     IsotropyEstimate, Servo, ServoSettings, StepFlags, StepInput, StepOutput, StepStatus,
     DEFAULT_TORQUE_LIMITS,

@@ -116,3 +116,100 @@ fn bad_physical_data_is_refused_with_a_status() {
         PhStatus::NullPointer
     );
 }
+
+fn complete_map() -> PhEncoderMap {
+    let mut m = std::mem::MaybeUninit::<PhEncoderMap>::uninit();
+    let mut m = unsafe {
+        assert_eq!(ph_encoder_map_example(m.as_mut_ptr()), PhStatus::Ok);
+        m.assume_init()
+    };
+    m.counts_per_turn[6..].copy_from_slice(&[4096.0; 3]);
+    m.sign[1] = -1.0;
+    m.zero_offset[8] = 0.5;
+    m.torque_constant = [0.02, 0.05, 0.02, 0.05, 0.02, 0.05];
+    m
+}
+
+#[test]
+fn counts_to_angles_and_currents_by_hand() {
+    let m = complete_map();
+    let counts: [i64; 9] = [20000, 10000, -5000, 0, 1, 40000, 1024, -2048, 0];
+    let (mut q, mut t5) = ([f64::NAN; 6], [f64::NAN; 3]);
+    assert_eq!(
+        unsafe { ph_counts_to_angles(&m, counts.as_ptr(), q.as_mut_ptr(), t5.as_mut_ptr()) },
+        PhStatus::Ok
+    );
+    let tau = 2.0 * std::f64::consts::PI;
+    // 2000 counts × 10:1 = 20000 per upper joint turn, × 20:1 = 40000 per lower; θ5 4096.
+    let want_q = [tau, -tau / 4.0, -tau / 4.0, 0.0, tau / 20000.0, tau];
+    let want_t5 = [tau / 4.0, -tau / 2.0, 0.5];
+    for k in 0..6 {
+        assert!((q[k] - want_q[k]).abs() < 1e-15, "{k}");
+    }
+    for k in 0..3 {
+        assert!((t5[k] - want_t5[k]).abs() < 1e-15, "{k}");
+    }
+    let mut i = [f64::NAN; 6];
+    let t = [0.5, 1.0, 0.0, 0.0, 0.0, -2.0];
+    assert_eq!(
+        unsafe { ph_torques_to_currents(&m, t.as_ptr(), i.as_mut_ptr()) },
+        PhStatus::Ok
+    );
+    // 0.5 N·m / (10 · 0.02 N·m/A) = 2.5 A; 1 / (20 · 0.05) = 1 A; -2 / 1 = -2 A.
+    assert_eq!(i, [2.5, 1.0, 0.0, 0.0, 0.0, -2.0]);
+}
+
+#[test]
+fn bad_encoder_maps_give_a_status_and_zero_current() {
+    let counts = [0i64; 9];
+    let mut q = [7.0; 6];
+    // The example's map is incomplete (θ5 counts not given).
+    let mut incomplete = complete_map();
+    incomplete.counts_per_turn[7] = f64::INFINITY;
+    let mut wrong_sign = complete_map();
+    wrong_sign.sign[3] = 0.0;
+    let mut other_size = complete_map();
+    other_size.size -= 8;
+    for (m, want) in [
+        (incomplete, PhStatus::InvalidArgument),
+        (wrong_sign, PhStatus::InvalidArgument),
+        (other_size, PhStatus::AbiMismatch),
+    ] {
+        assert_eq!(
+            unsafe {
+                ph_counts_to_angles(&m, counts.as_ptr(), q.as_mut_ptr(), std::ptr::null_mut())
+            },
+            want
+        );
+        assert_eq!(q, [7.0; 6], "outputs untouched on error");
+    }
+    for kt in [0.0, -0.02, f64::NAN] {
+        let mut m = complete_map();
+        m.torque_constant[4] = kt;
+        let mut i = [9.0; 6];
+        assert_eq!(
+            unsafe { ph_torques_to_currents(&m, [1.0; 6].as_ptr(), i.as_mut_ptr()) },
+            PhStatus::InvalidArgument
+        );
+        assert_eq!(i, [0.0; 6], "zero current on error");
+    }
+    let mut i = [9.0; 6];
+    let mut t = [1.0; 6];
+    t[2] = f64::INFINITY;
+    assert_eq!(
+        unsafe { ph_torques_to_currents(&complete_map(), t.as_ptr(), i.as_mut_ptr()) },
+        PhStatus::NonFiniteInput
+    );
+    assert_eq!(i, [0.0; 6]);
+    assert_eq!(
+        unsafe {
+            ph_counts_to_angles(
+                std::ptr::null(),
+                counts.as_ptr(),
+                q.as_mut_ptr(),
+                std::ptr::null_mut(),
+            )
+        },
+        PhStatus::NullPointer
+    );
+}

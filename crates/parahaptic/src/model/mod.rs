@@ -5,16 +5,18 @@
 
 mod design;
 mod device;
+mod encoders;
 mod physical;
 mod pose;
 
 pub use design::{Bound, Design, DesignBounds, LegFrame, LowerMotor, MAX_LENGTH, MIN_LENGTH};
 pub use device::Device;
 pub(crate) use device::{KernelConst, LegConst};
+pub use encoders::EncoderMap;
 pub use physical::{
-    JointLimits, LinkGeometry, MassModel, Masses, MotorRange, Motors, Physical, Range,
-    ALUMINIUM_DENSITY, EXAMPLE_TUBE_SECTION, GRAVITY, MAX_ANGLE, MAX_INERTIA, MAX_MASS,
-    MOTOR_KINDS, MOTOR_RANGES, UNLIMITED,
+    Encoders, JointLimits, LinkGeometry, MassModel, Masses, MotorRange, Motors, Physical, Range,
+    ALUMINIUM_DENSITY, ENCODER_CHANNELS, EXAMPLE_TUBE_SECTION, GRAVITY, MAX_ANGLE, MAX_INERTIA,
+    MAX_MASS, MOTOR_KINDS, MOTOR_RANGES, UNLIMITED,
 };
 pub use pose::Pose;
 pub(crate) use pose::{angles_of_entries, plate_point, rotation};

@@ -525,6 +525,9 @@ pub struct Physical {
     pub links: LinkGeometry,
     pub masses: Masses,
     pub motors: Motors,
+    /// Encoder signs and offsets, θ5 sensor resolution, torque constants (issue 23;
+    /// [`EncoderMap`](super::EncoderMap) joins them with the motors' counts and ratios).
+    pub encoders: Encoders,
 }
 
 /// Aluminium 6061 density, kg/m³ (2.70 g/cm³: substech.com "Wrought aluminum-magnesium-silicon
@@ -551,7 +554,8 @@ impl Physical {
         self.limits.validate()?;
         self.links.validate()?;
         self.masses.validate()?;
-        self.motors.validate()
+        self.motors.validate()?;
+        self.encoders.validate()
     }
 
     /// A realistic device of Table 2's lengths. Value by value (estimates are marked so):
@@ -654,6 +658,9 @@ impl Physical {
                 rotor_inertia: [1.1e-5, 2.1e-5],
                 stiffness: [1.4e3, 1.4e3],
             },
+            // Signs +1 and offsets 0 until calibrated; the θ5 sensors' resolution and the
+            // torque constants are not given (the map is incomplete until they are).
+            encoders: Encoders::default(),
         }
     }
 }
@@ -727,6 +734,103 @@ impl MassModel {
     /// True when every mass is zero (the gravity load vanishes).
     pub fn is_zero(&self) -> bool {
         self.named().iter().all(|(_, m)| *m == 0.0)
+    }
+}
+
+// Encoders (issue 23 item 3): kept apart from `Motors` for the merge with its new fields.
+
+/// The names of the nine channels, in map order.
+pub const ENCODER_CHANNELS: [&str; 9] = [
+    "theta1_1", "theta4_1", "theta1_2", "theta4_2", "theta1_3", "theta4_3", "theta5_1", "theta5_2",
+    "theta5_3",
+];
+
+/// What the physical data add to [`Motors`] for counts to angles and torques to currents.
+/// `Default`: signs +1, offsets 0, θ5 sensors of no stated resolution (inf), direct, no
+/// torque constant given (0) — a map that converts nothing until completed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Encoders {
+    /// +1 or −1 per channel (motors in q_A order, then the three θ5 sensors).
+    pub sign: [f64; 9],
+    /// Joint angle at count 0 per channel, rad.
+    pub zero_offset: [f64; 9],
+    /// Counts per turn of the θ5 sensors; inf: not given (the map is incomplete).
+    pub theta5_counts: f64,
+    /// Sensor turns per θ5 joint turn.
+    pub theta5_gear_ratio: f64,
+    /// Torque constant at the motor shaft, N·m/A, `[upper θ1, lower θ4]`; 0: not given.
+    pub torque_constant: [f64; 2],
+}
+
+impl Default for Encoders {
+    fn default() -> Self {
+        Encoders {
+            sign: [1.0; 9],
+            zero_offset: [0.0; 9],
+            theta5_counts: f64::INFINITY,
+            theta5_gear_ratio: 1.0,
+            torque_constant: [0.0; 2],
+        }
+    }
+}
+
+fn bad_encoder(name: &'static str, value: String, expected: &'static str) -> Error {
+    Error::InvalidPhysical {
+        part: "encoders",
+        name,
+        value,
+        expected,
+    }
+}
+
+impl Encoders {
+    /// Signs ±1, offsets finite within ±[`MAX_ANGLE`] rad, θ5 counts in [1, 1e9] or inf, θ5
+    /// gear ratio in [1e-3, 1e4], torque constants finite and ≥ 0 (0: not given), at most
+    /// 100 N·m/A.
+    pub fn validate(&self) -> Result<()> {
+        for (j, s) in self.sign.iter().enumerate() {
+            if *s != 1.0 && *s != -1.0 {
+                return Err(bad_encoder(
+                    "sign",
+                    format!("{} ({})", num(*s), ENCODER_CHANNELS[j]),
+                    "+1 or -1",
+                ));
+            }
+        }
+        for (j, o) in self.zero_offset.iter().enumerate() {
+            if !(o.is_finite() && o.abs() <= MAX_ANGLE) {
+                return Err(bad_encoder(
+                    "zero_offset",
+                    format!("{} rad ({})", num(*o), ENCODER_CHANNELS[j]),
+                    "a finite angle in [-100, 100] rad",
+                ));
+            }
+        }
+        let c = self.theta5_counts;
+        if !((1.0..=1e9).contains(&c) || c == f64::INFINITY) {
+            return Err(bad_encoder(
+                "theta5_counts",
+                num(c),
+                "counts per turn in [1, 1e9] (inf: not given)",
+            ));
+        }
+        if !(1e-3..=1e4).contains(&self.theta5_gear_ratio) {
+            return Err(bad_encoder(
+                "theta5_gear_ratio",
+                num(self.theta5_gear_ratio),
+                "a ratio in [1e-3, 1e4] sensor turns per joint turn",
+            ));
+        }
+        for (k, kt) in self.torque_constant.iter().enumerate() {
+            if !(kt.is_finite() && (0.0..=100.0).contains(kt)) {
+                return Err(bad_encoder(
+                    "torque_constant",
+                    format!("{} N·m/A ({} motor)", num(*kt), ["upper", "lower"][k]),
+                    "a torque constant in (0, 100] N·m/A (0: not given)",
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
