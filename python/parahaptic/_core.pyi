@@ -4,6 +4,7 @@ Settings classes are frozen, compare by value, hash, pickle, and have ``to_dict(
 ``replace(**changes)``; their defaults are the core's (``...`` here).
 """
 
+from collections.abc import Sequence
 from typing import Any, Final, TypeAlias, final
 
 import numpy as np
@@ -27,6 +28,8 @@ __all__ = [
     "LinkGeometry",
     "Masses",
     "Motors",
+    "Encoders",
+    "EncoderMap",
     "Physical",
     "feel",
     "feel_summary_at",
@@ -63,6 +66,7 @@ __all__ = [
     "FLAG_TORQUE_LIMITED",
     "FLAG_NEAR_SINGULAR",
     "FLAG_COLD_START",
+    "FLAG_PEAK_TORQUE",
     "__version__",
     "APPARENT_MASS_NAMES",
     "apparent_mass",
@@ -85,6 +89,7 @@ FLAG_WRENCH_LIMITED: Final[int]
 FLAG_TORQUE_LIMITED: Final[int]
 FLAG_NEAR_SINGULAR: Final[int]
 FLAG_COLD_START: Final[int]
+FLAG_PEAK_TORQUE: Final[int]
 
 class DesignError(ValueError): ...
 
@@ -376,6 +381,54 @@ class Motors:
     def __hash__(self) -> int: ...
 
 @final
+class Encoders:
+    def __new__(
+        cls,
+        sign: Sequence[float] = ...,
+        zero_offset: Sequence[float] = ...,
+        theta5_counts: float = ...,
+        theta5_gear_ratio: float = ...,
+        torque_constant: _Pair = ...,
+    ) -> Self: ...
+    @property
+    def sign(self) -> list[float]: ...
+    @property
+    def zero_offset(self) -> list[float]: ...
+    @property
+    def theta5_counts(self) -> float: ...
+    @property
+    def theta5_gear_ratio(self) -> float: ...
+    @property
+    def torque_constant(self) -> _Pair: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def replace(self, **changes: Any) -> Self: ...
+    def __hash__(self) -> int: ...
+
+@final
+class EncoderMap:
+    def __new__(
+        cls,
+        counts_per_turn: Sequence[float],
+        gear_ratio: Sequence[float],
+        sign: Sequence[float],
+        zero_offset: Sequence[float],
+        torque_constant: Sequence[float],
+    ) -> Self: ...
+    @property
+    def counts_per_turn(self) -> list[float]: ...
+    @property
+    def gear_ratio(self) -> list[float]: ...
+    @property
+    def sign(self) -> list[float]: ...
+    @property
+    def zero_offset(self) -> list[float]: ...
+    @property
+    def torque_constant(self) -> list[float]: ...
+    def counts_to_angles(self, counts: Sequence[int]) -> tuple[list[float], list[float]]: ...
+    def angles_to_counts(self, q_a: Sequence[float], theta5: Sequence[float]) -> list[float]: ...
+    def torques_to_currents(self, torques: Sequence[float]) -> list[float]: ...
+
+@final
 class Physical:
     def __new__(
         cls,
@@ -383,6 +436,7 @@ class Physical:
         links: LinkGeometry = ...,
         masses: Masses = ...,
         motors: Motors = ...,
+        encoders: Encoders = ...,
     ) -> Self: ...
     @staticmethod
     def example(design: Design | None = None) -> Physical: ...
@@ -394,6 +448,10 @@ class Physical:
     def masses(self) -> Masses: ...
     @property
     def motors(self) -> Motors: ...
+    @property
+    def encoders(self) -> Encoders: ...
+    def encoder_map(self) -> EncoderMap: ...
+    def servo_settings(self) -> ServoSettings: ...
     def is_paper(self) -> bool: ...
     def to_dict(self) -> dict[str, Any]: ...
     def replace(self, **changes: Any) -> Self: ...

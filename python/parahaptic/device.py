@@ -68,6 +68,11 @@ JointLimits = _core.JointLimits
 LinkGeometry = _core.LinkGeometry
 Masses = _core.Masses
 Motors = _core.Motors
+#: Encoder signs and zero offsets, θ5 sensor resolution, torque constants (issue 23); with
+#: ``Physical.encoder_map()`` the nine channels' :class:`EncoderMap` (counts ↔ angles,
+#: torques → currents).
+Encoders = _core.Encoders
+EncoderMap = _core.EncoderMap
 
 
 def as_rows(x: ArrayLike, width: int, name: str) -> tuple[NDArray[np.float64], bool]:

@@ -32,6 +32,7 @@ __all__ = [
     "FLAG_TORQUE_LIMITED",
     "FLAG_NEAR_SINGULAR",
     "FLAG_COLD_START",
+    "FLAG_PEAK_TORQUE",
 ]
 
 #: Bits of :attr:`ServoStep.flags` (``parahaptic::StepFlags``; ``PH_FLAG_*`` in the C header).
@@ -39,6 +40,7 @@ FLAG_WRENCH_LIMITED: int = _core.FLAG_WRENCH_LIMITED
 FLAG_TORQUE_LIMITED: int = _core.FLAG_TORQUE_LIMITED
 FLAG_NEAR_SINGULAR: int = _core.FLAG_NEAR_SINGULAR
 FLAG_COLD_START: int = _core.FLAG_COLD_START
+FLAG_PEAK_TORQUE: int = _core.FLAG_PEAK_TORQUE
 
 #: The status names, indexed by the status codes of :meth:`ServoLoop.run`.
 STATUS_NAMES: tuple[str, ...] = _core.STATUS_NAMES
@@ -106,10 +108,10 @@ class ServoLoop:
 
     By default the loop runs on the device's own physical data (``device.physical``, the core's
     ``Servo::for_device``): gravity compensation from ``device.physical.masses`` and the limits
-    of ``device.physical.servo_settings()`` (``ServoSettings::for_physical``), i.e. the motors' continuous torques at
-    the joint as ``torque_limits`` and their peak torques as ``peak_torque_limits``, used for at
-    most ``peak_steps`` steps (0 by default: continuous only); Table 4's 5 / 15 N·m for a
-    motor without a rating (the paper's idealisation).
+    of ``device.physical.servo_settings()`` (the core's ``ServoSettings::for_physical``): the
+    motors' continuous torques at the joint as ``torque_limits`` and their peak torques as
+    ``peak_torque_limits``, used for at most ``peak_steps`` steps (0 by default: continuous
+    only); Table 4's 5 / 15 N·m for a motor without a rating (the paper's idealisation).
 
     ``mass`` a :class:`parahaptic.MassModel`, a :class:`parahaptic.Masses` or
     ``(plate, l1, l2, l3, l4, l5)`` kg instead of the device's masses; ``settings`` a

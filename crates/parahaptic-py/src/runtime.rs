@@ -270,5 +270,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("FLAG_TORQUE_LIMITED", StepFlags::TORQUE_LIMITED)?;
     m.add("FLAG_NEAR_SINGULAR", StepFlags::NEAR_SINGULAR)?;
     m.add("FLAG_COLD_START", StepFlags::COLD_START)?;
+    m.add("FLAG_PEAK_TORQUE", StepFlags::PEAK_TORQUE)?;
     Ok(())
 }

@@ -47,6 +47,18 @@ unit (:mod:`.units` lists the units and spellings)::
     rotor_inertia = ["33 g·cm²", "100 g·cm²"]   # at the motor shaft: g·cm² or kg·m²
     stiffness = ["2000 N·m/rad", "5000 N·m/rad"]  # at the joint; "inf N·m/rad" = rigid
 
+    [encoders]                  # counts to angles (issue 23); nine channels in the order
+                                # θ1¹, θ4¹, θ1², θ4², θ1³, θ4³, θ5¹, θ5², θ5³
+    sign = [1, -1, 1, -1, 1, -1, 1, 1, 1]        # +1 or -1: counts up or down with the angle
+    zero_offset = ["0 deg", "0 deg", "0 deg", "0 deg", "0 deg", "0 deg",
+                   "0 deg", "0 deg", "0 deg"]    # the joint angle at count 0 (calibrated)
+    theta5_counts = 4096                         # counts per θ5 sensor turn (inf: not given)
+    theta5_gear_ratio = 1                        # sensor turns per θ5 joint turn
+    torque_constant = ["23.4 mN·m/A", "23.4 mN·m/A"]  # at the motor shaft [upper, lower]
+
+    The motor channels' counts per turn and gear ratio are ``[motors]`` ``encoder_counts`` and
+    ``gear_ratio``; ``Physical.encoder_map()`` joins the two.
+
 Unknown sections and keys are errors with a did-you-mean; a malformed value names the file, the
 section and the key. :func:`load_design_file` returns the design with its :class:`Physical`,
 :func:`load_device` the :class:`~parahaptic.device.Device`; :func:`load_design` keeps returning
@@ -106,7 +118,8 @@ class FieldSpec:
 _RANGE = FieldSpec("angle", "range", allow_inf=True)
 
 #: The physical sections of a design file: section -> key -> how it is written (model.md §11).
-#: The keys are the fields of JointLimits, LinkGeometry, Masses and Motors (a test checks it).
+#: The keys are the fields of JointLimits, LinkGeometry, Masses, Motors and Encoders (a test
+#: checks it).
 SECTIONS: dict[str, dict[str, FieldSpec]] = {
     "limits": {
         **{f"theta{i}": _RANGE for i in range(1, 7)},
@@ -143,6 +156,13 @@ SECTIONS: dict[str, dict[str, FieldSpec]] = {
         "rotor_inertia": FieldSpec("inertia", "pair"),
         "stiffness": FieldSpec("stiffness_r", "pair", allow_inf=True),
     },
+    "encoders": {
+        "sign": FieldSpec("dimensionless", 9),
+        "zero_offset": FieldSpec("angle", 9),
+        "theta5_counts": FieldSpec("counts", allow_inf=True),
+        "theta5_gear_ratio": FieldSpec("ratio"),
+        "torque_constant": FieldSpec("torque_constant", "pair"),
+    },
 }
 
 #: The unit each dimension is written in by :func:`dumps_design`.
@@ -155,12 +175,15 @@ WRITE_UNITS = {
     "counts": "",
     "ratio": "",
     "stiffness_r": "N·m/rad",
+    "dimensionless": "",
+    "torque_constant": "N·m/A",
 }
 
 _SHAPE_TEXT = {
     "range": "a range [lower, upper]",
     "pair": "a pair [upper motor θ1, lower motor θ4]",
     3: "three principal moments [Ixx, Iyy, Izz]",
+    9: "nine values, one per channel [θ1¹, θ4¹, θ1², θ4², θ1³, θ4³, θ5¹, θ5², θ5³]",
 }
 
 
@@ -203,6 +226,7 @@ def _physical_types() -> dict[str, Any]:
         "links": device.LinkGeometry,
         "masses": device.Masses,
         "motors": device.Motors,
+        "encoders": device.Encoders,
     }
 
 
@@ -253,7 +277,7 @@ def physical_to_dict(physical: Any) -> dict[str, dict[str, Any]]:
 
     return {
         section: {
-            k: ([plain(x) for x in v] if isinstance(v, tuple) else plain(v))
+            k: ([plain(x) for x in v] if isinstance(v, (tuple, list)) else plain(v))
             for k in keys
             for v in (getattr(getattr(physical, section), k),)
         }
@@ -292,7 +316,7 @@ def dumps_physical(physical: Any) -> str:
             if v == getattr(default, key):
                 continue
             unit = WRITE_UNITS[spec.dimension]
-            if isinstance(v, tuple):
+            if isinstance(v, (tuple, list)):
                 text = ", ".join(_quoted(x, spec.dimension, unit) for x in v)
                 lines.append(f"{key} = [{text}]")
             else:

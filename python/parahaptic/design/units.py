@@ -16,6 +16,7 @@ force             N, mN, kN
 stiffness_t       N/m, N/mm, kN/m
 stiffness_r       N·m/rad, kN·m/rad, mN·m/rad
 volume            m³, cm³, mm³
+torque_constant   N·m/A, mN·m/A
 counts            ``counts`` or no unit (a plain number)
 ratio             no unit (a plain number)
 ================  ===========================================================================
@@ -42,6 +43,7 @@ Dimension = Literal[
     "stiffness_t",
     "stiffness_r",
     "volume",
+    "torque_constant",
     "counts",
     "ratio",
     "dimensionless",
@@ -58,6 +60,7 @@ UNITS: dict[str, dict[str, float]] = {
     "stiffness_t": {"N/m": 1.0, "N/mm": 1e3, "kN/m": 1e3},
     "stiffness_r": {"N·m/rad": 1.0, "kN·m/rad": 1e3, "mN·m/rad": 1e-3},
     "volume": {"m³": 1.0, "cm³": 1e-6, "mm³": 1e-9},
+    "torque_constant": {"N·m/A": 1.0, "mN·m/A": 1e-3},
     "counts": {"": 1.0, "counts": 1.0},
     "ratio": {"": 1.0},
     "dimensionless": {"": 1.0},
@@ -74,6 +77,7 @@ DISPLAY_UNIT: dict[str, str] = {
     "stiffness_t": "N/mm",
     "stiffness_r": "N·m/rad",
     "volume": "cm³",
+    "torque_constant": "N·m/A",
     "counts": "",
     "ratio": "",
     "dimensionless": "",
@@ -90,6 +94,8 @@ _ALIASES = {
     "degree": "deg",
     "degrees": "deg",
     "count": "counts",
+    "Nm/A": "N·m/A",
+    "mNm/A": "mN·m/A",
 }
 
 # ASCII digits only: ``\d`` and ``float`` would also read "１５０" (fullwidth) or Arabic-Indic
@@ -176,6 +182,7 @@ def _what(dimension: str) -> str:
         "stiffness_r": "rotational stiffness",
         "counts": "count",
         "ratio": "ratio",
+        "torque_constant": "torque constant",
         "dimensionless": "number",
     }.get(dimension, dimension)
 
