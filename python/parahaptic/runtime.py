@@ -12,6 +12,11 @@ References: model.md §5-6, §9; the paper's eq (3)-(7), (32)-(34).
 
 from __future__ import annotations
 
+import os
+import warnings
+from pathlib import Path
+from types import TracebackType
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -24,6 +29,8 @@ __all__ = [
     "ServoSettings",
     "ServoStep",
     "ServoLoop",
+    "Recorder",
+    "RECORD_COLUMNS",
     "fk_motors",
     "torques",
     "gravity_torques",
@@ -228,3 +235,120 @@ class ServoLoop:
         answers ``"not_sensed"`` until the next ``sense``). ``ValueError`` naming why for a
         non-finite, unreachable or singular pose (the loop unchanged)."""
         self._inner.set_pose(as_vector(pose, 6, "pose"))
+
+
+#: The columns of a :class:`Recorder` CSV, in order: the step's index ``k`` and time ``t`` (s),
+#: its status code (:data:`STATUS_NAMES`) and flags, the readings ``q_a`` (rad, q_A order) and
+#: ``theta5`` (rad), the command ``wrench`` (N, N·m), the outputs ``torques`` and
+#: ``gravity_torques`` (N·m) and ``pose`` (m, rad).
+RECORD_COLUMNS: tuple[str, ...] = (
+    "k",
+    "t_s",
+    "status",
+    "flags",
+    *(f"q_a{i}_rad" for i in range(6)),
+    *(f"theta5_{i}_rad" for i in range(3)),
+    *(f"wrench{i}" for i in range(6)),
+    *(f"torque{i}_Nm" for i in range(6)),
+    *(f"gravity_torque{i}_Nm" for i in range(6)),
+    *(f"pose{i}" for i in range(6)),
+)
+_STATUS_CODE = {name: code for code, name in enumerate(STATUS_NAMES)}
+
+
+class Recorder:
+    """Records a servo loop's readings, commands and statuses to a CSV file at the loop rate.
+
+    :meth:`record` copies one step into a preallocated ring buffer of ``capacity`` rows (no
+    buffer grows; the row's values are written in place), and :meth:`flush`, called outside the
+    loop (between bursts, from another thread holding no lock the loop needs, or at the end),
+    appends the rows recorded since the last flush to the file; :meth:`close` (or the ``with``
+    block) flushes and closes. When more than ``capacity`` steps pass between two flushes the
+    oldest are overwritten: :attr:`dropped` counts them and :meth:`flush` warns. Columns:
+    :data:`RECORD_COLUMNS` (a header line first); ``t_s`` is ``k * period`` (``period`` s, the
+    loop's period) unless :meth:`record` is given ``t``. The file is the input of a replay
+    (``ServoLoop.run`` on its ``q_a``, ``theta5`` and ``wrench`` columns).
+
+    Python is not real-time: a 1 kHz loop in Python is for prototyping; the loop itself, in C or
+    Rust, is the place for hard deadlines.
+    """
+
+    def __init__(
+        self, path: str | os.PathLike[str], capacity: int = 4096, period: float = 1e-3
+    ) -> None:
+        if not (isinstance(capacity, int) and capacity > 0):
+            raise ValueError(f"capacity = {capacity!r}: expected a whole number of rows > 0")
+        if not (np.isfinite(period) and period > 0):
+            raise ValueError(f"period = {period!r}: expected a loop period in s > 0")
+        self.path = Path(path)
+        self.capacity = capacity
+        self.period = float(period)
+        self.buffer: NDArray[np.float64] = np.zeros((capacity, len(RECORD_COLUMNS)))
+        self.count = 0  # steps recorded
+        self.written = 0  # steps written to the file
+        self.dropped = 0
+        self._file = self.path.open("w", encoding="utf-8")
+        self._file.write(",".join(RECORD_COLUMNS) + "\n")
+
+    def record(
+        self,
+        step: _core.ServoStep,
+        q_a: ArrayLike,
+        theta5: ArrayLike,
+        wrench: ArrayLike,
+        t: float | None = None,
+    ) -> None:
+        """Copy one step (its readings ``q_a`` (6,), ``theta5`` (3,), command ``wrench`` (6,)
+        and the :class:`ServoStep` it gave) into the ring buffer."""
+        k = self.count
+        row = self.buffer[k % self.capacity]
+        row[0] = k
+        row[1] = k * self.period if t is None else t
+        row[2] = _STATUS_CODE[step.status]
+        row[3] = step.flags
+        row[4:10] = q_a
+        row[10:13] = theta5
+        row[13:19] = wrench
+        row[19:25] = step.torques
+        row[25:31] = step.gravity_torques
+        row[31:37] = step.pose
+        self.count = k + 1
+
+    def flush(self) -> int:
+        """Append the rows recorded since the last flush to the file; the number written."""
+        pending = self.count - self.written
+        if pending > self.capacity:
+            lost = pending - self.capacity
+            self.dropped += lost
+            warnings.warn(
+                f"Recorder: {lost} steps overwritten before a flush (capacity {self.capacity} "
+                "rows): flush more often or raise capacity",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+            self.written += lost
+            pending = self.capacity
+        start = self.written % self.capacity
+        idx = (start + np.arange(pending)) % self.capacity
+        fmt = ["%d", "%.9g", "%d", "%d", *(["%.17g"] * (len(RECORD_COLUMNS) - 4))]
+        np.savetxt(self._file, self.buffer[idx], delimiter=",", fmt=fmt)
+        self._file.flush()
+        self.written += pending
+        return pending
+
+    def close(self) -> None:
+        """Flush and close the file."""
+        if not self._file.closed:
+            self.flush()
+            self._file.close()
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
