@@ -74,7 +74,7 @@ impl EncoderMap {
 
     /// Every channel complete and valid: counts per turn finite in [1, 1e9] (inf is "not
     /// given": the map is incomplete), gear ratio in [1e-3, 1e4], sign ±1, offset finite
-    /// within ±[`MAX_ANGLE`]. The error names the field, the channel and the value.
+    /// within ±`MAX_ANGLE` (100 rad). The error names the field, the channel and the value.
     pub fn validate(&self) -> Result<()> {
         for (j, ch) in CHANNELS.iter().enumerate() {
             let c = self.counts_per_turn[j];

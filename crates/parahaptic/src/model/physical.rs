@@ -784,7 +784,7 @@ fn bad_encoder(name: &'static str, value: String, expected: &'static str) -> Err
 }
 
 impl Encoders {
-    /// Signs ±1, offsets finite within ±[`MAX_ANGLE`] rad, θ5 counts in [1, 1e9] or inf, θ5
+    /// Signs ±1, offsets finite within ±100 rad (`MAX_ANGLE`), θ5 counts in [1, 1e9] or inf, θ5
     /// gear ratio in [1e-3, 1e4], torque constants finite and ≥ 0 (0: not given), at most
     /// 100 N·m/A.
     pub fn validate(&self) -> Result<()> {
