@@ -4,5 +4,7 @@
 
 mod abi;
 mod header;
+mod install;
+mod issue23;
 mod issue24;
 mod wall_example;
