@@ -180,7 +180,6 @@ WRITE_UNITS = {
     "ratio": "",
     "dimensionless": "",
     "stiffness_r": "N·m/rad",
-    "dimensionless": "",
     "torque_constant": "N·m/A",
 }
 
