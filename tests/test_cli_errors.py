@@ -125,7 +125,7 @@ def test_resume_of_a_spoiled_checkpoint_is_one_line(tmp_path):
 def test_ctrl_c_during_optimize_is_clean_and_resumable(tmp_path):
     out = tmp_path / "o"
     args = [*OPT_SMALL]
-    args[args.index("--generations") + 1] = "400"
+    args[args.index("--generations") + 1] = "4000"  # cannot finish before the Ctrl-C
     proc = subprocess.Popen(
         [sys.executable, "-m", "parahaptic.cli", "optimize", "--out", str(out), *args],
         stderr=subprocess.PIPE,

@@ -265,6 +265,7 @@ def _wall(**over):
         "latency_p99_s": 2e-5,
         "latency_max_s": 3e-5,
         "max_closure_error_m": 1e-9,
+        "energy_tolerance_J": 1e-5,
         "faults": [],
     }
     w.update(over)

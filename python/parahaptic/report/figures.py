@@ -12,6 +12,7 @@ References: the paper's Fig 9, Fig 10, Table 3, Table 4; model.md §3, §7, §8,
 
 from __future__ import annotations
 
+import html
 import io
 import math
 from collections.abc import Callable
@@ -749,7 +750,20 @@ def datasheet_figures(data: ReportData, figures: FigureSet | None = None) -> Fig
             ("without limits or collisions", "within the limits and collision-free"),
         ),
     )
-    scenes = [(label, body_solids(sheet.device, pose)) for label, pose in sheet.poses]
+    # A scene whose pose the device cannot reach has no bodies to draw: left out, and said so.
+    scenes, unreachable = [], []
+    for label, pose in sheet.poses:
+        try:
+            scenes.append((label, body_solids(sheet.device, pose)))
+        except ValueError as e:
+            unreachable.append(f"{label}: {e}")
+    if not scenes:
+        out.datasheet_html = (
+            "<p>No view of the bodies: no pose of the datasheet is reachable ("
+            + html.escape("; ".join(unreachable))
+            + ").</p>"
+        )
+        return out
     out.datasheet_html = solids_3d_html(
         scenes,
         [
