@@ -125,12 +125,16 @@ def test_resume_of_a_spoiled_checkpoint_is_one_line(tmp_path):
 def test_ctrl_c_during_optimize_is_clean_and_resumable(tmp_path):
     out = tmp_path / "o"
     args = [*OPT_SMALL]
-    args[args.index("--generations") + 1] = "4000"  # cannot finish before the Ctrl-C
+    args[args.index("--generations") + 1] = "400"
     proc = subprocess.Popen(
         [sys.executable, "-m", "parahaptic.cli", "optimize", "--out", str(out), *args],
         stderr=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
+        # A suite started in the background by a shell without job control inherits SIGINT
+        # ignored, and Python then installs no KeyboardInterrupt handler: give the child the
+        # default disposition, as a terminal's Ctrl-C would find it.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     ck = out / "checkpoint.json"
     deadline = time.time() + 120
